@@ -1,0 +1,99 @@
+"""Time-varying model inputs: FCV area A_o, pump speed omega_p, load pressure p_load.
+
+Each input is a constant, a schedule of ``(time, value)`` breakpoints, or sampled data; all
+three are linearly interpolated in time and held constant outside their range. The test-bed
+mode of Ch. 4.1 feeds the measured load pressure through ``p_load``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .errors import LspumpError
+from .model import INPUT_NAMES
+
+
+@dataclass(frozen=True)
+class Signal:
+    """A scalar signal of time: ``value(t)`` by linear interpolation of ``(times, values)``."""
+
+    times: np.ndarray
+    values: np.ndarray
+    name: str = "signal"
+
+    def __post_init__(self):
+        t = np.asarray(self.times, dtype=float)
+        v = np.asarray(self.values, dtype=float)
+        if t.ndim != 1 or v.shape != t.shape or t.size == 0:
+            raise LspumpError(f"input {self.name}: times and values must be 1-D of equal length")
+        if not np.all(np.isfinite(t)) or not np.all(np.isfinite(v)):
+            raise LspumpError(f"input {self.name}: contains NaN or inf")
+        if t.size > 1 and np.any(np.diff(t) <= 0):
+            raise LspumpError(f"input {self.name}: times must be strictly increasing")
+        object.__setattr__(self, "times", t)
+        object.__setattr__(self, "values", v)
+
+    @classmethod
+    def constant(cls, value: float, name: str = "signal") -> "Signal":
+        return cls(np.array([0.0]), np.array([float(value)]), name)
+
+    @classmethod
+    def schedule(cls, points: Sequence[tuple[float, float]], name: str = "signal") -> "Signal":
+        """Piecewise-linear schedule through ``[(t0, v0), (t1, v1), ...]``."""
+        arr = np.asarray(points, dtype=float)
+        if arr.ndim != 2 or arr.shape[1] != 2:
+            raise LspumpError(f"input {name}: a schedule is a list of (time, value) pairs")
+        return cls(arr[:, 0], arr[:, 1], name)
+
+    @property
+    def is_constant(self) -> bool:
+        return self.values.size == 1 or bool(np.all(self.values == self.values[0]))
+
+    def __call__(self, t):
+        if self.values.size == 1:
+            return np.full(np.shape(t), self.values[0]) if np.ndim(t) else float(self.values[0])
+        return np.interp(t, self.times, self.values)
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """The three model inputs as :class:`Signal` objects (SI)."""
+
+    A_o: Signal
+    omega_p: Signal
+    p_load: Signal
+
+    @classmethod
+    def from_params(cls, p, **overrides) -> "Inputs":
+        """Constant inputs of a parameter set; keyword overrides may be numbers, Signals or
+        ``(times, values)`` tuples (e.g. ``p_load=(t, measured)``)."""
+        base = {"A_o": p.A_o, "omega_p": p.omega_p, "p_load": 0.0}
+        out = {}
+        for k in INPUT_NAMES:
+            v = overrides.pop(k, base[k])
+            out[k] = as_signal(v, k)
+        if overrides:
+            raise LspumpError(f"unknown input(s) {sorted(overrides)}; inputs are {INPUT_NAMES}")
+        return cls(**out)
+
+    def at(self, t) -> np.ndarray:
+        """Input values at times ``t``: shape (len(t), 3), or (3,) for a scalar time."""
+        cols = [self.A_o(t), self.omega_p(t), self.p_load(t)]
+        return np.column_stack(cols) if np.ndim(t) else np.array(cols, dtype=float)
+
+    @property
+    def is_constant(self) -> bool:
+        return self.A_o.is_constant and self.omega_p.is_constant and self.p_load.is_constant
+
+
+def as_signal(v, name: str) -> Signal:
+    if isinstance(v, Signal):
+        return v
+    if isinstance(v, tuple) and len(v) == 2:
+        return Signal(np.asarray(v[0]), np.asarray(v[1]), name)
+    if np.ndim(v) == 0:
+        return Signal.constant(float(v), name)
+    return Signal.schedule(v, name)
