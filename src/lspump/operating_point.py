@@ -163,8 +163,12 @@ def _newton(p: Parameters, x0: np.ndarray, u: np.ndarray, *, tol: float = 1e-12,
     return x, nrm, max_iter
 
 
-def _guess_upper(p: Parameters, u: np.ndarray) -> np.ndarray | None:
-    """Closed-form start for the regulating branch (margin ≈ Δp_margin, x4 slightly > x_null)."""
+def _guess_upper(p: Parameters, u: np.ndarray) -> tuple[np.ndarray | None, float]:
+    """Closed-form start for the regulating branch (margin ≈ Δp_margin, x4 slightly > x_null).
+
+    Returns the guess (``None`` if the branch is impossible) and the control pressure the
+    actuator force balance (Eq. 21) requires there.
+    """
     A_o, w, p_load = u
     s2r = math.sqrt(2 / p.rho)
     dp = p.margin
@@ -179,10 +183,12 @@ def _guess_upper(p: Parameters, u: np.ndarray) -> np.ndarray | None:
     x6 = p.y_max - p.L * math.tan(a)
     ts = p.N * p.M_p * p.r**2 * w**2 / 2 * a - p.C_p * x1
     x2 = (x1 * p.A_bias + (p.y_p + x6) * p.k_1 + ts / p.L) / p.A_control
+    if x2 < p.P_tank:
+        return None, x2
     x2c = max(x2, p.P_tank + 1e3)
     o = p.K_SVA * math.sqrt(max(x2c - p.P_tank, 1.0)) / (math.pi * p.d * math.sqrt(max(x1 - x2c, 1.0)))
     x4 = p.x_null + max(o, 1e-8)
-    return _pack(p, x1, x2c, x3, x4, x6, x8)
+    return _pack(p, x1, x2c, x3, x4, x6, x8), x2
 
 
 def _guess_lower(p: Parameters, u: np.ndarray) -> np.ndarray:
@@ -219,6 +225,25 @@ def _guess_lower(p: Parameters, u: np.ndarray) -> np.ndarray:
             break
     x1, x3, x6, x8, _ = state_for(dp)
     x4 = dp * p.A_A / p.k_spool - p.x_p
+    return _pack(p, x1, p.P_tank, x3, x4, x6, x8)
+
+
+def _guess_full_stroke(p: Parameters, u: np.ndarray) -> np.ndarray:
+    """Start for a pump saturated at full stroke (x6 on its stop, spool vented)."""
+    A_o, w, p_load = u
+    a = math.atan(p.y_max / p.L)
+    q = p.V_d * w * a / p.alpha_max
+    dp = (q / max(A_o * p.C_d * math.sqrt(2 / p.rho), 1e-300)) ** 2
+    if p.load_model == "motor":
+        x8 = q / p.V_m
+        x3 = p.b_m * x8 / p.V_m
+    else:
+        x3, x8 = p_load, 0.0
+    x1 = x3 + dp
+    ts = p.C_i * a - p.C_p * x1
+    f_stop = x1 * p.A_bias + p.y_p * p.k_1 + ts / p.L - p.P_tank * p.A_control
+    x6 = -max(f_stop, 0.0) / p.k_stop_actuator
+    x4 = max(dp * p.A_A / p.k_spool - p.x_p, p.x4_min - 1e-6)
     return _pack(p, x1, p.P_tank, x3, x4, x6, x8)
 
 
@@ -274,19 +299,26 @@ def trim(p: Parameters, u=None, *, x0=None, branch: str | None = None,
     candidates: list[tuple[str, np.ndarray]] = []
     if x0 is not None:
         candidates.append(("given", np.asarray(x0, float)))
+    notes: list[str] = []
     if branch in (None, BRANCH_UPPER):
-        g = _guess_upper(p, u)
+        g, x2_needed = _guess_upper(p, u)
         if g is not None:
             candidates.append((BRANCH_UPPER, g))
+        else:
+            notes.append(
+                f"upper (regulating) branch: holding the actuator (Eq. 21) at margin "
+                f"{p.margin:.4g} Pa needs control pressure x2 = {x2_needed:.4g} Pa, below tank "
+                f"pressure {p.P_tank:.4g} Pa: the bias force is too weak, no equilibrium with "
+                "the control chamber pressurised")
     if branch in (None, BRANCH_LOWER):
         candidates.append((BRANCH_LOWER, None))  # guess built only if needed
-    notes: list[str] = []
+        candidates.append(("full-stroke", None))
     found: list[OperatingPoint] = []
     for label, g in candidates:
         if found and not all_branches:
             break
         if g is None:
-            g = _guess_lower(p, u)
+            g = _guess_lower(p, u) if label == BRANCH_LOWER else _guess_full_stroke(p, u)
         x, res, it = _newton(p, g, u)
         if not np.all(np.isfinite(x)) or res > 1e-8:
             notes.append(f"{label} branch: no root found from its closed-form start "
@@ -331,7 +363,9 @@ def derive_y_p(p: Parameters, control_pressure: float) -> float:
     pm = p.replace(load_model="motor", y_p=0.0)
     u = model.default_inputs(pm)
     m = model.compiled("motor")
-    g = _guess_upper(pm, u)
+    g, _ = _guess_upper(pm, u)
+    if g is None:
+        raise SolverError("deriving y_p: the regulating branch has no closed-form start")
     x = g.copy()
     x[1] = control_pressure
     # initial y_p from the actuator force balance at the guess

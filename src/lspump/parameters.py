@@ -259,10 +259,12 @@ def check_key(key: str) -> dataclasses.Field:
     """Return the field for ``key`` or raise an error that suggests the closest valid names."""
     if key in _FIELDS:
         return _FIELDS[key]
-    close = difflib.get_close_matches(key, list(_FIELDS), n=3, cutoff=0.5)
-    if not close:
-        lower = {k.lower(): k for k in _FIELDS}
-        close = [lower[k] for k in difflib.get_close_matches(key.lower(), list(lower), n=3, cutoff=0.5)]
+    lower = {k.lower(): k for k in _FIELDS}
+    close = [lower[k] for k in difflib.get_close_matches(key.lower(), list(lower), n=3, cutoff=0.5)]
+    for k in difflib.get_close_matches(key, list(_FIELDS), n=3, cutoff=0.5):
+        if k not in close:
+            close.append(k)
+    close = close[:3]
     hint = f"; did you mean {', '.join(close)}?" if close else "; see 'lspump params show'"
     raise LspumpError(f"unknown parameter {key!r}{hint}")
 

@@ -12,8 +12,9 @@ Two integrators share the same equations (:func:`lspump.model.equations`):
     to check the fast path. About 100-1000 times slower.
 
 Inputs (FCV area, pump speed, load pressure) may vary in time (:mod:`lspump.inputs`). In the
-fast path they are held at their value at the middle of each output interval (second-order
-accurate in the output step); the reference path evaluates them continuously.
+fast path they are interpolated linearly between output points (exact for a schedule whose
+breakpoints lie on the output grid; sampled data at the output rate are reproduced exactly);
+the reference path evaluates them continuously.
 """
 
 from __future__ import annotations
@@ -186,8 +187,13 @@ def _cvodes(load_model: str, n_out: int, dt: float, rtol: float, atol: float, ma
     names = model.STATE_NAMES_MOTOR if load_model == "motor" else model.STATE_NAMES_TESTBED
     S = np.array([STATE_SCALE[n] for n in names])
     z = ca.SX.sym("z", m.n_x)
-    ode = ca.substitute(m.ode, m.x, z * S) / S
-    dae = {"x": z, "p": m.c, "u": m.u, "ode": ode}
+    # inputs: piecewise linear in time, continuous across output points (a jump in u would
+    # leave CVODES's BDF history inconsistent): u(t) = u_k + (t - t_k) du_k on [t_k, t_k+1]
+    tt = ca.SX.sym("t")
+    uk = ca.SX.sym("uk", 7)  # u_k (3), du_k (3), t_k (relative to the chunk start)
+    u_t = uk[0:3] + (tt - uk[6]) * uk[3:6]
+    ode = ca.substitute(ca.substitute(m.ode, m.x, z * S), m.u, u_t) / S
+    dae = {"t": tt, "x": z, "p": m.c, "u": uk, "ode": ode}
     grid = [dt * k for k in range(1, n_out + 1)]
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps,
             "newton_scheme": "direct", "show_eval_warnings": False}
@@ -281,8 +287,10 @@ def _fast(params, t, x0, inputs, S, c, rtol, atol, max_steps, progress, chunks, 
     while k < n_total:
         m = min(per, n_total - k)
         F = _cvodes(params.load_model, m, dt, rtol, atol, max_steps)
-        tm = t[k] + dt * (np.arange(m) + 0.5)
-        Um = inputs.at(tm).T  # value at the middle of each output interval
+        ta = t[k:k + m + 1]
+        ua = inputs.at(ta)  # (m+1, 3) input at the output points
+        Um = np.vstack([ua[:-1].T, (np.diff(ua, axis=0) / dt).T,
+                        (dt * np.arange(m))[None, :]])
         t0 = time.perf_counter()
         try:
             r = F(x0=z, p=c, u=Um)

@@ -1,0 +1,405 @@
+"""Describing functions (Ch. 5.1, Eq. 29, App. A) and the limit-cycle analysis (Ch. 5-6).
+
+Nonlinearities (input: deviation of the saturated quantity from the operating point):
+
+* :class:`Saturation` with limits ``lo < 0 < hi`` and slope ``k``. The symmetric form is
+  Eq. 29; the biased (asymmetric) form is exact for a zero-mean sinusoid: the sine coefficient
+  of the first harmonic is the mean of the two symmetric ones, N = [N_29(A; hi) + N_29(A; −lo)]/2
+  (the operating point is not centred between the stops);
+* :class:`DeadZone` (closed-centre valve, Ch. 8);
+* :class:`StaticNonlinearity`: any static odd nonlinearity, first harmonic by quadrature.
+
+A limit cycle of the positive loop (Ch. 5.2) solves G(jω) N(A) = 1. N is real here, so
+:func:`analyze` finds every ω where Im G(jω) = 0 by bracketing and Brent's method on a dense
+logarithmic grid, keeps those where 1/Re G(jω) is a value N takes, and solves for A. Its
+stability follows Loeb's criterion (equivalent to the encirclement rule of Ch. 5.1, Slotine &
+Li): the quasi-linear loop gain N(A) is applied to the linear model and the eigenvalue pair
+near jω* must move into the left half plane when A grows.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .errors import LspumpError
+from .loop import LoopTransfer
+
+
+def _sat_sym(A: np.ndarray, a: float, k: float) -> np.ndarray:
+    """Eq. 29: N(A) = 2k/π [asin(a/A) + (a/A) sqrt(1 − a²/A²)] for A > a, else k."""
+    A = np.asarray(A, dtype=float)
+    r = np.clip(a / np.maximum(A, 1e-300), 0.0, 1.0)
+    return np.where(A <= a, k, 2 * k / np.pi * (np.arcsin(r) + r * np.sqrt(1 - r * r)))
+
+
+@dataclass(frozen=True)
+class Saturation:
+    """Saturation of a deviation: output k·clip(x, lo, hi) (lo < 0 < hi) [units of x]."""
+
+    lo: float
+    hi: float
+    k: float = 1.0
+    symmetric: bool = False
+
+    def __post_init__(self):
+        if not (self.lo < 0 < self.hi) or not math.isfinite(self.lo + self.hi):
+            raise LspumpError(f"saturation limits must satisfy lo < 0 < hi, got ({self.lo}, "
+                              f"{self.hi}): the operating point lies outside its stops")
+        if not self.k > 0:
+            raise LspumpError(f"saturation slope k must be > 0, got {self.k}")
+
+    @classmethod
+    def centered(cls, a: float, k: float = 1.0) -> "Saturation":
+        """The symmetric saturation of Eq. 29 with linear range a."""
+        return cls(-a, a, k, True)
+
+    @property
+    def a_min(self) -> float:
+        return min(self.hi, -self.lo)
+
+    def __call__(self, x):
+        return self.k * np.clip(x, self.lo, self.hi)
+
+    def N(self, A):
+        """Describing function N(A) (real, 0 < N <= k)."""
+        if self.symmetric:
+            return _sat_sym(A, self.hi, self.k)
+        return 0.5 * (_sat_sym(A, self.hi, self.k) + _sat_sym(A, -self.lo, self.k))
+
+    def derivative(self, x):
+        return np.where((x > self.lo) & (x < self.hi), self.k, 0.0)
+
+    @property
+    def label(self) -> str:
+        form = "symmetric (Eq. 29)" if self.symmetric else "biased"
+        return f"saturation, {form}, limits [{self.lo:.4g}, {self.hi:.4g}], slope {self.k:g}"
+
+
+@dataclass(frozen=True)
+class DeadZone:
+    """Dead zone of half-width ``delta`` and slope ``k`` (closed-centre spool, Ch. 8)."""
+
+    delta: float
+    k: float = 1.0
+
+    def __post_init__(self):
+        if not self.delta > 0 or not self.k > 0:
+            raise LspumpError("dead zone needs delta > 0 and k > 0")
+
+    @property
+    def a_min(self) -> float:
+        return self.delta
+
+    def __call__(self, x):
+        x = np.asarray(x, dtype=float)
+        return self.k * np.sign(x) * np.maximum(np.abs(x) - self.delta, 0.0)
+
+    def N(self, A):
+        """N(A) = k [1 − (2/π)(asin(δ/A) + (δ/A) sqrt(1 − δ²/A²))] for A > δ, else 0."""
+        return self.k - _sat_sym(A, self.delta, self.k)
+
+    def derivative(self, x):
+        return np.where(np.abs(x) > self.delta, self.k, 0.0)
+
+    @property
+    def label(self) -> str:
+        return f"dead zone, half-width {self.delta:.4g}, slope {self.k:g}"
+
+
+@dataclass(frozen=True)
+class StaticNonlinearity:
+    """Any static nonlinearity ``fn``; N(A) is the first-harmonic sine coefficient over A
+    (App. A), computed by the trapezoidal rule on ``n`` points (spectrally accurate)."""
+
+    fn: Callable
+    n: int = 4096
+    a_min: float = 0.0
+    label: str = "static nonlinearity"
+
+    def __call__(self, x):
+        return self.fn(np.asarray(x, dtype=float))
+
+    def N(self, A):
+        A = np.atleast_1d(np.asarray(A, dtype=float))
+        th = np.linspace(0, 2 * np.pi, self.n, endpoint=False)
+        s = np.sin(th)
+        w = self.fn(A[:, None] * s[None, :])
+        b1 = 2.0 * (w * s[None, :]).mean(axis=1)
+        out = b1 / A
+        return out if out.size > 1 else out[0]
+
+    def derivative(self, x, h=1e-7):
+        x = np.asarray(x, dtype=float)
+        return (self.fn(x + h) - self.fn(x - h)) / (2 * h)
+
+
+# ---------------------------------------------------------------------- analysis results
+@dataclass(frozen=True)
+class Intersection:
+    """One solution of G(jω) N(A) = 1."""
+
+    omega: float  # rad/s
+    amplitude: float  # units of the saturated quantity (m)
+    N: float
+    stable: bool  # Loeb criterion
+    encircled: bool  # thesis rule: point 1/N(A+) encircled by G(jω)
+
+    @property
+    def frequency_hz(self) -> float:
+        return self.omega / (2 * math.pi)
+
+    def to_json(self) -> dict:
+        return {"omega": self.omega, "frequency_hz": self.frequency_hz,
+                "amplitude": self.amplitude, "N": self.N, "stable": self.stable,
+                "encircled": self.encircled}
+
+
+@dataclass
+class DescribingFunctionAnalysis:
+    """Result of :func:`analyze`: G(s), N(A), intersections, Nyquist and filtering verdicts."""
+
+    G: LoopTransfer
+    nonlinearity: object
+    intersections: list[Intersection]
+    open_loop_rhp_poles: int
+    closed_loop_stable: bool  # Nyquist verdict for the unsaturated loop (N = k)
+    closed_loop_stable_eig: bool  # eigenvalues of the full Jacobian
+    filtering: dict
+    omega_grid: np.ndarray = field(repr=False)
+    G_grid: np.ndarray = field(repr=False)
+
+    @property
+    def case(self) -> str:
+        return self.G.case
+
+    def to_json(self) -> dict:
+        return {"case": self.case, "saturated_state": self.G.state,
+                "routed_entries": [f"df{r[1:]}/d{self.G.state}" for r in self.G.routed],
+                "nonlinearity": self.nonlinearity.label, "G": self.G.to_json(),
+                "G_zpk": self.G.zpk_string(),
+                "open_loop_rhp_poles": self.open_loop_rhp_poles,
+                "closed_loop_stable": self.closed_loop_stable,
+                "closed_loop_stable_eigenvalues": self.closed_loop_stable_eig,
+                "intersections": [i.to_json() for i in self.intersections],
+                "filtering": self.filtering}
+
+    def summary(self) -> str:
+        lines = [f"{self.case} saturation ({self.G.state}); G(s) = {self.G.zpk_string()}",
+                 f"  open-loop RHP poles: {self.open_loop_rhp_poles}; closed loop (Nyquist) "
+                 f"stable: {self.closed_loop_stable}; eigenvalues agree: "
+                 f"{self.closed_loop_stable == self.closed_loop_stable_eig}",
+                 f"  nonlinearity: {self.nonlinearity.label}"]
+        if not self.intersections:
+            lines.append("  no intersection: no limit cycle predicted")
+        for i in self.intersections:
+            lines.append(f"  intersection: ω = {i.omega:.4g} rad/s ({i.frequency_hz:.4g} Hz), "
+                         f"A = {i.amplitude:.4g}, N = {i.N:.4g}, "
+                         f"{'stable' if i.stable else 'unstable'} limit cycle")
+        f = self.filtering
+        lines.append(f"  filtering hypothesis {'holds' if f['holds'] else 'VIOLATED'}: "
+                     + ", ".join(f"{k} = {v:.3g}" for k, v in f.items()
+                                 if isinstance(v, float)))
+        return "\n".join(lines)
+
+    def plot_nyquist(self, ax=None):
+        """The thesis's picture (Figs. 42-44, 47, 50): −G(jω) and −1/N(A)."""
+        from .plotting import _plt
+
+        plt = _plt()
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 5))
+        g = -self.G_grid
+        ax.plot(g.real, g.imag, lw=0.8, label="−G(jω)")
+        ax.plot(g.real, -g.imag, lw=0.5, ls=":", color="C0")
+        A = np.geomspace(max(self.nonlinearity.a_min, 1e-12) * 1.0001,
+                         max(self.nonlinearity.a_min, 1e-12) * 1e3, 400)
+        n = np.asarray(self.nonlinearity.N(A), dtype=float)
+        ok = n > 0
+        ax.plot(-1 / n[ok], np.zeros(ok.sum()), lw=2.5, color="C3", label="−1/N(A)")
+        for i in self.intersections:
+            ax.plot([-1 / i.N], [0], "ko")
+            ax.annotate(f"{i.omega:.3g} rad/s", (-1 / i.N, 0), textcoords="offset points",
+                        xytext=(5, 8))
+        lim = max(3.0, 2 * max([1 / i.N for i in self.intersections], default=1.0))
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.axhline(0, color="k", lw=0.3)
+        ax.axvline(0, color="k", lw=0.3)
+        ax.set_xlabel("Re")
+        ax.set_ylabel("Im")
+        ax.set_title(f"{self.case} case: Nyquist of −G(jω) and −1/N(A)")
+        ax.legend(fontsize=8)
+        return ax.figure
+
+    def plot_bode(self):
+        """Bode diagram of G(s) (Figs. 53-54) with ω* and its harmonics marked."""
+        from .plotting import _plt
+
+        plt = _plt()
+        fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6.5, 5))
+        a1.semilogx(self.omega_grid, 20 * np.log10(np.abs(self.G_grid) + 1e-300), lw=0.8)
+        a2.semilogx(self.omega_grid, np.degrees(np.unwrap(np.angle(self.G_grid))), lw=0.8)
+        for i in self.intersections:
+            for k, ls in ((1, "-"), (3, "--"), (5, ":")):
+                a1.axvline(k * i.omega, color="C3", ls=ls, lw=0.7)
+        a1.set_ylabel("|G| [dB]")
+        a2.set_ylabel("phase [deg]")
+        a2.set_xlabel("ω [rad/s]")
+        a1.set_title(f"Bode of G(s), {self.case} case")
+        fig.tight_layout()
+        return fig
+
+    def plot_N(self):
+        """N(A) against A (Figs. 39-40)."""
+        from .plotting import _plt
+
+        plt = _plt()
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        a0 = max(self.nonlinearity.a_min, 1e-12)
+        A = np.geomspace(a0 * 0.2, a0 * 50, 400)
+        ax.semilogx(A, self.nonlinearity.N(A))
+        ax.set_xlabel("amplitude A")
+        ax.set_ylabel("N(A)")
+        ax.set_title(self.nonlinearity.label, fontsize=9)
+        fig.tight_layout()
+        return fig
+
+
+# ---------------------------------------------------------------------- numerics
+def frequency_grid(G: LoopTransfer, w_min: float = 1e-2, w_max: float = 1e6,
+                   n: int = 6000) -> np.ndarray:
+    """Log grid refined around every lightly damped pole and zero (so no resonance is missed)."""
+    w = [np.geomspace(w_min, w_max, n)]
+    for r in np.concatenate([G.poles, G.zeros]):
+        wi, si = abs(r.imag), abs(r.real)
+        if wi > w_min:
+            half = max(20 * si, 1e-3 * wi)
+            w.append(np.linspace(max(w_min, wi - half), min(w_max, wi + half), 801))
+    return np.unique(np.concatenate(w))
+
+
+def winding_number(G: LoopTransfer, point: complex, w: np.ndarray, Gw: np.ndarray) -> int:
+    """Counter-clockwise encirclements of ``point`` by G(jω), ω from −∞ to ∞."""
+    d = Gw - point
+    ph = np.unwrap(np.angle(d))
+    total = 2 * (ph[-1] - ph[0])  # conjugate symmetry: (−∞, 0) mirrors (0, ∞)
+    # closing contributions: G(±j∞) = 0 is a single point; G(0) is real, so no gaps
+    return int(round(total / (2 * np.pi)))
+
+
+def nyquist_closed_loop_stable(G: LoopTransfer, gain: float, w, Gw) -> bool:
+    """Positive loop with gain: closed-loop poles solve 1 − gain·G = 0; Z = P − N_ccw(1/gain)."""
+    P = G.open_loop_rhp_poles
+    Nccw = winding_number(G, 1.0 / gain, w, Gw)
+    return (P - Nccw) == 0
+
+
+def filtering_metrics(G: LoopTransfer, omega_star: float | None, w, Gw, *,
+                      harmonic_limit: float = 0.2, peak_limit: float = 0.5) -> dict:
+    """The filtering hypothesis (Ch. 6.2) as numbers.
+
+    ``harmonic_3``, ``harmonic_5``: |G(j k ω*)| / |G(j ω*)|; ``peak_ratio``: the largest
+    resonant peak of |G| above ω* relative to |G(j ω*)|; ``peak_to_dc``: the same peak
+    relative to the low-frequency gain |G(j0)|. The hypothesis holds when both harmonics are
+    below ``harmonic_limit`` and the peak ratio below ``peak_limit``. Without an intersection,
+    ω* is taken where |G| is largest below the first resonance.
+    """
+    mag = np.abs(Gw)
+    g0 = abs(G.freqresp(np.array([0.0]))[0])
+    if omega_star is None:
+        omega_star = float(w[np.argmax(mag * (w < 0.5 * _first_resonance(w, mag)))])
+        if omega_star <= w[0]:
+            omega_star = float(w[np.argmax(mag)])
+    gs = abs(G.freqresp(np.array([omega_star]))[0])
+    h3 = abs(G.freqresp(np.array([3 * omega_star]))[0]) / gs
+    h5 = abs(G.freqresp(np.array([5 * omega_star]))[0]) / gs
+    above = w > 1.5 * omega_star
+    peaks = [i for i in range(1, mag.size - 1)
+             if above[i] and mag[i] >= mag[i - 1] and mag[i] >= mag[i + 1]]
+    peak = max((mag[i] for i in peaks), default=0.0)
+    out = {"omega_star": float(omega_star), "harmonic_3": float(h3), "harmonic_5": float(h5),
+           "peak_ratio": float(peak / gs), "peak_to_dc": float(peak / g0) if g0 > 0 else math.inf,
+           "peak_omega": float(w[peaks[int(np.argmax([mag[i] for i in peaks]))]]) if peaks else None}
+    out["holds"] = bool(h3 < harmonic_limit and h5 < harmonic_limit and peak / gs < peak_limit)
+    return out
+
+
+def _first_resonance(w, mag):
+    for i in range(1, mag.size - 1):
+        if mag[i] > mag[i - 1] and mag[i] > mag[i + 1] and mag[i] > 1.5 * mag[0]:
+            return w[i]
+    return w[-1]
+
+
+def _loeb_stable(G: LoopTransfer, nl, A: float, omega: float) -> bool:
+    """Loeb: with a slightly larger amplitude the mode near jω must decay (Re < 0)."""
+    lam_hi = G.closed_loop_poles(float(nl.N(A * 1.02)))
+    lam_lo = G.closed_loop_poles(float(nl.N(A * 0.98)))
+    near_hi = lam_hi[np.argmin(np.abs(lam_hi - 1j * omega))]
+    near_lo = lam_lo[np.argmin(np.abs(lam_lo - 1j * omega))]
+    return bool(near_hi.real < 0 and near_lo.real > 0 or near_hi.real < near_lo.real
+                and near_hi.real < 0)
+
+
+def analyze(G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2,
+            w_max: float = 1e6) -> DescribingFunctionAnalysis:
+    """Describing-function analysis of the positive loop G(s) with ``nonlinearity``.
+
+    Returns every intersection of G(jω) with 1/N(A) (possibly none), the predicted amplitude
+    [units of the saturated quantity] and frequency, and the limit cycle's stability.
+    """
+    w = frequency_grid(G, w_min, w_max)
+    Gw = G.freqresp(w)
+    im = Gw.imag
+    out: list[Intersection] = []
+    A_hi = max(nonlinearity.a_min, 1e-12) * 1e6
+    N_max = float(nonlinearity.N(max(nonlinearity.a_min, 1e-12) * 0.5)) if nonlinearity.a_min \
+        else float(nonlinearity.N(1e-9))
+    for i in np.nonzero(np.sign(im[:-1]) * np.sign(im[1:]) < 0)[0]:
+        wi = brentq(lambda x: G.freqresp(np.array([x]))[0].imag, w[i], w[i + 1], xtol=1e-12,
+                    rtol=1e-12)
+        g = G.freqresp(np.array([wi]))[0].real
+        if g <= 0:
+            continue
+        n_star = 1.0 / g
+        if not (n_star < N_max):
+            continue  # would need N above its maximum (the small-signal gain)
+        a_lo = max(nonlinearity.a_min, 1e-15)
+        try:
+            A = brentq(lambda a: float(nonlinearity.N(a)) - n_star, a_lo, A_hi, xtol=1e-15,
+                       rtol=1e-12)
+        except ValueError:
+            continue
+        stable = _loeb_stable(G, nonlinearity, A, wi)
+        enc = winding_number(G, 1.0 / float(nonlinearity.N(A * 1.02)), w, Gw) != 0
+        out.append(Intersection(float(wi), float(A), float(n_star), stable, enc))
+    k = N_max
+    cl = nyquist_closed_loop_stable(G, k, w, Gw)
+    eig_stable = bool(np.all(np.linalg.eigvals(G.A + k * G.B @ G.C).real < 0))
+    filt = filtering_metrics(G, out[0].omega if out else None, w, Gw)
+    return DescribingFunctionAnalysis(G, nonlinearity, out, G.open_loop_rhp_poles, cl,
+                                      eig_stable, filt, w, Gw)
+
+
+def saturation_for(G: LoopTransfer, *, form: str = "biased") -> Saturation:
+    """The saturation of G's quantity from the physical limits around the operating point.
+
+    Actuator: stops at 0 and y_max around x6o. Spool: travel x_null ± spool_travel around x4o.
+    ``form="symmetric"`` uses Eq. 29 with the range to the nearer limit.
+    """
+    p = G.op.params
+    x = G.op.as_dict()[G.state]
+    if G.state == "x6":
+        lo, hi = 0.0 - x, p.y_max - x
+    else:
+        lo, hi = p.x4_min - x, p.x4_max - x
+    if form == "symmetric":
+        return Saturation.centered(min(hi, -lo)) if lo < 0 < hi else Saturation(lo, hi)
+    if form != "biased":
+        raise LspumpError(f"form must be 'biased' or 'symmetric', got {form!r}")
+    return Saturation(lo, hi)

@@ -1,0 +1,165 @@
+"""Loop breaking: the SISO linear element G(s) seen by a saturated quantity (Ch. 5.2, Eq. 32).
+
+The thesis moves the Jacobian entries that route the saturated state (x6 for the actuator
+case, x4 for the PDFCV case) into an input matrix B, zeroes them in A, and takes that state
+as the output (C = e_k): G(s) = C (sI − A')⁻¹ B (Eq. 32). Which entries are moved decides
+G(s). NOTES.md item 7: Eq. 31's denominator keeps the actuator dynamics and Eq. 30's keeps the
+spool stiffness pair, so only the path *through the saturated quantity* was moved:
+
+* actuator case: ∂f1/∂x6 (swash angle → pump flow, Eq. 5);
+* spool case: ∂f2/∂x4 (metering area → control flow, Eq. 9).
+
+``routing="column"`` moves the whole column instead (the thesis's text description).
+
+Sign convention: the loop is *positive* feedback (Ch. 5.2): closing u = y gives A' + B C = A,
+so 1 − G(s) = 0 at the eigenvalues of A, and a limit cycle solves G(jω) N(A) = 1. The
+thesis's plots show −G(jω) against −1/N(A), the textbook negative-feedback picture.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import model
+from .errors import LspumpError
+from .operating_point import OperatingPoint
+
+CASES = {"actuator": ("x6", {"motor": ["x1"], "testbed": ["x1"]}),
+         "spool": ("x4", {"motor": ["x2"], "testbed": ["x2"]})}
+
+
+@dataclass(frozen=True)
+class LoopTransfer:
+    """G(s) of one saturation case: state space (A', B, C, 0) and its zpk form."""
+
+    case: str
+    state: str
+    routed: tuple[str, ...]  # rows whose entry in the state's column went into B
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    op: OperatingPoint
+
+    @property
+    def ss(self):
+        import control
+
+        return control.ss(self.A, self.B, self.C, np.zeros((1, 1)))
+
+    @property
+    def poles(self) -> np.ndarray:
+        return _sort(np.linalg.eigvals(self.A))
+
+    @property
+    def zeros(self) -> np.ndarray:
+        import control
+
+        return _sort(np.asarray(control.zeros(self.ss), dtype=complex))
+
+    @property
+    def gain(self) -> float:
+        """zpk gain k: G(s) = k Π(s − z) / Π(s − p), from G evaluated at a regular point."""
+        s0 = 1j * 1e3 + 1.0
+        num = np.prod(s0 - self.zeros)
+        den = np.prod(s0 - self.poles)
+        return float((self.freqresp(np.array([s0]), s=True)[0] * den / num).real)
+
+    @property
+    def tf(self):
+        """A :class:`control.TransferFunction` built from the zpk form (well conditioned)."""
+        import control
+
+        return control.zpk(self.zeros, self.poles, self.gain)
+
+    def freqresp(self, w: np.ndarray, s: bool = False) -> np.ndarray:
+        """G(jω) for an array of ω [rad/s] (or G(s) for complex s with ``s=True``), evaluated
+        by a modal decomposition of A' (fast for 10⁵ frequencies)."""
+        lam, V = np.linalg.eig(self.A)
+        Vi = np.linalg.solve(V, self.B[:, 0])
+        cv = self.C[0] @ V
+        sv = np.asarray(w, dtype=complex) if s else 1j * np.asarray(w, dtype=float)
+        return ((cv * Vi)[None, :] / (sv[:, None] - lam[None, :])).sum(axis=1)
+
+    @property
+    def open_loop_rhp_poles(self) -> int:
+        return int(np.sum(self.poles.real > 0))
+
+    def closed_loop_poles(self, gain: float = 1.0) -> np.ndarray:
+        """Poles of the positive loop u = gain·y: eigenvalues of A' + gain·B C."""
+        return _sort(np.linalg.eigvals(self.A + gain * self.B @ self.C))
+
+    def zpk_string(self) -> str:
+        """G(s) printed in the style of Eqs. 30-31."""
+        return f"{self.gain:.4g} {_factors(self.zeros)} / {_factors(self.poles)}"
+
+    def to_json(self) -> dict:
+        return {"gain": self.gain,
+                "zeros": [[float(z.real), float(z.imag)] for z in self.zeros],
+                "poles": [[float(p.real), float(p.imag)] for p in self.poles]}
+
+
+def _sort(v: np.ndarray) -> np.ndarray:
+    v = np.asarray(v, dtype=complex)
+    return v[np.lexsort((v.imag, np.abs(v)))]
+
+
+def _factors(roots: np.ndarray) -> str:
+    out = []
+    used = np.zeros(roots.size, bool)
+    for i, r in enumerate(roots):
+        if used[i]:
+            continue
+        used[i] = True
+        if abs(r.imag) < 1e-9 * max(1.0, abs(r)):
+            out.append(f"(s{'+' if -r.real >= 0 else '-'}{abs(r.real):.4g})")
+        else:
+            for j in range(i + 1, roots.size):
+                if not used[j] and abs(roots[j] - r.conjugate()) < 1e-6 * abs(r):
+                    used[j] = True
+                    break
+            b, c = -2 * r.real, abs(r) ** 2
+            out.append(f"(s^2{'+' if b >= 0 else '-'}{abs(b):.4g}s+{c:.4g})")
+    return "".join(out) or "1"
+
+
+def loop_transfer(op: OperatingPoint, case: str = "actuator", *, routing: str = "thesis",
+                  A: np.ndarray | None = None) -> LoopTransfer:
+    """Build G(s) for a saturation ``case`` at operating point ``op`` (Eq. 32).
+
+    Parameters
+    ----------
+    case : {"actuator", "spool"}
+        Saturated quantity: actuator position x6 (Eq. 31) or PDFCV position x4 (Eq. 30).
+    routing : {"thesis", "column"} or list of state names
+        Which rows of the saturated state's Jacobian column go into B: the NOTES.md item 7
+        default, the whole column, or an explicit list of the rows' state names (``["x1"]``).
+    A : ndarray, optional
+        Jacobian to break (default: exact Jacobian at ``op``; pass the App. B one to compare).
+    """
+    if case not in CASES:
+        raise LspumpError(f"case must be one of {sorted(CASES)}, got {case!r}")
+    p = op.params
+    names = model.state_names(p)
+    state, default_rows = CASES[case]
+    k = names.index(state)
+    J = op.jacobian() if A is None else np.array(A, dtype=float)
+    if routing == "thesis":
+        rows = default_rows[p.load_model]
+    elif routing == "column":
+        rows = [names[i] for i in range(len(names)) if J[i, k] != 0 and i != k - 1]
+    else:
+        rows = list(routing)
+        bad = [r for r in rows if r not in names]
+        if bad:
+            raise LspumpError(f"routing rows {bad} are not states ({', '.join(names)})")
+    Ap = J.copy()
+    B = np.zeros((len(names), 1))
+    for r in rows:
+        i = names.index(r)
+        B[i, 0] = J[i, k]
+        Ap[i, k] = 0.0
+    C = np.zeros((1, len(names)))
+    C[0, k] = 1.0
+    return LoopTransfer(case, state, tuple(rows), Ap, B, C, op)

@@ -1,0 +1,74 @@
+"""CLI contract: command names, JSON keys, exit status 2 with one stderr line."""
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from lspump.cli import app
+
+runner = CliRunner()
+
+
+def run(*args):
+    return runner.invoke(app, list(args))
+
+
+def test_params_list_and_show_json():
+    r = run("params", "list", "--json")
+    assert r.exit_code == 0
+    names = {d["name"] for d in json.loads(r.stdout)}
+    assert "thesis" in names and "appendix-c" in names
+    r = run("params", "show", "thesis", "--json")
+    recs = json.loads(r.stdout)
+    assert all(set(d) == {"key", "value", "unit", "symbol", "description"} for d in recs)
+    byk = {d["key"]: d for d in recs}
+    assert byk["V_L"]["value"] == 0.002 and byk["V_L"]["unit"] == "m^3"
+
+
+def test_simulate_json_contract(tmp_path):
+    out = tmp_path / "run.csv"
+    r = run("simulate", "--params", "thesis", "--t-end", "0.5", "--out", str(out), "--json",
+            "--set", "margin=21bar")
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert set(d) >= {"parameter_set", "t_end", "wall_seconds", "final_state", "window",
+                      "signals", "solver"}
+    assert set(d["final_state"]) == {f"x{i}" for i in range(1, 9)}
+    assert d["window"] == [0.25, 0.5]
+    assert set(d["signals"]) == {f"x{i}" for i in range(1, 9)} | {"swash_angle",
+                                                                  "margin_pressure"}
+    for m in d["signals"].values():
+        assert set(m) == {"min", "max", "mean", "peak_to_peak", "dominant_frequency_hz"}
+    assert out.exists()
+
+
+def test_trim_json_contract():
+    r = run("trim", "--params", "thesis", "--json")
+    d = json.loads(r.stdout)
+    assert d["branch"] == "upper" and d["stable"] is True
+    assert len(d["eigenvalues"]) == 8
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("trim", "--params", "nope"), "unknown parameter set 'nope'"),
+    (("trim", "--set", "bogus=1"), "unknown parameter 'bogus'"),
+    (("trim", "--set", "m_spool=-1"), "m_spool"),
+    (("trim", "--set", "margin=21barr"), "unknown unit"),
+    (("simulate", "--t-end", "-1"), "t_end"),
+    (("params", "show", "thesis", "--set", "V_L"), "KEY=VALUE"),
+])
+def test_errors_exit_2_with_one_line(args, needle):
+    r = run(*args)
+    assert r.exit_code == 2
+    err = r.stderr.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and needle in err[0]
+    assert "Traceback" not in r.output
+
+
+def test_no_half_written_output(tmp_path):
+    bad = tmp_path / "missing" / "run.parquet"
+    r = run("simulate", "--t-end", "0.1", "--out", str(bad))
+    assert r.exit_code == 2 and not bad.exists()
+    r = run("simulate", "--t-end", "0.1", "--out", str(tmp_path / "run.xlsx"))
+    assert r.exit_code == 2 and list(tmp_path.iterdir()) == []

@@ -1,0 +1,152 @@
+"""Simulation: settling on the trimmed point, fast path against the reference path,
+results API, inputs, errors."""
+
+import numpy as np
+import pytest
+
+from lspump import operating_point as O
+from lspump import parameters as P
+from lspump.errors import LspumpError
+from lspump.inputs import Inputs, Signal
+from lspump.signals import dominant_frequency
+from lspump.simulate import STATE_SCALE, simulate
+
+
+@pytest.fixture(scope="module")
+def thesis_run():
+    return simulate(P.load("thesis"), t_end=5.0, parameter_set="thesis")
+
+
+def test_thesis_from_rest_settles_on_trimmed_point(thesis_run):
+    """Ch. 4.2: a 5 s run from rest reaches the operating point; tail average vs Newton."""
+    res = thesis_run
+    op = O.trim(res.params)
+    tail = res.x[res.t >= 4.5].mean(axis=0)
+    scale = np.array([STATE_SCALE[n] for n in res.state_names])
+    rel = np.abs(tail - op.state) / np.maximum(np.abs(op.state), scale)
+    assert rel.max() < 1e-4, dict(zip(res.state_names, rel))
+
+
+def test_default_initial_state_is_ch41(thesis_run):
+    x0 = thesis_run.x[0]
+    assert x0[3] == pytest.approx(thesis_run.params.x_null)
+    assert np.all(np.delete(x0, 3) == 0)
+
+
+def test_fast_matches_reference_stable_case(thesis_run):
+    """Issue: stable case final state to 1e-6 relative. Positions, pressures and the motor
+    speed are compared relative to their final value; the two velocities, whose final value is
+    zero, relative to their peak magnitude during the run (a relative error of a zero is
+    undefined)."""
+    ref = simulate(P.load("thesis"), t_end=5.0, method="reference")
+    fast = thesis_run
+    names = fast.state_names
+    for i, n in enumerate(names):
+        if n in ("x5", "x7"):
+            denom = np.abs(ref.x[:, i]).max()
+        else:
+            denom = abs(ref.x[-1, i])
+        assert abs(fast.x[-1, i] - ref.x[-1, i]) / denom < 1e-6, n
+
+
+@pytest.mark.parametrize("name,t_end", [("thesis-scenario2", 1.5), ("thesis-scenario3", 2.0)])
+def test_fast_matches_reference_limit_cycles(name, t_end):
+    """Issue: dominant frequency within 1 %, peak-to-peak within 2 % (x1, x4, x6)."""
+    p = P.load(name)
+    fast = simulate(p, t_end=t_end)
+    ref = simulate(p, t_end=t_end, method="reference")
+    w = (t_end / 3, t_end)
+    mf, mr = fast.metrics(["x1", "x4", "x6"], window=w), ref.metrics(["x1", "x4", "x6"], window=w)
+    for s in ("x1", "x4", "x6"):
+        fr, ff = mr[s]["dominant_frequency_hz"], mf[s]["dominant_frequency_hz"]
+        assert ff == pytest.approx(fr, rel=0.01), s
+        assert mf[s]["peak_to_peak"] == pytest.approx(mr[s]["peak_to_peak"], rel=0.02), s
+
+
+def test_scenario3_actuator_hits_both_stops():
+    res = simulate(P.load("thesis-scenario3"), t_end=3.0)
+    x6 = res.signal("x6")[res.t > 1.0]
+    y_max = res.params.y_max
+    assert x6.min() < 1e-4 and x6.max() > y_max - 1e-4
+    # penalty stops: penetration stays tiny (< 0.1 mm)
+    assert x6.min() > -1e-4 and x6.max() < y_max + 1e-4
+
+
+def test_result_frame_units_and_export(tmp_path, thesis_run):
+    df = thesis_run.to_frame()
+    assert "x1 [Pa]" in df and "x6 [m]" in df and "swash_angle [rad]" in df
+    assert "margin_pressure [Pa]" in df and "pump_flow [m^3/s]" in df
+    out = thesis_run.save(tmp_path / "r.parquet")
+    import pandas as pd
+
+    back = pd.read_parquet(out)
+    np.testing.assert_allclose(back["x1 [Pa]"].to_numpy(), thesis_run.x[:, 0])
+    thesis_run.save(tmp_path / "r.csv")
+    with pytest.raises(LspumpError, match="suffix"):
+        thesis_run.save(tmp_path / "r.txt")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv", "r.parquet"]
+
+
+def test_metrics_keys_and_window(thesis_run):
+    m = thesis_run.metrics()
+    assert set(m) == {f"x{i}" for i in range(1, 9)} | {"swash_angle", "margin_pressure"}
+    for v in m.values():
+        assert set(v) == {"min", "max", "mean", "peak_to_peak", "dominant_frequency_hz"}
+        assert v["min"] <= v["mean"] <= v["max"]
+    with pytest.raises(LspumpError, match="window"):
+        thesis_run.metrics(window=(10.0, 11.0))
+
+
+def test_dominant_frequency_closed_form():
+    t = np.linspace(0, 2, 2001)
+    assert dominant_frequency(t, 3 + np.sin(2 * np.pi * 7.3 * t)) == pytest.approx(7.3, rel=2e-3)
+    assert dominant_frequency(t, np.full_like(t, 5.0)) is None
+
+
+def test_plot_writes_figs_16_to_20(tmp_path, thesis_run):
+    figs = thesis_run.plot(tmp_path)
+    assert len(figs) == 5
+    assert len(list(tmp_path.glob("fig*.png"))) == 5
+
+
+def test_progress_callback_monotone():
+    seen = []
+    simulate(P.load("thesis"), t_end=0.2, progress=lambda f, t: seen.append(f), chunks=5)
+    assert seen == sorted(seen) and seen[-1] == pytest.approx(1.0) and len(seen) == 5
+
+
+def test_time_varying_inputs_change_the_flow():
+    p = P.load("thesis")
+    op = O.trim(p)
+    inp = Inputs.from_params(p, A_o=Signal.schedule([(0, p.A_o), (0.5, p.A_o), (0.6, 1.2 * p.A_o)]))
+    res = simulate(p, t_end=2.0, x0=op.state, inputs=inp)
+    assert res.signal("A_o")[-1] == pytest.approx(1.2 * p.A_o)
+    q0, q1 = res.signal("fcv_flow")[0], res.signal("fcv_flow")[-1]
+    assert q1 > 1.1 * q0  # LS pump: flow follows the FCV area at ~constant margin
+
+
+def test_testbed_mode_follows_load_pressure():
+    p = P.load("table2")
+    t = np.array([0.0, 1.0, 1.001, 3.0])
+    pl = np.array([5e6, 5e6, 8e6, 8e6])
+    op = O.trim(p, np.array([p.A_o, p.omega_p, 5e6]))
+    res = simulate(p, t_end=3.0, x0=op.state, inputs=Inputs.from_params(p, p_load=(t, pl)))
+    assert res.x.shape[1] == 6
+    late = res.t > 2.5
+    assert res.signal("margin_pressure")[late].mean() == pytest.approx(2.95e6, rel=0.05)
+
+
+@pytest.mark.parametrize("kw,msg", [({"t_end": -1}, "t_end"), ({"t_end": float("nan")}, "t_end"),
+                                    ({"dt_save": 0}, "dt_save"), ({"method": "rk4"}, "method"),
+                                    ({"x0": [1, 2]}, "x0")])
+def test_bad_simulation_arguments(kw, msg):
+    args = {"t_end": 0.1, **kw}
+    with pytest.raises(LspumpError, match=msg):
+        simulate(P.load("thesis"), **args)
+
+
+def test_bad_input_signal():
+    with pytest.raises(LspumpError, match="strictly increasing"):
+        Signal(np.array([0.0, 1.0, 1.0]), np.array([1.0, 2.0, 3.0]), "p_load")
+    with pytest.raises(LspumpError, match="NaN"):
+        Signal(np.array([0.0, 1.0]), np.array([1.0, np.nan]), "p_load")
