@@ -398,6 +398,12 @@ def saturation_for(G: LoopTransfer, *, form: str = "biased") -> Saturation:
         lo, hi = 0.0 - x, p.y_max - x
     else:
         lo, hi = p.x4_min - x, p.x4_max - x
+    if not lo < 0 < hi:
+        side = "lower" if lo >= 0 else "upper"
+        raise LspumpError(
+            f"the {G.case} case has no linear range: at the operating point {G.state} = "
+            f"{x:.6g} m rests on its {side} stop (limits {x + lo:.6g} .. {x + hi:.6g} m), i.e. "
+            "it is saturated at equilibrium; no describing-function analysis for this case")
     if form == "symmetric":
         return Saturation.centered(min(hi, -lo)) if lo < 0 < hi else Saturation(lo, hi)
     if form != "biased":

@@ -54,9 +54,23 @@ class LoopTransfer:
 
     @property
     def zeros(self) -> np.ndarray:
-        import control
+        """Transmission zeros: finite generalized eigenvalues of the Rosenbrock pencil, with the
+        states scaled to O(1) first (the raw matrices span 1e-3..1e13 and lose the zeros)."""
+        from scipy.linalg import eigvals
 
-        return _sort(np.asarray(control.zeros(self.ss), dtype=complex))
+        from .simulate import STATE_SCALE
+
+        names = model.state_names(self.op.params)
+        T = np.array([STATE_SCALE[n] for n in names])
+        A = self.A * T[None, :] / T[:, None]
+        B = self.B / T[:, None]
+        C = self.C * T[None, :]
+        n = A.shape[0]
+        M = np.block([[A, B], [C, np.zeros((1, 1))]])
+        E = np.block([[np.eye(n), np.zeros((n, 1))], [np.zeros((1, n + 1))]])
+        z = eigvals(M, E)
+        z = z[np.isfinite(z) & (np.abs(z) < 1e12)]
+        return _sort(z)
 
     @property
     def gain(self) -> float:

@@ -1,0 +1,160 @@
+"""Linearization, loop-broken G(s) against Eqs. 30-31, describing functions, Nyquist vs
+eigenvalues, python-control cross-check."""
+
+import math
+
+import control
+import numpy as np
+import pytest
+
+from lspump import describing as D
+from lspump import linearize as Lz
+from lspump import loop as L
+from lspump import operating_point as O
+from lspump import parameters as P
+from lspump.errors import LspumpError
+
+
+@pytest.fixture(scope="module")
+def op1():
+    return O.trim(P.load("thesis"))
+
+
+def quad_roots(b, c):
+    return np.roots([1, b, c])
+
+
+def test_eq31_actuator_case_reproduced(op1):
+    """Eq. 31: gain 3.883e5; poles -91.71, +0.172, s^2+19.95s+113.5, s^2+34.25s+7.729e5,
+    s^2+92.54s+2.543e7; zeros +4471, s^2+14.72s+500.1, s^2+5377s+4.968e7."""
+    G = L.loop_transfer(op1, "actuator")
+    assert G.routed == ("x1",)
+    assert G.gain == pytest.approx(3.883e5, rel=0.01)
+    poles = G.poles
+    for target in [-91.71, *quad_roots(19.95, 113.5)]:  # slow poles: 1 %
+        assert np.min(np.abs(poles - target)) / abs(target) < 0.01
+    for b, c in [(34.25, 7.729e5), (92.54, 2.543e7)]:  # fast pairs: frequency to 0.5 %
+        r = quad_roots(b, c)[0]
+        k = np.argmin(np.abs(np.abs(poles.imag) - abs(r.imag)))
+        assert abs(abs(poles[k].imag) - abs(r.imag)) / abs(r.imag) < 5e-3
+    # the small unstable real pole: thesis +0.172, lspump +0.125 (pinned; see docs/stability.md)
+    rhp = poles[poles.real > 0]
+    assert rhp.size == 1 and rhp[0].real == pytest.approx(0.1248, rel=0.01)
+    zeros = G.zeros
+    assert np.min(np.abs(zeros - quad_roots(14.72, 500.1)[0])) / math.sqrt(500.1) < 0.02
+    rz = zeros[(zeros.real > 0) & (np.abs(zeros.imag) < 1e-6)]
+    assert rz.size == 1 and rz[0].real == pytest.approx(4471, rel=0.05)  # lspump 4620
+    fast = zeros[np.abs(zeros) > 5000]
+    assert np.abs(fast[0]) ** 2 == pytest.approx(4.968e7, rel=0.05)  # lspump 4.80e7
+
+
+def test_eq30_spool_case_pinned(op1):
+    """Eq. 30 is NOT reproduced by the exact model: its slow poles (+15.85,
+    s^2-67.05s+7.721e5) are unstable, lspump's are stable (the printed App. B Jacobian,
+    NOTES item 6, drives that case). What lspump computes is pinned; the spool stiffness
+    pair s^2+200s+2.545e7 agrees."""
+    G = L.loop_transfer(op1, "spool")
+    assert G.routed == ("x2",)
+    poles = G.poles
+    r = quad_roots(200, 2.545e7)[0]
+    assert np.min(np.abs(poles - r)) / abs(r) < 1e-3
+    assert G.open_loop_rhp_poles == 0
+    assert G.gain == pytest.approx(1.289e8, rel=1e-3)
+
+
+@pytest.mark.parametrize("name", ["thesis", "thesis-scenario2", "thesis-scenario3",
+                                  "appendix-c"])
+@pytest.mark.parametrize("case", ["actuator", "spool"])
+def test_positive_loop_closure_gives_jacobian_eigenvalues(name, case):
+    op = O.trim(P.load(name))
+    G = L.loop_transfer(op, case)
+    np.testing.assert_allclose(np.sort_complex(G.closed_loop_poles(1.0)),
+                               np.sort_complex(np.linalg.eigvals(op.jacobian())),
+                               rtol=1e-6, atol=1e-6)
+
+
+@pytest.mark.parametrize("name", ["thesis", "thesis-scenario2", "appendix-c"])
+@pytest.mark.parametrize("case", ["actuator", "spool"])
+def test_nyquist_verdict_agrees_with_eigenvalues(name, case):
+    op = O.trim(P.load(name))
+    G = L.loop_transfer(op, case)
+    w = D.frequency_grid(G)
+    assert D.nyquist_closed_loop_stable(G, 1.0, w, G.freqresp(w)) == op.stable
+
+
+def test_saturation_df_closed_form_and_python_control():
+    sat = D.Saturation.centered(0.5, k=2.0)
+    A = np.array([0.2, 0.5, 1.0, 3.0])
+    assert sat.N(0.2) == 2.0
+    r = 0.5 / 3.0
+    assert sat.N(3.0) == pytest.approx(4 / np.pi * (np.arcsin(r) + r * np.sqrt(1 - r * r)))
+    ref = [control.describing_function(control.saturation_nonlinearity(0.5), a) for a in A]
+    np.testing.assert_allclose(D.Saturation.centered(0.5).N(A), np.real(ref), rtol=1e-6)
+
+
+def test_biased_saturation_equals_numeric_first_harmonic():
+    sat = D.Saturation(-0.3, 0.8, k=1.5)
+    num = D.StaticNonlinearity(lambda x: 1.5 * np.clip(x, -0.3, 0.8))
+    A = np.array([0.1, 0.5, 1.0, 4.0])
+    np.testing.assert_allclose(sat.N(A), num.N(A), rtol=1e-5)
+
+
+def test_dead_zone_df():
+    dz = D.DeadZone(0.2, k=1.0)
+    num = D.StaticNonlinearity(lambda x: np.sign(x) * np.maximum(np.abs(x) - 0.2, 0))
+    A = np.array([0.1, 0.3, 1.0, 10.0])
+    np.testing.assert_allclose(dz.N(A), num.N(A), rtol=1e-4, atol=1e-12)
+    assert dz.N(0.1) == 0.0 and dz.N(1e6) == pytest.approx(1.0, abs=1e-5)
+
+
+def test_intersections_agree_with_python_control():
+    """Scenario 2, spool case: lspump's intersection vs describing_function_response on -G
+    (python-control uses negative feedback: H(jw) = -1/N(A))."""
+    op = O.trim(P.load("thesis-scenario2"))
+    G = L.loop_transfer(op, "spool")
+    sat = D.saturation_for(G, form="symmetric")
+    res = D.analyze(G, sat)
+    stable = [i for i in res.intersections if i.stable]
+    assert len(stable) == 1 and stable[0].omega == pytest.approx(275.5, rel=2e-3)
+    a = sat.hi
+    H = -G.tf
+    amps = np.geomspace(a * 1.001, a * 50, 400)
+    omega = np.geomspace(1, 5000, 4000)
+    resp = control.describing_function_response(H, control.saturation_nonlinearity(a), amps,
+                                                omega, refine=True)
+    ws = [w for _, w in resp.intersections]
+    assert any(abs(w - stable[0].omega) / stable[0].omega < 0.01 for w in ws), ws
+    As = [A for A, w in resp.intersections if abs(w - stable[0].omega) / stable[0].omega < 0.01]
+    assert As[0] == pytest.approx(stable[0].amplitude, rel=0.02)
+
+
+def test_scenario_verdicts():
+    s1a = D.analyze(G := L.loop_transfer(O.trim(P.load("thesis")), "actuator"), D.saturation_for(G))
+    assert s1a.intersections == []  # thesis Fig. 42: no intersection
+    s2a = D.analyze(G := L.loop_transfer(O.trim(P.load("thesis-scenario2")), "actuator"),
+                    D.saturation_for(G))
+    assert s2a.intersections == []  # thesis: 278 rad/s; not reproduced (docs/stability.md)
+    with pytest.raises(LspumpError, match="no linear range"):
+        D.saturation_for(L.loop_transfer(O.trim(P.load("thesis-scenario3")), "spool"))
+
+
+def test_filtering_metrics_spool_case_flags_violation():
+    G = L.loop_transfer(O.trim(P.load("thesis-scenario2")), "spool")
+    res = D.analyze(G, D.saturation_for(G))
+    f = res.filtering
+    assert {"harmonic_3", "harmonic_5", "peak_ratio", "holds"} <= set(f)
+    assert f["holds"] is False
+
+
+def test_linearize_statespace_and_appendix_b_table(op1):
+    lin = Lz.linearize(op1.params, op1)
+    ss = lin.to_statespace()
+    assert ss.nstates == 8 and ss.ninputs == 2 and ss.noutputs == 10
+    np.testing.assert_allclose(np.sort_complex(ss.poles()), np.sort_complex(op1.eigenvalues),
+                               rtol=1e-8)
+    tab = Lz.jacobian_comparison(op1.params, op1)
+    row = tab.set_index("entry")
+    assert row.loc["df1/dx6", "rel_diff"] < 1e-3  # unchanged entries agree
+    assert row.loc["df5/dx4", "rel_diff"] < 1e-3
+    assert row.loc["df2/dx1", "rel_diff"] > 0.5  # x4o in place of the opening
+    assert "K_SVA" in row.loc["df5/dx1", "reason"]
