@@ -9,7 +9,6 @@ with eigenvalues, one warm describing-function analysis and the memory of a 60 s
 from __future__ import annotations
 
 import argparse
-import resource
 import subprocess
 import sys
 import time
@@ -81,7 +80,6 @@ def main():
                               capture_output=True, text=True, check=True).stdout.split()[-1])
     print(f"60 s run saved at 1 kHz (+ DataFrame): peak RSS {rss / 1024:.0f} MB "
           f"(imports alone {base / 1024:.0f} MB)")
-    del resource
 
 
 if __name__ == "__main__":

@@ -59,7 +59,7 @@ def test_both_branches_covered():
        st.floats(0.5, 1.5), st.floats(0.2, 0.8), st.floats(0.05, 0.95))
 def test_exact_jacobian_random_states_both_branches(dx4, f1, f2, f6):
     p = P.load("thesis")
-    x = np.array([1.2e7 * f1, 1.2e7 * f1 * f2, 1.0e7 * f1 * 0.8, p.x_null + dx4, 1e-3, 
+    x = np.array([1.2e7 * f1, 1.2e7 * f1 * f2, 1.0e7 * f1 * 0.8, p.x_null + dx4, 1e-3,
                   p.y_max * f6, -2e-3, 30.0])
     u = M.default_inputs(p)
     assert_jac_close(M.jacobian(p, x, u), fd_jacobian(p, x, u), SCALE)

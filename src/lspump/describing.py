@@ -371,7 +371,7 @@ def analyze(G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2,
             continue  # would need N above its maximum (the small-signal gain)
         a_lo = max(nonlinearity.a_min, 1e-15)
         try:
-            A = brentq(lambda a: float(nonlinearity.N(a)) - n_star, a_lo, A_hi, xtol=1e-15,
+            A = brentq(lambda a, n=n_star: float(nonlinearity.N(a)) - n, a_lo, A_hi, xtol=1e-15,
                        rtol=1e-12)
         except ValueError:
             continue

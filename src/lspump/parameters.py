@@ -18,11 +18,12 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
+
+import tomllib
 
 from .errors import LspumpError
 from .units import canonical_unit, parse_quantity, to_si
