@@ -163,6 +163,15 @@ def _newton(p: Parameters, x0: np.ndarray, u: np.ndarray, *, tol: float = 1e-12,
     return x, nrm, max_iter
 
 
+def _load_state(p: Parameters, q: float, p_load: float) -> tuple[float, float]:
+    """Load pressure and motor speed that pass flow q (Eqs. 10, 22 at rest), or the test-bed
+    load pressure input."""
+    if p.load_model == "motor":
+        x8 = q / p.V_m
+        return p.b_m * x8 / p.V_m, x8
+    return p_load, 0.0
+
+
 def _guess_upper(p: Parameters, u: np.ndarray) -> tuple[np.ndarray | None, float]:
     """Closed-form start for the regulating branch (margin ≈ Δp_margin, x4 slightly > x_null).
 
@@ -173,11 +182,7 @@ def _guess_upper(p: Parameters, u: np.ndarray) -> tuple[np.ndarray | None, float
     s2r = math.sqrt(2 / p.rho)
     dp = p.margin
     q = A_o * p.C_d * s2r * math.sqrt(dp)
-    if p.load_model == "motor":
-        x8 = q / p.V_m
-        x3 = p.b_m * x8 / p.V_m
-    else:
-        x3, x8 = p_load, 0.0
+    x3, x8 = _load_state(p, q, p_load)
     x1 = x3 + dp
     a = min(q * p.alpha_max / (p.V_d * w), math.atan(p.y_max / p.L))
     x6 = p.y_max - p.L * math.tan(a)
@@ -199,11 +204,7 @@ def _guess_lower(p: Parameters, u: np.ndarray) -> np.ndarray:
 
     def state_for(dp):
         q = A_o * p.C_d * s2r * math.sqrt(max(dp, 0.0))
-        if p.load_model == "motor":
-            x8 = q / p.V_m
-            x3 = p.b_m * x8 / p.V_m
-        else:
-            x3, x8 = p_load, 0.0
+        x3, x8 = _load_state(p, q, p_load)
         a = min(q * p.alpha_max / (p.V_d * w), amax_geo)
         x6 = p.y_max - p.L * math.tan(a)
         return x3 + dp, x3, x6, x8, a
@@ -234,11 +235,7 @@ def _guess_full_stroke(p: Parameters, u: np.ndarray) -> np.ndarray:
     a = math.atan(p.y_max / p.L)
     q = p.V_d * w * a / p.alpha_max
     dp = (q / max(A_o * p.C_d * math.sqrt(2 / p.rho), 1e-300)) ** 2
-    if p.load_model == "motor":
-        x8 = q / p.V_m
-        x3 = p.b_m * x8 / p.V_m
-    else:
-        x3, x8 = p_load, 0.0
+    x3, x8 = _load_state(p, q, p_load)
     x1 = x3 + dp
     ts = p.C_i * a - p.C_p * x1
     f_stop = x1 * p.A_bias + p.y_p * p.k_1 + ts / p.L - p.P_tank * p.A_control
