@@ -1,0 +1,212 @@
+"""Verification of describing-function predictions by simulation (Ch. 6, Figs. 45-46, 48-49,
+51-52).
+
+For each saturation case two simulations are run from the operating point perturbed by 1/1000
+of each state (the perturbation of Ch. 4.2):
+
+* the *loop simulation*: G(s) in the positive loop with the nonlinearity,
+  ẋ = A' x + B·N(C x) (deviation variables, SciPy BDF with the exact piecewise Jacobian);
+* the *nonlinear simulation*: the full model (fast path).
+
+The saturated quantity's frequency (FFT) and amplitude (peak-to-peak / 2) after the transient
+are compared with the prediction: ``confirmed`` (a sustained oscillation within
+``freq_tol`` of the predicted frequency), ``refuted`` (no sustained oscillation, or another
+frequency), ``oscillation without prediction``, or ``no oscillation, none predicted``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import model
+from .describing import DescribingFunctionAnalysis
+from .errors import SolverError
+from .signals import dominant_frequency
+from .simulate import simulate
+
+
+@dataclass(frozen=True)
+class Measured:
+    """Oscillation measured on the saturated quantity over the last part of a run."""
+
+    sustained: bool
+    frequency_hz: float | None
+    amplitude: float  # peak-to-peak / 2 [units of the saturated quantity]
+    diverged: bool = False
+
+    def to_json(self) -> dict:
+        return {"sustained": self.sustained, "frequency_hz": self.frequency_hz,
+                "amplitude": self.amplitude, "diverged": self.diverged}
+
+
+@dataclass
+class Verification:
+    """Prediction against loop and nonlinear simulations, with verdicts."""
+
+    analysis: DescribingFunctionAnalysis
+    loop: Measured
+    nonlinear: Measured
+    t_loop: np.ndarray = field(repr=False)
+    y_loop: np.ndarray = field(repr=False)
+    t_nl: np.ndarray = field(repr=False)
+    y_nl: np.ndarray = field(repr=False)
+    freq_tol: float = 0.15
+
+    @property
+    def prediction(self):
+        stable = [i for i in self.analysis.intersections if i.stable]
+        return max(stable, key=lambda i: i.amplitude) if stable else None
+
+    def verdict(self, m: Measured) -> str:
+        pred = self.prediction
+        if pred is None:
+            if m.diverged:
+                return "diverges, none predicted"
+            return "oscillation without prediction" if m.sustained else \
+                "no oscillation, none predicted"
+        if m.diverged:
+            return "refuted (diverges)"
+        if not m.sustained or m.frequency_hz is None:
+            return "refuted"
+        err = abs(m.frequency_hz - pred.frequency_hz) / pred.frequency_hz
+        return "confirmed" if err <= self.freq_tol else "refuted"
+
+    def rows(self) -> list[dict]:
+        pred = self.prediction
+        out = []
+        for label, m in (("loop (G(s) + nonlinearity)", self.loop),
+                         ("nonlinear model", self.nonlinear)):
+            row = {"simulation": label, "predicted_hz": pred.frequency_hz if pred else None,
+                   "measured_hz": m.frequency_hz,
+                   "predicted_amplitude": pred.amplitude if pred else None,
+                   "measured_amplitude": m.amplitude, "sustained": m.sustained,
+                   "verdict": self.verdict(m)}
+            if pred and m.frequency_hz:
+                row["frequency_error"] = (m.frequency_hz - pred.frequency_hz) / pred.frequency_hz
+                row["amplitude_error"] = (m.amplitude - pred.amplitude) / pred.amplitude
+            out.append(row)
+        return out
+
+    def to_frame(self):
+        import pandas as pd
+
+        return pd.DataFrame(self.rows())
+
+    def to_json(self) -> dict:
+        return {"case": self.analysis.case, "rows": self.rows(),
+                "loop": self.loop.to_json(), "nonlinear": self.nonlinear.to_json()}
+
+    def plot(self):
+        from .plotting import _plt
+
+        plt = _plt()
+        fig, axes = plt.subplots(2, 1, figsize=(7, 5))
+        st = self.analysis.G.state
+        f = 1e3
+        axes[0].plot(self.t_loop, self.y_loop * f, lw=0.7)
+        axes[0].set_title(f"G(s) in the loop with the nonlinearity: {st} deviation", fontsize=9)
+        axes[1].plot(self.t_nl, self.y_nl * f, lw=0.7, color="C1")
+        axes[1].set_title(f"nonlinear model: {st} deviation from the operating point", fontsize=9)
+        for ax in axes:
+            ax.set_ylabel(f"{st} [mm]")
+            ax.grid(True, alpha=0.3)
+        axes[1].set_xlabel("time [s]")
+        fig.tight_layout()
+        return fig
+
+
+def measure(t: np.ndarray, y: np.ndarray, scale: float, *, tail: float = 0.3) -> Measured:
+    """Oscillation of ``y(t)`` over the last ``tail`` fraction of the run.
+
+    Sustained when the last window's peak-to-peak is at least half the previous window's and
+    above 1e-9 of ``scale`` (a decaying transient shrinks by far more between windows);
+    diverged when it still grows (x1.5) beyond 10 ``scale`` (an unstable mode outside the
+    nonlinearity's reach, as in the thesis's Fig. 52).
+    """
+    n = y.size
+    k = max(8, int(n * tail))
+    last, prev = y[-k:], y[-2 * k:-k]
+    if not np.all(np.isfinite(y)):
+        return Measured(False, None, math.inf, True)
+    p_last, p_prev = float(np.ptp(last)), float(np.ptp(prev))
+    diverged = p_last > 1.5 * p_prev and p_last > 10 * scale
+    sustained = p_last > 1e-9 * scale and p_last >= 0.5 * p_prev and not diverged
+    f = dominant_frequency(t[-k:], last) if (sustained or diverged) else None
+    return Measured(bool(sustained), f, p_last / 2, bool(diverged))
+
+
+def simulate_loop(analysis: DescribingFunctionAnalysis, x0: np.ndarray, t_end: float,
+                  dt: float = 2e-4):
+    """ẋ = A' x + B N(C x) from ``x0`` (deviations) with CVODES (saturation, dead zone) or
+    SciPy BDF (any other static nonlinearity), both with the exact piecewise Jacobian."""
+    from .describing import DeadZone, Saturation
+
+    G, nl = analysis.G, analysis.nonlinearity
+    A, b, c = G.A, G.B[:, 0], G.C[0]
+    t_eval = np.arange(0.0, t_end + dt / 2, dt)
+    S = np.array(_scales(G))
+    if isinstance(nl, (Saturation, DeadZone)):
+        import casadi as ca
+
+        z = ca.SX.sym("z", A.shape[0])
+        x = z * S
+        y = ca.dot(ca.DM(c), x)
+        if isinstance(nl, Saturation):
+            w = nl.k * ca.fmin(nl.hi, ca.fmax(nl.lo, y))
+        else:
+            w = nl.k * (ca.fmax(0, y - nl.delta) + ca.fmin(0, y + nl.delta))
+        ode = (ca.mtimes(ca.DM(A), x) + ca.DM(b) * w) / S
+        F = ca.integrator("loop", "cvodes", {"x": z, "ode": ode}, 0.0, list(t_eval[1:]),
+                          {"abstol": 1e-8, "reltol": 1e-8, "max_num_steps": 10**7})
+        try:
+            Z = np.asarray(F(x0=x0 / S)["xf"]).T * S
+        except RuntimeError as e:
+            raise SolverError(f"loop simulation failed: {str(e).splitlines()[-1]}") from None
+        X = np.vstack([x0[None, :], Z])
+        return t_eval, X @ c
+    from scipy.integrate import solve_ivp
+
+    def f(t, x):
+        return A @ x + b * float(nl(c @ x))
+
+    def jac(t, x):
+        return A + np.outer(b, c) * float(nl.derivative(c @ x))
+
+    sol = solve_ivp(f, (0.0, t_end), x0, method="BDF", jac=jac, t_eval=t_eval, rtol=1e-7,
+                    atol=1e-9 * S)
+    if sol.status != 0:
+        raise SolverError(f"loop simulation failed: {sol.message}")
+    return sol.t, sol.y.T @ c
+
+
+def _scales(G):
+    from .simulate import STATE_SCALE
+
+    return [STATE_SCALE[n] for n in model.state_names(G.op.params)]
+
+
+def verify(analysis: DescribingFunctionAnalysis, *, t_end: float | None = None,
+           perturbation: float = 1e-3, freq_tol: float = 0.15) -> Verification:
+    """Run both simulations and compare with ``analysis``'s prediction.
+
+    ``t_end`` defaults to 40 periods of the predicted frequency (at least 2 s, at most 8 s),
+    or 4 s without a prediction.
+    """
+    G = analysis.G
+    op = G.op
+    stable = [i for i in analysis.intersections if i.stable]
+    if t_end is None:
+        t_end = min(8.0, max(2.0, 40 / stable[0].frequency_hz)) if stable else 4.0
+    dx0 = perturbation * op.state
+    k = model.state_names(op.params).index(G.state)
+    if dx0[k] == 0:
+        dx0[k] = perturbation * _scales(G)[k]
+    span = op.params.y_max if G.state == "x6" else 2 * op.params.spool_travel
+    tl, yl = simulate_loop(analysis, dx0, t_end)
+    res = simulate(op.params, t_end=t_end, x0=op.state + dx0, dt_save=5e-4)
+    ynl = res.signal(G.state) - op.state[k]
+    return Verification(analysis, measure(tl, yl, span), measure(res.t, ynl, span), tl, yl,
+                        res.t, ynl, freq_tol)
