@@ -138,12 +138,14 @@ def test_scenario_verdicts():
         D.saturation_for(L.loop_transfer(O.trim(P.load("thesis-scenario3")), "spool"))
 
 
-def test_filtering_metrics_spool_case_flags_violation():
+def test_filtering_metrics_scenario2_spool_prediction():
     G = L.loop_transfer(O.trim(P.load("thesis-scenario2")), "spool")
     res = D.analyze(G, D.saturation_for(G))
     f = res.filtering
-    assert {"harmonic_3", "harmonic_5", "peak_ratio", "holds"} <= set(f)
-    assert f["holds"] is False
+    assert f["omega_star"] == pytest.approx(275.5, rel=2e-3)  # the stable limit cycle's
+    assert f["harmonic_3"] == pytest.approx(0.0119, rel=0.02)
+    assert f["harmonic_5"] < f["harmonic_3"] < 0.2 and f["peak_ratio"] < 0.1
+    assert f["holds"] is True
 
 
 def test_linearize_statespace_and_appendix_b_table(op1):
@@ -158,3 +160,52 @@ def test_linearize_statespace_and_appendix_b_table(op1):
     assert row.loc["df5/dx4", "rel_diff"] < 1e-3
     assert row.loc["df2/dx1", "rel_diff"] > 0.5  # x4o in place of the opening
     assert "K_SVA" in row.loc["df5/dx1", "reason"]
+
+
+class _Zpk:
+    """Minimal G for filtering_metrics: a printed zpk transfer function."""
+
+    def __init__(self, k, zeros, poles):
+        self.k, self.z, self.poles = k, np.asarray(zeros), np.asarray(poles, dtype=complex)
+
+    def freqresp(self, w):
+        s = 1j * np.asarray(w, float)
+        return np.array([self.k * np.prod(x - self.z) / np.prod(x - self.poles) for x in s])
+
+
+def test_filtering_verdict_on_the_printed_eqs_30_31():
+    """Ch. 6.2: Eq. 30 (PDFCV) violates the hypothesis, Eq. 31 (actuator) satisfies it."""
+    eq30 = _Zpk(-2.655e9, [-311.3, *np.roots([1, 19.87, 578.8]), *np.roots([1, -223.4, 1.112e5])],
+                [-85.52, 15.85, *np.roots([1, 35.65, 379.9]), *np.roots([1, -67.05, 7.721e5]),
+                 *np.roots([1, 200, 2.545e7])])
+    eq31 = _Zpk(3.883e5, [4471, *np.roots([1, 14.72, 500.1]), *np.roots([1, 5377, 4.968e7])],
+                [-91.71, 0.172, *np.roots([1, 19.95, 113.5]), *np.roots([1, 34.25, 7.729e5]),
+                 *np.roots([1, 92.54, 2.543e7])])
+    f30 = D.filtering_metrics(eq30, None)
+    f31 = D.filtering_metrics(eq31, None)
+    assert f30["peak_to_dc"] == pytest.approx(0.287, rel=0.02) and not f30["holds"]
+    assert f31["peak_to_dc"] < 1e-3 and f31["holds"]
+
+
+def test_verification_confirms_scenario2_spool_prediction():
+    from lspump.verification import verify
+
+    G = L.loop_transfer(O.trim(P.load("thesis-scenario2")), "spool")
+    v = verify(D.analyze(G, D.saturation_for(G)))
+    loop_row, nl_row = v.rows()
+    assert loop_row["verdict"] == "confirmed" and nl_row["verdict"] == "confirmed"
+    # loop simulation reproduces the DF prediction closely (frequency 0.1 %, amplitude 2 %)
+    assert abs(loop_row["frequency_error"]) < 1e-3 and abs(loop_row["amplitude_error"]) < 0.02
+    # the nonlinear model: 47.5 Hz (+8 %), amplitude far smaller than predicted
+    assert nl_row["measured_hz"] == pytest.approx(47.51, rel=2e-3)
+
+
+def test_verification_scenario3_actuator_loop_diverges():
+    """Thesis Fig. 52 style: a loop whose unstable mode the saturation cannot reach diverges."""
+    from lspump.verification import verify
+
+    G = L.loop_transfer(O.trim(P.load("thesis-scenario3")), "actuator")
+    v = verify(D.analyze(G, D.saturation_for(G)))
+    assert v.loop.diverged and v.nonlinear.sustained
+    assert v.nonlinear.frequency_hz == pytest.approx(4.585, rel=0.01)
+    assert v.rows()[1]["verdict"] == "oscillation without prediction"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import List, Optional
 
 import typer
@@ -9,6 +10,7 @@ import typer
 
 def register(app: typer.Typer) -> None:
     from .cli import emit_json, load_params, user_errors
+    from .errors import LspumpError
 
     @app.command()
     def linearize(
@@ -60,3 +62,35 @@ def register(app: typer.Typer) -> None:
                 return
             typer.echo(f"{ps.name}: operating point branch {op.branch}")
             typer.echo(res.summary())
+
+    @app.command()
+    def study(
+        scenario: str = typer.Argument(..., help="scenario1 | scenario2 | scenario3 (or a set)"),
+        set_: Optional[List[str]] = typer.Option(None, "--set", help="KEY=VALUE override"),
+        report: Optional[Path] = typer.Option(None, "--report", help="write FILE.html"),
+        t_end: float = typer.Option(6.0, "--t-end", help="NL simulation from rest [s]"),
+        json_out: bool = typer.Option(False, "--json", help="JSON output"),
+    ):
+        """The Ch. 6 chain for both saturation cases, with verification and a report."""
+        from .cli import progress_bar
+        from .parameters import parse_assignments
+        from .report import write_report
+        from .study import run_study
+
+        with user_errors():
+            if report is not None and report.suffix.lower() not in (".html", ".htm"):
+                raise LspumpError(f"--report {report}: use an .html suffix")
+            if report is not None and not report.parent.exists():
+                raise LspumpError(f"--report {report}: folder {report.parent} does not exist")
+            with progress_bar(f"study {scenario}", enabled=not json_out) as cb:
+                st = run_study(scenario, overrides=parse_assignments(set_), t_end=t_end,
+                               progress=(lambda f, what: cb(f)) if cb else None)
+            if report is not None:
+                write_report(st, report)
+            if json_out:
+                emit_json(st.to_json())
+                return
+            typer.echo(st.summary())
+            if report is not None:
+                typer.echo(f"wrote {report}")
+

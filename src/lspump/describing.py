@@ -203,7 +203,7 @@ class DescribingFunctionAnalysis:
         f = self.filtering
         lines.append(f"  filtering hypothesis {'holds' if f['holds'] else 'VIOLATED'}: "
                      + ", ".join(f"{k} = {v:.3g}" for k, v in f.items()
-                                 if isinstance(v, float)))
+                                 if isinstance(v, float) and k != "omega_star"))
         return "\n".join(lines)
 
     def plot_nyquist(self, ax=None):
@@ -299,41 +299,41 @@ def nyquist_closed_loop_stable(G: LoopTransfer, gain: float, w, Gw) -> bool:
     return (P - Nccw) == 0
 
 
-def filtering_metrics(G: LoopTransfer, omega_star: float | None, w, Gw, *,
-                      harmonic_limit: float = 0.2, peak_limit: float = 0.5) -> dict:
+def filtering_metrics(G: LoopTransfer, omega_star: float | None, *,
+                      harmonic_limit: float = 0.2, peak_limit: float = 0.1) -> dict:
     """The filtering hypothesis (Ch. 6.2) as numbers.
 
-    ``harmonic_3``, ``harmonic_5``: |G(j k ω*)| / |G(j ω*)|; ``peak_ratio``: the largest
-    resonant peak of |G| above ω* relative to |G(j ω*)|; ``peak_to_dc``: the same peak
-    relative to the low-frequency gain |G(j0)|. The hypothesis holds when both harmonics are
-    below ``harmonic_limit`` and the peak ratio below ``peak_limit``. Without an intersection,
-    ω* is taken where |G| is largest below the first resonance.
+    Resonances are the lightly damped pole pairs of G (damping ratio < 0.3); their peak is
+    |G| at the pair's frequency. With a predicted ω*: ``harmonic_3``, ``harmonic_5`` =
+    |G(j k ω*)| / |G(j ω*)|, ``peak_ratio`` = largest resonance above ω* over |G(j ω*)|; the
+    hypothesis holds when both harmonics are below ``harmonic_limit`` and the peak ratio below
+    ``peak_limit``. Without a prediction only ``peak_to_dc`` (largest resonance over the
+    low-frequency gain |G(j0)|, the thesis's own check of Figs. 53-54) decides. The default
+    limits: harmonics attenuated by 14 dB, resonances 20 dB below the reference gain. (On the
+    thesis's own Eqs. 30-31 this gives peak_to_dc = 0.29 for the PDFCV case, violated, and
+    1.2e-4 for the actuator case, as Ch. 6.2 concludes.) ``G`` needs only ``poles`` and
+    ``freqresp``.
     """
-    mag = np.abs(Gw)
     g0 = abs(G.freqresp(np.array([0.0]))[0])
-    if omega_star is None:
-        omega_star = float(w[np.argmax(mag * (w < 0.5 * _first_resonance(w, mag)))])
-        if omega_star <= w[0]:
-            omega_star = float(w[np.argmax(mag)])
-    gs = abs(G.freqresp(np.array([omega_star]))[0])
-    h3 = abs(G.freqresp(np.array([3 * omega_star]))[0]) / gs
-    h5 = abs(G.freqresp(np.array([5 * omega_star]))[0]) / gs
-    above = w > 1.5 * omega_star
-    peaks = [i for i in range(1, mag.size - 1)
-             if above[i] and mag[i] >= mag[i - 1] and mag[i] >= mag[i + 1]]
-    peak = max((mag[i] for i in peaks), default=0.0)
-    out = {"omega_star": float(omega_star), "harmonic_3": float(h3), "harmonic_5": float(h5),
-           "peak_ratio": float(peak / gs), "peak_to_dc": float(peak / g0) if g0 > 0 else math.inf,
-           "peak_omega": float(w[peaks[int(np.argmax([mag[i] for i in peaks]))]]) if peaks else None}
-    out["holds"] = bool(h3 < harmonic_limit and h5 < harmonic_limit and peak / gs < peak_limit)
+    res = [abs(p.imag) for p in G.poles
+           if p.imag > 0 and -p.real / abs(p) < 0.3]
+    lo = omega_star * 1.5 if omega_star else 0.0
+    cand = [(abs(G.freqresp(np.array([w]))[0]), w) for w in res if w > lo]
+    peak, w_peak = max(cand, default=(0.0, None))
+    out: dict = {"omega_star": omega_star, "harmonic_3": None, "harmonic_5": None,
+                 "peak_ratio": None, "peak_omega": w_peak,
+                 "peak_to_dc": float(peak / g0) if g0 > 0 else math.inf}
+    if omega_star:
+        gs = abs(G.freqresp(np.array([omega_star]))[0])
+        out["harmonic_3"] = float(abs(G.freqresp(np.array([3 * omega_star]))[0]) / gs)
+        out["harmonic_5"] = float(abs(G.freqresp(np.array([5 * omega_star]))[0]) / gs)
+        out["peak_ratio"] = float(peak / gs)
+        out["holds"] = bool(out["harmonic_3"] < harmonic_limit
+                            and out["harmonic_5"] < harmonic_limit
+                            and out["peak_ratio"] < peak_limit)
+    else:
+        out["holds"] = bool(out["peak_to_dc"] < peak_limit)
     return out
-
-
-def _first_resonance(w, mag):
-    for i in range(1, mag.size - 1):
-        if mag[i] > mag[i - 1] and mag[i] > mag[i + 1] and mag[i] > 1.5 * mag[0]:
-            return w[i]
-    return w[-1]
 
 
 def _loeb_stable(G: LoopTransfer, nl, A: float, omega: float) -> bool:
@@ -381,7 +381,9 @@ def analyze(G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2,
     k = N_max
     cl = nyquist_closed_loop_stable(G, k, w, Gw)
     eig_stable = bool(np.all(np.linalg.eigvals(G.A + k * G.B @ G.C).real < 0))
-    filt = filtering_metrics(G, out[0].omega if out else None, w, Gw)
+    stable_lc = [i for i in out if i.stable]
+    star = max(stable_lc, key=lambda i: i.amplitude).omega if stable_lc else None
+    filt = filtering_metrics(G, star)
     return DescribingFunctionAnalysis(G, nonlinearity, out, G.open_loop_rhp_poles, cl,
                                       eig_stable, filt, w, Gw)
 

@@ -1,0 +1,119 @@
+"""One self-contained HTML report of a :class:`~lspump.study.Study` (figures embedded as PNG,
+no network). The report reads the result objects; figures are drawn here from them."""
+
+from __future__ import annotations
+
+import html
+import os
+import tempfile
+from pathlib import Path
+
+from . import model
+from .errors import LspumpError
+from .plotting import _plt, fig_to_base64
+
+_CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
+table{border-collapse:collapse;margin:0.6em 0}td,th{border:1px solid #bbb;padding:3px 7px;
+font-size:13px;text-align:right}th{background:#eee}td.l,th.l{text-align:left}
+img{max-width:100%}.bad{color:#b00}.ok{color:#070}code{font-size:12px}"""
+
+
+def _table(rows: list[dict], cols: list[str] | None = None) -> str:
+    if not rows:
+        return "<p>(none)</p>"
+    cols = cols or list(rows[0])
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
+    body = []
+    for r in rows:
+        cells = []
+        for c in cols:
+            v = r.get(c)
+            if isinstance(v, float):
+                s = f"{v:.5g}"
+                cls = ""
+            else:
+                s = "-" if v is None else str(v)
+                cls = ' class="l"'
+            cells.append(f"<td{cls}>{html.escape(s)}</td>")
+        body.append("<tr>" + "".join(cells) + "</tr>")
+    return f"<table><tr>{head}</tr>{''.join(body)}</table>"
+
+
+def _img(fig) -> str:
+    plt = _plt()
+    s = f'<img src="data:image/png;base64,{fig_to_base64(fig)}"/>'
+    plt.close(fig)
+    return s
+
+
+def render(study) -> str:
+    """HTML text of the report."""
+    op = study.op
+    parts = [f"<h1>lspump study: {html.escape(study.scenario)} "
+             f"({html.escape(study.parameter_set)})</h1>"]
+    parts.append("<h2>Operating point</h2>")
+    parts.append(f"<p>Branch <b>{op.branch}</b>"
+                 + (f", resting on stop {op.on_stop}" if op.on_stop else "")
+                 + f"; margin {op.margin_pressure:.6g} Pa; linearly "
+                 + ("<span class=ok>stable</span>" if op.stable else "<span class=bad>unstable"
+                                                                     "</span>") + "</p>")
+    parts.append(_table([{"state": n, "value": v, "unit": model.STATE_UNITS[n],
+                          "description": model.STATE_LABELS[n]}
+                         for n, v in op.as_dict().items()]))
+    parts += [f"<p>note: {html.escape(n)}</p>" for n in op.notes]
+    parts.append("<h3>Eigenvalues of the exact Jacobian [rad/s]</h3>")
+    parts.append(_table([{"re": float(e.real), "im": float(e.imag),
+                          "f [Hz]": abs(e.imag) / 6.283185307179586}
+                         for e in op.eigenvalues]))
+    for c in study.cases:
+        parts.append(f"<h2>{c.case.capitalize()} saturation case</h2>")
+        parts.append(f"<p><b>Thesis (Ch. 6):</b> {html.escape(study.thesis.get(c.case, ''))}</p>")
+        if c.analysis is None:
+            parts.append(f"<p class=bad>Not analysed: {html.escape(c.reason or '')}</p>")
+            continue
+        a = c.analysis
+        parts.append(f"<p>G(s) = <code>{html.escape(a.G.zpk_string())}</code></p>")
+        parts.append(f"<p>Routed entries: {', '.join(a.to_json()['routed_entries'])}; "
+                     f"{html.escape(a.nonlinearity.label)}; open-loop RHP poles "
+                     f"{a.open_loop_rhp_poles}; unsaturated closed loop (Nyquist) "
+                     f"{'stable' if a.closed_loop_stable else 'unstable'} (eigenvalues agree: "
+                     f"{a.closed_loop_stable == a.closed_loop_stable_eig})</p>")
+        parts.append("<h3>Intersections of G(jω) with 1/N(A)</h3>")
+        parts.append(_table([i.to_json() for i in a.intersections]))
+        f = a.filtering
+        parts.append("<h3>Filtering hypothesis</h3>")
+        parts.append(_table([{k: v for k, v in f.items()}]))
+        parts.append(_img(a.plot_nyquist()) + _img(a.plot_bode()) + _img(a.plot_N()))
+        if c.verification is not None:
+            parts.append("<h3>Verification by simulation</h3>")
+            parts.append(_table(c.verification.rows()))
+            parts.append(_img(c.verification.plot()))
+    parts.append("<h2>Nonlinear simulation from rest</h2>")
+    parts.append(f"<p><b>Thesis:</b> {html.escape(study.thesis.get('simulation', ''))}</p>")
+    m = study.simulation.metrics(["x1", "x4", "x6", "swash_angle", "margin_pressure"])
+    parts.append(_table([{"signal": k, **v} for k, v in m.items()]))
+    for fig in study.simulation.plot():
+        parts.append(_img(fig))
+    body = "\n".join(parts)
+    return (f"<!doctype html><html><head><meta charset='utf-8'><title>lspump "
+            f"{html.escape(study.scenario)}</title><style>{_CSS}</style></head><body>{body}"
+            "</body></html>")
+
+
+def write_report(study, path: str | os.PathLike) -> Path:
+    """Write the report atomically (no half-written file on failure)."""
+    path = Path(path)
+    if path.suffix.lower() not in (".html", ".htm"):
+        raise LspumpError(f"report {path}: use an .html suffix")
+    if not path.parent.exists():
+        raise LspumpError(f"report {path}: folder {path.parent} does not exist")
+    text = render(study)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except Exception as e:
+        Path(tmp).unlink(missing_ok=True)
+        raise LspumpError(f"could not write {path}: {e}") from None
+    return path
