@@ -72,3 +72,39 @@ def test_no_half_written_output(tmp_path):
     assert r.exit_code == 2 and not bad.exists()
     r = run("simulate", "--t-end", "0.1", "--out", str(tmp_path / "run.xlsx"))
     assert r.exit_code == 2 and list(tmp_path.iterdir()) == []
+
+
+def test_df_json_contract():
+    r = run("df", "--params", "thesis-scenario2", "--case", "spool", "--json")
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert set(d) >= {"case", "G", "open_loop_rhp_poles", "closed_loop_stable",
+                      "intersections", "filtering"}
+    assert set(d["G"]) == {"gain", "zeros", "poles"}
+    assert all(len(z) == 2 for z in d["G"]["poles"])
+    assert {"omega", "frequency_hz", "amplitude", "stable"} <= set(d["intersections"][0])
+    assert "holds" in d["filtering"]
+
+
+def test_df_case_without_linear_range_is_an_error():
+    r = run("df", "--params", "thesis-scenario3", "--case", "spool")
+    assert r.exit_code == 2 and "no linear range" in r.stderr
+
+
+def test_linearize_json():
+    r = run("linearize", "--params", "thesis", "--json", "--compare-appendix-b")
+    d = json.loads(r.stdout)
+    assert len(d["A"]) == 8 and d["inputs"] == ["A_o", "omega_p"]
+    assert any(row["entry"] == "df5/dx1" for row in d["appendix_b_comparison"])
+
+
+def test_study_json_and_report(tmp_path):
+    rep = tmp_path / "s3.html"
+    r = run("study", "scenario3", "--t-end", "1", "--json", "--report", str(rep))
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["operating_point"]["branch"] == "lower"
+    assert "no linear range" in d["cases"][1]["reason"]
+    assert rep.exists()
+    r = run("study", "scenario3", "--report", str(tmp_path / "nope" / "x.html"))
+    assert r.exit_code == 2 and not (tmp_path / "nope").exists()

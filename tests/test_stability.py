@@ -209,3 +209,29 @@ def test_verification_scenario3_actuator_loop_diverges():
     assert v.loop.diverged and v.nonlinear.sustained
     assert v.nonlinear.frequency_hz == pytest.approx(4.585, rel=0.01)
     assert v.rows()[1]["verdict"] == "oscillation without prediction"
+
+
+def test_linear_against_nonlinear_ch42(op1):
+    """Ch. 4.2's three checks with the exact Jacobian: every state matches (the thesis needed
+    hand adjustments of its printed Jacobian)."""
+    from lspump.verification import compare_linear_nonlinear
+
+    cmp = compare_linear_nonlinear(op1, t_end=1.0)
+    rows = {r["state"]: r for r in cmp.rows()}
+    assert all(r["verdict"] == "match" for r in rows.values()), rows
+    assert max(r["transient_nrms"] for r in rows.values()) < 1e-3
+    assert rows["x7"]["slope_rel_diff"] < 1e-4
+
+
+def test_study_and_report(tmp_path):
+    from lspump.report import write_report
+    from lspump.study import run_study
+
+    st = run_study("scenario1", t_end=1.0)
+    d = st.to_json()
+    assert d["parameter_set"] == "thesis" and len(d["cases"]) == 2
+    assert all(c["analysis"]["intersections"] == [] for c in d["cases"])
+    out = write_report(st, tmp_path / "s1.html")
+    text = out.read_text()
+    assert text.count("data:image/png;base64,") >= 8 and "http" not in text.split("<body>")[1]
+    assert "no intersection" in text or "(none)" in text

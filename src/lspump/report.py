@@ -65,6 +65,12 @@ def render(study) -> str:
     parts.append(_table([{"re": float(e.real), "im": float(e.imag),
                           "f [Hz]": abs(e.imag) / 6.283185307179586}
                          for e in op.eigenvalues]))
+    if study.linear_check is not None:
+        parts.append("<h2>Linear against nonlinear (Ch. 4.2, Figs. 34-37)</h2>")
+        parts.append("<p>Both models from the operating point perturbed by 1/1000 of each "
+                     "state; the linear model uses the exact Jacobian.</p>")
+        parts.append(_table(study.linear_check.rows()))
+        parts.append(_img(study.linear_check.plot()))
     for c in study.cases:
         parts.append(f"<h2>{c.case.capitalize()} saturation case</h2>")
         parts.append(f"<p><b>Thesis (Ch. 6):</b> {html.escape(study.thesis.get(c.case, ''))}</p>")

@@ -14,7 +14,7 @@ from .loop import loop_transfer
 from .operating_point import OperatingPoint, trim
 from .parameters import load_set
 from .simulate import SimulationResult, simulate
-from .verification import Verification, verify
+from .verification import LinearComparison, Verification, compare_linear_nonlinear, verify
 
 SCENARIOS = {"scenario1": "thesis", "scenario2": "thesis-scenario2",
              "scenario3": "thesis-scenario3"}
@@ -65,6 +65,7 @@ class Study:
     op: OperatingPoint
     cases: list[CaseResult]
     simulation: SimulationResult
+    linear_check: LinearComparison | None = None
     thesis: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
@@ -73,6 +74,7 @@ class Study:
                 "operating_point": self.op.to_json(self.parameter_set),
                 "cases": [c.to_json() for c in self.cases],
                 "simulation_from_rest": {"t_end": float(self.simulation.t[-1]), "signals": sim},
+                "linear_vs_nonlinear": self.linear_check.rows() if self.linear_check else None,
                 "thesis": self.thesis}
 
     def summary(self) -> str:
@@ -122,7 +124,9 @@ def run_study(scenario: str, *, overrides=None, t_end: float = 6.0,
         a = analyze(G, nl)
         step(0.2 + 0.3 * i, f"{case} case: verification by simulation")
         cases.append(CaseResult(case, a, verify(a)))
+    step(0.6, "linear against nonlinear (Ch. 4.2)")
+    lin = compare_linear_nonlinear(op, t_end=1.0)
     step(0.7, "nonlinear simulation from rest")
     sim = simulate(ps.params, t_end=t_end, parameter_set=ps.name)
     step(1.0, "done")
-    return Study(scenario, ps.name, op, cases, sim, THESIS.get(scenario, {}))
+    return Study(scenario, ps.name, op, cases, sim, lin, THESIS.get(scenario, {}))

@@ -210,3 +210,93 @@ def verify(analysis: DescribingFunctionAnalysis, *, t_end: float | None = None,
     ynl = res.signal(G.state) - op.state[k]
     return Verification(analysis, measure(tl, yl, span), measure(res.t, ynl, span), tl, yl,
                         res.t, ynl, freq_tol)
+
+
+# ---------------------------------------------------------------------- linear vs nonlinear
+@dataclass
+class LinearComparison:
+    """Ch. 4.2 (Figs. 34-37): linear and nonlinear responses to the same small perturbation.
+
+    Per state: the initial slope of both models (the nonlinear right-hand side at the
+    perturbed state against J·δ), the normalised RMS difference over the first oscillations
+    (RMS of the difference over the peak-to-peak of the nonlinear response in that window),
+    and the final-value difference (relative to the same peak-to-peak).
+    """
+
+    t: np.ndarray
+    x_lin: np.ndarray  # deviations, (n, n_x)
+    x_nl: np.ndarray
+    names: tuple[str, ...]
+    slope_lin: np.ndarray
+    slope_nl: np.ndarray
+    t_transient: float
+    tol_slope: float = 0.05
+    tol_transient: float = 0.05
+    tol_final: float = 0.01
+
+    def rows(self) -> list[dict]:
+        out = []
+        win = self.t <= self.t_transient
+        for i, n in enumerate(self.names):
+            a, b = self.x_lin[:, i], self.x_nl[:, i]
+            span = max(float(np.ptp(b[win])), 1e-300)
+            sl = abs(self.slope_lin[i] - self.slope_nl[i]) / max(abs(self.slope_nl[i]), 1e-300)
+            nrms = float(np.sqrt(np.mean((a[win] - b[win]) ** 2)) / span)
+            fin = abs(a[-1] - b[-1]) / span
+            ok = sl < self.tol_slope and nrms < self.tol_transient and fin < self.tol_final
+            out.append({"state": n, "slope_linear": float(self.slope_lin[i]),
+                        "slope_nonlinear": float(self.slope_nl[i]), "slope_rel_diff": float(sl),
+                        "transient_nrms": nrms, "final_diff": float(fin),
+                        "verdict": "match" if ok else "differs"})
+        return out
+
+    def to_frame(self):
+        import pandas as pd
+
+        return pd.DataFrame(self.rows())
+
+    def plot(self):
+        from .plotting import _plt
+
+        plt = _plt()
+        n = len(self.names)
+        fig, axes = plt.subplots((n + 1) // 2, 2, figsize=(10, 2.0 * ((n + 1) // 2)),
+                                 sharex=True)
+        for ax, i in zip(axes.ravel(), range(n)):
+            ax.plot(self.t, self.x_nl[:, i], lw=1.2, label="nonlinear")
+            ax.plot(self.t, self.x_lin[:, i], lw=0.8, ls="--", label="linear")
+            ax.set_title(f"{self.names[i]} deviation [{model.STATE_UNITS[self.names[i]]}]",
+                         fontsize=9)
+            ax.grid(True, alpha=0.3)
+        axes.ravel()[0].legend(fontsize=8)
+        fig.tight_layout()
+        return fig
+
+
+def compare_linear_nonlinear(op, *, perturbation: float = 1e-3, t_end: float = 2.0,
+                             dt: float = 1e-4) -> LinearComparison:
+    """Perturb ``op`` by ``perturbation`` of each state (zero states by that fraction of their
+    typical scale) and simulate the linear and the nonlinear model (Ch. 4.2)."""
+    from scipy.linalg import expm
+
+    from .simulate import STATE_SCALE
+
+    p = op.params
+    names = model.state_names(p)
+    S = np.array([STATE_SCALE[n] for n in names])
+    d0 = perturbation * np.where(op.state != 0, op.state, S)
+    J = op.jacobian()
+    n_t = int(round(t_end / dt))
+    t = np.linspace(0.0, n_t * dt, n_t + 1)
+    Phi = expm(J * dt)
+    X = np.empty((t.size, d0.size))
+    X[0] = d0
+    for k in range(n_t):
+        X[k + 1] = Phi @ X[k]
+    res = simulate(p, t_end=t[-1], x0=op.state + d0, dt_save=dt, rtol=1e-8, atol=1e-8)
+    Xn = res.x - op.state
+    slope_nl = model.rhs(p, op.state + d0, op.inputs) - model.rhs(p, op.state, op.inputs)
+    osc = [e for e in op.eigenvalues if e.imag > 0]
+    slow = min(osc, key=lambda e: e.imag) if osc else None
+    t_tr = min(t_end, 3 * 2 * math.pi / slow.imag) if slow is not None else t_end
+    return LinearComparison(t, X, Xn, names, J @ d0, slope_nl, t_tr)
