@@ -95,3 +95,16 @@ def test_trim_json_contract():
     assert {"parameter_set", "branch", "state", "eigenvalues", "stable"} <= set(doc)
     assert set(doc["state"]) == {f"x{i}" for i in range(1, 9)}
     assert all(len(e) == 2 for e in doc["eigenvalues"])
+
+
+def test_margin_droop_option_reproduces_ch41_numbers():
+    """Ch. 4.1: margin 2.9 MPa falling to ~2.6 MPa above 13 MPa. With ls_droop = 0.043 the
+    regulated margin at a 20 MPa load is 2.9e6 - 0.043 * 7e6 (closed form, softplus ~ max)."""
+    p = P.load("table2", {"ls_droop": 0.043})
+    lo = O.trim(p, np.array([p.A_o, p.omega_p, 8e6]))
+    hi = O.trim(p, np.array([p.A_o, p.omega_p, 20e6]))
+    base = O.trim(P.load("table2"), np.array([p.A_o, p.omega_p, 8e6]))
+    assert lo.margin_pressure == pytest.approx(base.margin_pressure, rel=1e-6)
+    expected = base.margin_pressure - 0.043 * 7e6
+    assert hi.margin_pressure == pytest.approx(expected, rel=2e-3)
+    assert 2.55e6 < hi.margin_pressure < 2.7e6

@@ -36,7 +36,9 @@ Hard nonlinearities added to the thesis equations (NOTES.md item 10), each a par
   stiff one-sided spring-damper whose force never pulls (``max(0, k δ + c δ')``), damping ratio
   ``zeta_stop`` of critical, i.e. nearly inelastic; position and velocity stay consistent
   (no clamping, no velocity wind-up);
-* a pressure floor: a falling pressure is stopped smoothly within ``p_floor_band`` below tank.
+* a pressure floor: a falling pressure is stopped smoothly within ``p_floor_band`` below tank;
+* optional margin droop (Ch. 4.1): the spool senses x3 less an LS-line loss above a knee
+  (``ls_droop``, default 0 = the thesis's model).
 """
 
 from __future__ import annotations
@@ -72,7 +74,8 @@ CONSTANT_NAMES = (
     "beta", "V_pd", "V_c", "V_L", "V_d", "alpha_max", "C_d", "s2r", "A_bias", "A_control",
     "A_A", "pid", "K_SVA", "P_tank", "dp_lam", "K_ff", "x_p", "x_null", "k_spool", "K_SV",
     "m_spool", "y_p", "k_1", "K_AG", "m_act", "L", "y_max", "Ci_per_w2", "C_p", "V_m", "b_m",
-    "J_m", "x4_min", "x4_max", "k_ss", "c_ss", "k_sa", "c_sa", "band",
+    "J_m", "x4_min", "x4_max", "k_ss", "c_ss", "k_sa", "c_sa", "band", "droop", "droop_knee",
+    "droop_width",
 )
 
 
@@ -95,7 +98,8 @@ def constants(p: Parameters) -> np.ndarray:
         "k_ss": p.k_stop_spool, "c_ss": 2 * p.zeta_stop * math.sqrt(p.k_stop_spool * p.m_spool),
         "k_sa": p.k_stop_actuator,
         "c_sa": 2 * p.zeta_stop * math.sqrt(p.k_stop_actuator * m_act),
-        "band": p.p_floor_band,
+        "band": p.p_floor_band, "droop": p.ls_droop, "droop_knee": p.ls_droop_knee,
+        "droop_width": p.ls_droop_width,
     }
     return np.array([d[k] for k in CONSTANT_NAMES], dtype=float)
 
@@ -110,16 +114,17 @@ def _py_where(c, a, b):
     return a if c else b
 
 
-FLOAT = SimpleNamespace(sqrt=math.sqrt, atan=math.atan, where=_py_where, fmax=max, fmin=min)
+FLOAT = SimpleNamespace(sqrt=math.sqrt, atan=math.atan, where=_py_where, fmax=max, fmin=min,
+                        log1p=math.log1p, exp=math.exp, fabs=abs)
 NUMPY = SimpleNamespace(sqrt=np.sqrt, atan=np.arctan, where=np.where, fmax=np.maximum,
-                        fmin=np.minimum)
+                        fmin=np.minimum, log1p=np.log1p, exp=np.exp, fabs=np.abs)
 
 
 def _casadi_ops():
     import casadi as ca
 
     return SimpleNamespace(sqrt=ca.sqrt, atan=ca.atan, where=ca.if_else, fmax=ca.fmax,
-                           fmin=ca.fmin)
+                           fmin=ca.fmin, log1p=ca.log1p, exp=ca.exp, fabs=ca.fabs)
 
 
 def _orifice(dp, c, ops):
@@ -132,6 +137,15 @@ def _stop_force(pos, vel, lo, hi, k, cdamp, ops):
     below = ops.fmax(0.0, k * (lo - pos) - cdamp * vel)
     above = ops.fmax(0.0, k * (pos - hi) + cdamp * vel)
     return ops.where(pos < lo, below, 0.0) - ops.where(pos > hi, above, 0.0)
+
+
+def _sensed_load_pressure(x3, c, ops):
+    """Load pressure reaching the PDFCV spring chamber [Pa]: x3 minus the optional LS-line loss
+    ``droop · w · softplus((x3 − knee)/w)`` ≈ ``droop · max(0, x3 − knee)`` (margin droop of
+    Ch. 4.1, attributed there to leakage; a leaking LS line loses sensed pressure). With
+    ``droop = 0`` (default) this is x3 exactly, the thesis's Eq. 12."""
+    z = (x3 - c.droop_knee) / c.droop_width
+    return x3 - c.droop * c.droop_width * (ops.fmax(z, 0.0) + ops.log1p(ops.exp(-ops.fabs(z))))
 
 
 def _floored(rate, pressure, c, ops):
@@ -191,7 +205,8 @@ def equations(x, u, cvec, ops, load_model: str = "motor"):
     f2 = _floored(c.beta / c.V_c * (q_pdfcv - c.A_control * x7), x2, c, ops)
     # Eq. 14 / Eq. 12 (Eq. 15 with +F_f, NOTES item 3)
     f4 = x5
-    f5 = ((x1 - x3) * c.A_A - (c.x_p + x4) * c.k_spool - c.K_SV * x5 + f_flow + f_ss) / c.m_spool
+    p_ls = _sensed_load_pressure(x3, c, ops)
+    f5 = ((x1 - p_ls) * c.A_A - (c.x_p + x4) * c.k_spool - c.K_SV * x5 + f_flow + f_ss) / c.m_spool
     # Eq. 20 / Eq. 21
     f6 = x7
     f7 = (x2 * c.A_control - x1 * c.A_bias - (c.y_p + x6) * c.k_1 - c.K_AG * x7 - Ts / c.L

@@ -116,6 +116,14 @@ class Parameters:
         "-", "N/m", "actuator end-stop contact stiffness (penalty)", _POS, 1.0e8
     )
     zeta_stop: float = _p("-", "-", "end-stop contact damping ratio (1 = critical)", _NONNEG, 1.0)
+    # --- optional margin droop (Ch. 4.1: 2.9 MPa falling to 2.6 MPa above ~13 MPa)
+    ls_droop: float = _p(
+        "-", "-", "LS-line sensed-pressure loss per Pa of load above the knee (0 = none)",
+        _NONNEG, 0.0)
+    ls_droop_knee: float = _p("-", "Pa", "load pressure where the margin droop starts", _NONNEG,
+                              13e6)
+    ls_droop_width: float = _p("-", "Pa", "smoothing width of the droop knee (softplus)", _POS,
+                               5e5)
     # --- model variant
     load_model: str = field(
         default="motor",
@@ -152,6 +160,8 @@ class Parameters:
                 )
         if self.N < 1:
             raise LspumpError(f"parameter N (number of pistons) must be >= 1, got {self.N}")
+        if self.ls_droop >= 1:
+            raise LspumpError(f"parameter ls_droop must be in [0, 1), got {self.ls_droop}")
         if not 0 < self.C_d <= 1 or not 0 < self.C_c <= 1:
             raise LspumpError("parameters C_d and C_c must lie in (0, 1]")
 
