@@ -99,12 +99,14 @@ def test_trim_json_contract():
 
 def test_margin_droop_option_reproduces_ch41_numbers():
     """Ch. 4.1: margin 2.9 MPa falling to ~2.6 MPa above 13 MPa. With ls_droop = 0.043 the
-    regulated margin at a 20 MPa load is 2.9e6 - 0.043 * 7e6 (closed form, softplus ~ max)."""
+    regulated margin at a 20 MPa load is the no-droop margin there less 0.043 * 7e6 (softplus
+    ~ max far from the knee); at 8 MPa it is unchanged."""
     p = P.load("table2", {"ls_droop": 0.043})
     lo = O.trim(p, np.array([p.A_o, p.omega_p, 8e6]))
     hi = O.trim(p, np.array([p.A_o, p.omega_p, 20e6]))
-    base = O.trim(P.load("table2"), np.array([p.A_o, p.omega_p, 8e6]))
-    assert lo.margin_pressure == pytest.approx(base.margin_pressure, rel=1e-6)
-    expected = base.margin_pressure - 0.043 * 7e6
+    base_lo = O.trim(P.load("table2"), np.array([p.A_o, p.omega_p, 8e6]))
+    base_hi = O.trim(P.load("table2"), np.array([p.A_o, p.omega_p, 20e6]))
+    assert lo.margin_pressure == pytest.approx(base_lo.margin_pressure, rel=1e-6)
+    expected = base_hi.margin_pressure - 0.043 * 7e6
     assert hi.margin_pressure == pytest.approx(expected, rel=2e-3)
     assert 2.55e6 < hi.margin_pressure < 2.7e6
