@@ -109,4 +109,9 @@ def test_margin_droop_option_reproduces_ch41_numbers():
     assert lo.margin_pressure == pytest.approx(base_lo.margin_pressure, rel=1e-6)
     expected = base_hi.margin_pressure - 0.043 * 7e6
     assert hi.margin_pressure == pytest.approx(expected, rel=2e-3)
-    assert 2.55e6 < hi.margin_pressure < 2.7e6
+    # without droop the regulated margin *rises* with load (the flow force grows with x1 - x2):
+    assert base_hi.margin_pressure > base_lo.margin_pressure + 5e4  # 3.09 vs 3.01 MPa
+    # so Ch. 4.1's 2.6 MPa at ~20 MPa needs ls_droop ~ 0.07, not 0.3/7 = 0.043
+    p7 = P.load("table2", {"ls_droop": 0.07})
+    m7 = O.trim(p7, np.array([p.A_o, p.omega_p, 20e6])).margin_pressure
+    assert 2.55e6 < m7 < 2.65e6
