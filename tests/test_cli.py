@@ -108,3 +108,15 @@ def test_study_json_and_report(tmp_path):
     assert rep.exists()
     r = run("study", "scenario3", "--report", str(tmp_path / "nope" / "x.html"))
     assert r.exit_code == 2 and not (tmp_path / "nope").exists()
+
+
+def test_sweep_cli(tmp_path):
+    out, png = tmp_path / "s.csv", tmp_path / "map.png"
+    r = run("sweep", "--vary", "area_factor_control=0.4:1.0:3", "--vary", "margin=20bar:22bar:2",
+            "--out", str(out), "--plot", str(png), "--json")
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["keys"] == ["area_factor_control", "margin"] and len(d["rows"]) == 6
+    assert out.exists() and png.exists()
+    r = run("sweep", "--vary", "bogus=1:2:3")
+    assert r.exit_code == 2 and "unknown parameter 'bogus'" in r.stderr

@@ -94,3 +94,42 @@ def register(app: typer.Typer) -> None:
             if report is not None:
                 typer.echo(f"wrote {report}")
 
+    @app.command()
+    def sweep(
+        params: str = typer.Option("thesis", "--params", help="parameter set or .toml file"),
+        set_: Optional[List[str]] = typer.Option(None, "--set", help="KEY=VALUE override"),
+        vary: List[str] = typer.Option(..., "--vary", help="KEY=START:STOP:N[:log], 1 or 2 times"),
+        out: Optional[Path] = typer.Option(None, "--out", help="write the table (.csv/.parquet)"),
+        plot: Optional[Path] = typer.Option(None, "--plot", help="stability map / root locus PNG"),
+        json_out: bool = typer.Option(False, "--json", help="JSON output"),
+    ):
+        """Stability and DF verdicts over a grid of designs (a root locus for one key)."""
+        from .cli import progress_bar
+        from .sweeps import parse_range
+        from .sweeps import sweep as run
+
+        with user_errors():
+            if len(vary) > 2:
+                raise LspumpError("--vary: at most two keys (a map); run several sweeps instead")
+            for f, sfx in ((out, (".csv", ".parquet")), (plot, (".png",))):
+                if f is not None and f.suffix.lower() not in sfx:
+                    raise LspumpError(f"{f}: use a {' or '.join(sfx)} suffix")
+                if f is not None and not f.parent.exists():
+                    raise LspumpError(f"{f}: folder {f.parent} does not exist")
+            ps = load_params(params, set_)
+            grid = dict(parse_range(v) for v in vary)
+            with progress_bar("sweep", enabled=not json_out) as cb:
+                res = run(ps.params, grid, progress=cb)
+            df = res.to_frame()
+            if out is not None:
+                tmp = out.with_name(f".{out.name}.tmp")
+                (df.to_csv if out.suffix.lower() == ".csv" else df.to_parquet)(tmp, index=False)
+                tmp.replace(out)
+            if plot is not None:
+                fig = res.plot_map() if len(res.keys) == 2 else res.plot_root_locus()
+                fig.savefig(plot, dpi=110)
+            if json_out:
+                emit_json(res.to_json())
+                return
+            typer.echo(df.to_string(index=False, max_rows=60))
+
