@@ -80,7 +80,7 @@ def test_unknown_key_suggests_closest():
         P.load("thesis").replace(k_spoool=1.0)
 
 
-@pytest.mark.parametrize("key", ["m_spool", "m_1", "V_pd", "V_c", "V_L", "d", "d_bias",
+@pytest.mark.parametrize("key", ["m_spool", "m_1", "m_2", "V_pd", "V_c", "V_L", "d", "d_bias", "A_p",
                                  "beta", "rho", "y_max", "J_m"])
 @pytest.mark.parametrize("bad", [0.0, -1.0])
 def test_nonpositive_rejected(key, bad):
@@ -126,3 +126,10 @@ def test_records_contract():
     assert all(set(r) == {"key", "value", "unit", "symbol", "description"} for r in recs)
     byk = {r["key"]: r for r in recs}
     assert byk["k_spool"]["symbol"] == "k_spool" and byk["beta"]["unit"] == "Pa"
+
+
+def test_negative_leakage_area_and_fcv_area_rejected():
+    with pytest.raises(LspumpError, match="K_SVA .*must be >= 0"):
+        P.load("thesis", {"K_SVA": -1e-6})
+    with pytest.raises(LspumpError, match="A_o .*must be >= 0"):
+        P.load("thesis", {"A_o": -1e-6})
