@@ -235,3 +235,22 @@ def test_study_and_report(tmp_path):
     text = out.read_text()
     assert text.count("data:image/png;base64,") >= 8 and "http" not in text.split("<body>")[1]
     assert "no intersection" in text or "(none)" in text
+
+
+def test_eq30_comes_from_the_printed_appendix_b_jacobian(op1):
+    """With the App. B partials as printed, the spool-case G(s) has Eq. 30's slow structure:
+    poles +15.85 (lspump +16.8), s^2+35.65s+379.9 (s^2+36.16s+391.3), -85.52 (-85.58), an
+    unstable pair near 878.7 rad/s; zeros s^2+19.87s+578.8 (s^2+20.84s+585.4). It then finds
+    the thesis's single (false) intersection and flags the filtering violation (Ch. 6.1-6.2)."""
+    G = L.loop_transfer(op1, "spool", A=Lz.appendix_b_jacobian(op1.params, op1))
+    poles = G.poles
+    rhp_real = poles[(poles.real > 0) & (np.abs(poles.imag) < 1e-9)]
+    assert rhp_real.size == 1 and rhp_real[0].real == pytest.approx(15.85, rel=0.08)
+    for target in [-85.52, *quad_roots(35.65, 379.9)]:
+        assert np.min(np.abs(poles - target)) / abs(target) < 0.05
+    pair = poles[(np.abs(poles.imag) > 800) & (np.abs(poles.imag) < 1000)]
+    assert np.all(pair.real > 0) and abs(pair[0].imag) == pytest.approx(878.7, rel=2e-3)
+    assert np.min(np.abs(G.zeros - quad_roots(19.87, 578.8)[0])) / math.sqrt(578.8) < 0.03
+    res = D.analyze(G, D.saturation_for(G))
+    assert len(res.intersections) == 1 and not res.filtering["holds"]
+    assert res.filtering["peak_to_dc"] > 0.5

@@ -45,6 +45,8 @@ def register(app: typer.Typer) -> None:
         case: str = typer.Option("actuator", "--case", help="actuator | spool"),
         routing: str = typer.Option("thesis", "--routing", help="thesis | column"),
         form: str = typer.Option("biased", "--form", help="biased | symmetric (Eq. 29)"),
+        jacobian: str = typer.Option("exact", "--jacobian",
+                                     help="exact | appendix-b (the printed partials, comparison)"),
         json_out: bool = typer.Option(False, "--json", help="JSON output"),
     ):
         """Describing-function analysis: G(s), intersections with 1/N(A), verdicts."""
@@ -55,10 +57,17 @@ def register(app: typer.Typer) -> None:
         with user_errors():
             ps = load_params(params, set_)
             op = trim(ps.params)
-            G = loop_transfer(op, case, routing=routing)
+            A = None
+            if jacobian == "appendix-b":
+                from .linearize import appendix_b_jacobian
+
+                A = appendix_b_jacobian(ps.params, op)
+            elif jacobian != "exact":
+                raise LspumpError(f"--jacobian must be 'exact' or 'appendix-b', got {jacobian!r}")
+            G = loop_transfer(op, case, routing=routing, A=A)
             res = analyze(G, saturation_for(G, form=form))
             if json_out:
-                emit_json({"parameter_set": ps.name, **res.to_json()})
+                emit_json({"parameter_set": ps.name, "jacobian": jacobian, **res.to_json()})
                 return
             typer.echo(f"{ps.name}: operating point branch {op.branch}")
             typer.echo(res.summary())
@@ -69,6 +78,7 @@ def register(app: typer.Typer) -> None:
         set_: Optional[List[str]] = typer.Option(None, "--set", help="KEY=VALUE override"),
         report: Optional[Path] = typer.Option(None, "--report", help="write FILE.html"),
         t_end: float = typer.Option(6.0, "--t-end", help="NL simulation from rest [s]"),
+        jacobian: str = typer.Option("exact", "--jacobian", help="exact | appendix-b"),
         json_out: bool = typer.Option(False, "--json", help="JSON output"),
     ):
         """The Ch. 6 chain for both saturation cases, with verification and a report."""
@@ -84,6 +94,7 @@ def register(app: typer.Typer) -> None:
                 raise LspumpError(f"--report {report}: folder {report.parent} does not exist")
             with progress_bar(f"study {scenario}", enabled=not json_out) as cb:
                 st = run_study(scenario, overrides=parse_assignments(set_), t_end=t_end,
+                               jacobian=jacobian,
                                progress=(lambda f, what: cb(f)) if cb else None)
             if report is not None:
                 write_report(st, report)

@@ -100,9 +100,13 @@ class Study:
         return "\n".join(lines)
 
 
-def run_study(scenario: str, *, overrides=None, t_end: float = 6.0,
+def run_study(scenario: str, *, overrides=None, t_end: float = 6.0, jacobian: str = "exact",
               progress: Callable[[float, str], None] | None = None) -> Study:
-    """Run the whole chain for ``scenario`` (``scenario1``..``3`` or any parameter set name)."""
+    """Run the whole chain for ``scenario`` (``scenario1``..``3`` or any parameter set name).
+
+    ``jacobian="appendix-b"`` breaks the loops of the App. B partials as printed instead of the
+    exact Jacobian (to compare with the thesis's Eq. 30; the verification still simulates the
+    exact model)."""
     name = SCENARIOS.get(scenario, scenario)
     ps = load_set(name, overrides)
 
@@ -112,10 +116,17 @@ def run_study(scenario: str, *, overrides=None, t_end: float = 6.0,
 
     step(0.0, "operating point")
     op = trim(ps.params)
+    if jacobian not in ("exact", "appendix-b"):
+        raise LspumpError(f"jacobian must be 'exact' or 'appendix-b', got {jacobian!r}")
+    A = None
+    if jacobian == "appendix-b":
+        from .linearize import appendix_b_jacobian
+
+        A = appendix_b_jacobian(ps.params, op)
     cases = []
     for i, case in enumerate(("actuator", "spool")):
         step(0.1 + 0.3 * i, f"{case} case: G(s), describing function")
-        G = loop_transfer(op, case)
+        G = loop_transfer(op, case, A=A)
         try:
             nl = saturation_for(G)
         except LspumpError as e:

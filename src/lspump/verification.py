@@ -9,9 +9,11 @@ of each state (the perturbation of Ch. 4.2):
 * the *nonlinear simulation*: the full model (fast path).
 
 The saturated quantity's frequency (FFT) and amplitude (peak-to-peak / 2) after the transient
-are compared with the prediction: ``confirmed`` (a sustained oscillation within
-``freq_tol`` of the predicted frequency), ``refuted`` (no sustained oscillation, or another
-frequency), ``oscillation without prediction``, or ``no oscillation, none predicted``.
+are compared with the prediction (the stable limit cycle of largest amplitude; an unstable
+limit cycle predicts a threshold, not an oscillation): ``confirmed`` (a sustained oscillation
+within ``freq_tol`` of the predicted frequency), ``refuted`` (no sustained oscillation, or
+another frequency), ``oscillation without prediction``, or ``no oscillation, no stable limit
+cycle predicted``.
 """
 
 from __future__ import annotations
@@ -64,9 +66,9 @@ class Verification:
         pred = self.prediction
         if pred is None:
             if m.diverged:
-                return "diverges, none predicted"
+                return "diverges, no stable limit cycle predicted"
             return "oscillation without prediction" if m.sustained else \
-                "no oscillation, none predicted"
+                "no oscillation, no stable limit cycle predicted"
         if m.diverged:
             return "refuted (diverges)"
         if not m.sustained or m.frequency_hz is None:
