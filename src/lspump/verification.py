@@ -267,8 +267,9 @@ class LinearComparison:
         for ax, i in zip(axes.ravel(), range(n)):
             ax.plot(self.t, self.x_nl[:, i], lw=1.2, label="nonlinear")
             ax.plot(self.t, self.x_lin[:, i], lw=0.8, ls="--", label="linear")
-            ax.set_title(f"{self.names[i]} deviation [{model.STATE_UNITS[self.names[i]]}]",
-                         fontsize=9)
+            n_i = self.names[i]
+            unit = model.STATE_UNITS.get(n_i) or model.OUTPUT_UNITS.get(n_i, "")
+            ax.set_title(f"{n_i} deviation [{unit}]", fontsize=9)
             ax.grid(True, alpha=0.3)
         axes.ravel()[0].legend(fontsize=8)
         fig.tight_layout()
@@ -298,7 +299,19 @@ def compare_linear_nonlinear(op, *, perturbation: float = 1e-3, t_end: float = 2
     res = simulate(p, t_end=t[-1], x0=op.state + d0, dt_save=dt, rtol=1e-8, atol=1e-8)
     Xn = res.x - op.state
     slope_nl = model.rhs(p, op.state + d0, op.inputs) - model.rhs(p, op.state, op.inputs)
+    slope_lin = J @ d0
+    # swash angle and margin (Figs. 34-37 show them too): linear rows of C, nonlinear outputs
+    from .linearize import linearize
+
+    C_out = linearize(p, op).C[len(names):]
+    out0 = model.outputs_numpy(op.state[None, :], op.inputs[None, :], model.constants(p),
+                               p.load_model)
+    extra = ("swash_angle", "margin_pressure")
+    X = np.hstack([X, X @ C_out.T])
+    Xn = np.hstack([Xn, np.column_stack([res.outputs[k] - out0[k][0] for k in extra])])
+    slope_lin = np.concatenate([slope_lin, C_out @ slope_lin])
+    slope_nl = np.concatenate([slope_nl, C_out @ slope_nl])
     osc = [e for e in op.eigenvalues if e.imag > 0]
     slow = min(osc, key=lambda e: e.imag) if osc else None
     t_tr = min(t_end, 3 * 2 * math.pi / slow.imag) if slow is not None else t_end
-    return LinearComparison(t, X, Xn, names, J @ d0, slope_nl, t_tr)
+    return LinearComparison(t, X, Xn, names + extra, slope_lin, slope_nl, t_tr)
