@@ -13,6 +13,7 @@ from typing import List, Optional
 import typer
 
 from .errors import LspumpError
+from .io import atomic_write, check_output_path
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Modeling, simulation and stability analysis of load-sensing pumps.")
@@ -82,8 +83,13 @@ def _clean(o):
     return o
 
 
+def json_text(obj) -> str:
+    """JSON of ``obj`` with NumPy values converted and non-finite floats as null."""
+    return json.dumps(_clean(json.loads(json.dumps(obj, default=_json_default))), indent=2)
+
+
 def emit_json(obj) -> None:
-    typer.echo(json.dumps(_clean(json.loads(json.dumps(obj, default=_json_default))), indent=2))
+    typer.echo(json_text(obj))
 
 
 def load_params(name: str, sets: Optional[List[str]]):
@@ -152,10 +158,11 @@ def simulate(
     from .simulate import simulate as run
 
     with user_errors():
-        if out is not None and out.suffix.lower() not in (".csv", ".parquet"):
-            raise LspumpError(f"--out {out}: use a .csv or .parquet suffix")
-        if out is not None and not out.parent.exists():
-            raise LspumpError(f"--out {out}: folder {out.parent} does not exist")
+        if out is not None:
+            check_output_path(out, (".csv", ".parquet"), "--out")
+        if summary is not None:
+            summary.parent.mkdir(parents=True, exist_ok=True)
+            check_output_path(summary, (".json",), "--summary")
         ps = load_params(params, set_)
         with progress_bar(f"simulating {ps.name}", enabled=not json_out) as cb:
             res = run(ps.params, t_end=t_end, dt_save=dt_save, method=method, progress=cb,
@@ -176,11 +183,7 @@ def simulate(
             "solver": res.solver,
         }
         if summary is not None:
-            summary.parent.mkdir(parents=True, exist_ok=True)
-            tmp = summary.with_name(f".{summary.name}.tmp")
-            tmp.write_text(json.dumps(_clean(json.loads(json.dumps(doc, default=_json_default))),
-                                      indent=2))
-            tmp.replace(summary)
+            atomic_write(summary, lambda tmp: Path(tmp).write_text(json_text(doc)))
         if json_out:
             emit_json(doc)
             return

@@ -11,6 +11,7 @@ import typer
 def register(app: typer.Typer) -> None:
     from .cli import emit_json, load_params, user_errors
     from .errors import LspumpError
+    from .io import atomic_write, check_output_path
 
     @app.command()
     def linearize(
@@ -88,10 +89,8 @@ def register(app: typer.Typer) -> None:
         from .study import run_study
 
         with user_errors():
-            if report is not None and report.suffix.lower() not in (".html", ".htm"):
-                raise LspumpError(f"--report {report}: use an .html suffix")
-            if report is not None and not report.parent.exists():
-                raise LspumpError(f"--report {report}: folder {report.parent} does not exist")
+            if report is not None:
+                check_output_path(report, (".html", ".htm"), "--report")
             with progress_bar(f"study {scenario}", enabled=not json_out) as cb:
                 st = run_study(scenario, overrides=parse_assignments(set_), t_end=t_end,
                                jacobian=jacobian,
@@ -122,20 +121,18 @@ def register(app: typer.Typer) -> None:
         with user_errors():
             if len(vary) > 2:
                 raise LspumpError("--vary: at most two keys (a map); run several sweeps instead")
-            for f, sfx in ((out, (".csv", ".parquet")), (plot, (".png",))):
-                if f is not None and f.suffix.lower() not in sfx:
-                    raise LspumpError(f"{f}: use a {' or '.join(sfx)} suffix")
-                if f is not None and not f.parent.exists():
-                    raise LspumpError(f"{f}: folder {f.parent} does not exist")
+            if out is not None:
+                check_output_path(out, (".csv", ".parquet"), "--out")
+            if plot is not None:
+                check_output_path(plot, (".png",), "--plot")
             ps = load_params(params, set_)
             grid = dict(parse_range(v) for v in vary)
             with progress_bar("sweep", enabled=not json_out) as cb:
                 res = run(ps.params, grid, progress=cb)
             df = res.to_frame()
             if out is not None:
-                tmp = out.with_name(f".{out.name}.tmp")
-                (df.to_csv if out.suffix.lower() == ".csv" else df.to_parquet)(tmp, index=False)
-                tmp.replace(out)
+                write = df.to_csv if out.suffix.lower() == ".csv" else df.to_parquet
+                atomic_write(out, lambda tmp: write(tmp, index=False))
             if plot is not None:
                 fig = res.plot_map() if len(res.keys) == 2 else res.plot_root_locus()
                 fig.savefig(plot, dpi=110)

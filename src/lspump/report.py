@@ -5,11 +5,9 @@ from __future__ import annotations
 
 import html
 import os
-import tempfile
 from pathlib import Path
 
 from . import model
-from .errors import LspumpError
 from .plotting import _plt, fig_to_base64
 
 _CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
@@ -108,18 +106,8 @@ def render(study) -> str:
 
 def write_report(study, path: str | os.PathLike) -> Path:
     """Write the report atomically (no half-written file on failure)."""
-    path = Path(path)
-    if path.suffix.lower() not in (".html", ".htm"):
-        raise LspumpError(f"report {path}: use an .html suffix")
-    if not path.parent.exists():
-        raise LspumpError(f"report {path}: folder {path.parent} does not exist")
+    from .io import atomic_write, check_output_path
+
+    path = check_output_path(path, (".html", ".htm"), "report")
     text = render(study)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except Exception as e:
-        Path(tmp).unlink(missing_ok=True)
-        raise LspumpError(f"could not write {path}: {e}") from None
-    return path
+    return atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -129,25 +128,13 @@ class SimulationResult:
 
     def save(self, path: str | os.PathLike) -> Path:
         """Write CSV or Parquet (by suffix) atomically: no half-written file on failure."""
-        path = Path(path)
-        suffix = path.suffix.lower()
-        if suffix not in (".csv", ".parquet"):
-            raise LspumpError(f"output file {path}: use a .csv or .parquet suffix")
-        if not path.parent.exists():
-            raise LspumpError(f"output file {path}: folder {path.parent} does not exist")
+        from .io import atomic_write, check_output_path
+
+        path = check_output_path(path, (".csv", ".parquet"), "output file")
         df = self.to_frame()
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        os.close(fd)
-        try:
-            if suffix == ".csv":
-                df.to_csv(tmp, index=False)
-            else:
-                df.to_parquet(tmp, index=False)
-            os.replace(tmp, path)
-        except Exception as e:
-            Path(tmp).unlink(missing_ok=True)
-            raise LspumpError(f"could not write {path}: {e}") from None
-        return path
+        if path.suffix.lower() == ".csv":
+            return atomic_write(path, lambda tmp: df.to_csv(tmp, index=False))
+        return atomic_write(path, lambda tmp: df.to_parquet(tmp, index=False))
 
     def plot(self, directory: str | os.PathLike | None = None):
         """Figures in the layout of Figs. 16-20 (two signals per figure).
