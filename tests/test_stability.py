@@ -116,6 +116,9 @@ def test_intersections_agree_with_python_control():
     res = D.analyze(G, sat)
     stable = [i for i in res.intersections if i.stable]
     assert len(stable) == 1 and stable[0].omega == pytest.approx(275.5, rel=2e-3)
+    # Loeb (local) and the encirclement rule with P = 2 open-loop RHP poles (global) agree
+    assert [i.stable for i in res.intersections] == [i.stable_nyquist for i in res.intersections]
+    assert stable[0].encirclements == G.open_loop_rhp_poles == 2
     a = sat.hi
     H = -G.tf
     amps = np.geomspace(a * 1.001, a * 50, 400)

@@ -14,7 +14,9 @@ A limit cycle of the positive loop (Ch. 5.2) solves G(jω) N(A) = 1. N is real h
 logarithmic grid, keeps those where 1/Re G(jω) is a value N takes, and solves for A. Its
 stability follows Loeb's criterion (equivalent to the encirclement rule of Ch. 5.1, Slotine &
 Li): the quasi-linear loop gain N(A) is applied to the linear model and the eigenvalue pair
-near jω* must move into the left half plane when A grows.
+near jω* must move into the left half plane when A grows. The encirclement rule itself is
+reported too, generalised to open-loop unstable G (``stable_nyquist``: Z = P − N_ccw is zero
+just above the amplitude and not just below); it also sees modes far from ω*.
 """
 
 from __future__ import annotations
@@ -146,8 +148,9 @@ class Intersection:
     omega: float  # rad/s
     amplitude: float  # units of the saturated quantity (m)
     N: float
-    stable: bool  # Loeb criterion
-    encircled: bool  # thesis rule: point 1/N(A+) encircled by G(jω)
+    stable: bool  # Loeb criterion (the mode crossing near jω*)
+    stable_nyquist: bool  # encirclement rule generalised to open-loop RHP poles (all modes)
+    encirclements: int  # counter-clockwise encirclements of 1/N(A·1.02) by G(jω)
 
     @property
     def frequency_hz(self) -> float:
@@ -156,7 +159,7 @@ class Intersection:
     def to_json(self) -> dict:
         return {"omega": self.omega, "frequency_hz": self.frequency_hz,
                 "amplitude": self.amplitude, "N": self.N, "stable": self.stable,
-                "encircled": self.encircled}
+                "stable_nyquist": self.stable_nyquist, "encirclements": self.encirclements}
 
 
 @dataclass
@@ -376,8 +379,13 @@ def analyze(G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2,
         except ValueError:
             continue
         stable = _loeb_stable(G, nonlinearity, A, wi)
-        enc = winding_number(G, 1.0 / float(nonlinearity.N(A * 1.02)), w, Gw) != 0
-        out.append(Intersection(float(wi), float(A), float(n_star), stable, enc))
+        P = G.open_loop_rhp_poles
+        n_hi = winding_number(G, 1.0 / float(nonlinearity.N(A * 1.02)), w, Gw)
+        n_lo = winding_number(G, 1.0 / float(nonlinearity.N(A * 0.98)), w, Gw)
+        # Slotine & Li's rule with P open-loop RHP poles: the quasi-linear loop must be stable
+        # just above the amplitude (Z = P - N_ccw = 0) and unstable just below
+        stable_nyq = (P - n_hi) == 0 and (P - n_lo) != 0
+        out.append(Intersection(float(wi), float(A), float(n_star), stable, stable_nyq, n_hi))
     k = N_max
     cl = nyquist_closed_loop_stable(G, k, w, Gw)
     eig_stable = bool(np.all(np.linalg.eigvals(G.A + k * G.B @ G.C).real < 0))
