@@ -150,3 +150,15 @@ def test_bad_input_signal():
         Signal(np.array([0.0, 1.0, 1.0]), np.array([1.0, 2.0, 3.0]), "p_load")
     with pytest.raises(LspumpError, match="NaN"):
         Signal(np.array([0.0, 1.0]), np.array([1.0, np.nan]), "p_load")
+
+
+def test_jit_path_equals_interpreted_path():
+    from lspump.simulate import _compiler_available
+
+    if not _compiler_available():
+        pytest.skip("no C compiler on this machine: the jit path falls back by design")
+    p = P.load("thesis-scenario3")
+    a = simulate(p, t_end=0.5, jit=False)
+    b = simulate(p, t_end=0.5, jit=True)
+    assert b.solver["jit"] is True
+    np.testing.assert_allclose(a.x, b.x, rtol=1e-9, atol=1e-12)

@@ -163,11 +163,21 @@ def _scale(p: Parameters) -> np.ndarray:
 _INTEGRATORS: dict = {}
 
 
-def _cvodes(load_model: str, n_out: int, dt: float, rtol: float, atol: float, max_steps: int):
-    """CVODES integrator over a relative grid 0, dt, ..., n_out*dt (cached)."""
+def _compiler_available() -> bool:
+    import shutil
+
+    return shutil.which("gcc") is not None or shutil.which("cc") is not None
+
+
+def _cvodes(load_model: str, n_out: int, dt: float, rtol: float, atol: float, max_steps: int,
+            jit: bool = False):
+    """CVODES integrator over a relative grid 0, dt, ..., n_out*dt (cached per process).
+
+    With ``jit`` the right-hand side and its Jacobian are compiled to machine code by the
+    system C compiler (about 0.5 s once per grid and tolerance, then ~1.8x faster steps)."""
     import casadi as ca
 
-    key = (load_model, n_out, dt, rtol, atol, max_steps)
+    key = (load_model, n_out, dt, rtol, atol, max_steps, jit)
     if key in _INTEGRATORS:
         return _INTEGRATORS[key]
     m = model.compiled(load_model)
@@ -184,6 +194,9 @@ def _cvodes(load_model: str, n_out: int, dt: float, rtol: float, atol: float, ma
     grid = [dt * k for k in range(1, n_out + 1)]
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps,
             "newton_scheme": "direct", "show_eval_warnings": False}
+    if jit:
+        opts.update({"jit": True, "compiler": "shell",
+                     "jit_options": {"flags": ["-O2"], "verbose": False}})
     F = ca.integrator("lspump_cvodes", "cvodes", dae, 0.0, grid, opts)
     if len(_INTEGRATORS) > 32:
         _INTEGRATORS.clear()
@@ -204,6 +217,7 @@ def simulate(
     max_steps: int = 10_000_000,
     progress: ProgressCallback | None = None,
     chunks: int = 20,
+    jit: bool | None = None,
     parameter_set: str = "",
 ) -> SimulationResult:
     """Simulate the nonlinear model from ``x0`` over [0, ``t_end``] s.
@@ -229,6 +243,10 @@ def simulate(
         Step budget of the fast path; exceeding it is a :class:`SolverError`.
     progress : callable, optional
         ``progress(fraction, t)`` called after each of ``chunks`` pieces of the run.
+    jit : bool, optional
+        Compile the fast path's right-hand side and Jacobian with the C compiler (~0.5 s once
+        per process, ~1.8x faster steps). Default: on for runs of 20 000 output points or
+        more when a compiler is found; a failed compile falls back to the interpreted path.
     parameter_set : str
         Name recorded in the result.
 
@@ -254,14 +272,16 @@ def simulate(
     c = model.constants(params)
     U = inputs.at(t)
     if method == "fast":
+        if jit is None:
+            jit = t.size > 20_000 and _compiler_available()
         X, info = _fast(params, t, x0, inputs, S, c, rtol or 1e-6, atol or 1e-6, max_steps,
-                        progress, chunks, dt_save)
+                        progress, chunks, dt_save, bool(jit))
     else:
         X, info = _reference(params, t, x0, inputs, S, c, rtol or 1e-9, atol or 1e-9, progress)
     return SimulationResult(params, t, X, U, info, parameter_set)
 
 
-def _fast(params, t, x0, inputs, S, c, rtol, atol, max_steps, progress, chunks, dt):
+def _fast(params, t, x0, inputs, S, c, rtol, atol, max_steps, progress, chunks, dt, jit):
     n_total = t.size - 1
     chunks = max(1, min(chunks, n_total))
     per = int(math.ceil(n_total / chunks))
@@ -270,14 +290,23 @@ def _fast(params, t, x0, inputs, S, c, rtol, atol, max_steps, progress, chunks, 
     z = x0 / S
     steps = 0
     wall = 0.0
+    compile_seconds = 0.0
     k = 0
     while k < n_total:
         m = min(per, n_total - k)
-        F = _cvodes(params.load_model, m, dt, rtol, atol, max_steps)
-        ta = t[k:k + m + 1]
-        ua = inputs.at(ta)  # (m+1, 3) input at the output points
+        # jit: one compiled integrator per run (the last chunk runs a full chunk, kept in part)
+        n_int = per if jit else m
+        t0 = time.perf_counter()
+        try:
+            F = _cvodes(params.load_model, n_int, dt, rtol, atol, max_steps, jit)
+        except RuntimeError:
+            jit, n_int = False, m  # no working compiler: interpreted path
+            F = _cvodes(params.load_model, n_int, dt, rtol, atol, max_steps, False)
+        compile_seconds += time.perf_counter() - t0
+        ta = t[k] + dt * np.arange(n_int + 1)
+        ua = inputs.at(ta)  # (n_int+1, 3) input at the output points
         Um = np.vstack([ua[:-1].T, (np.diff(ua, axis=0) / dt).T,
-                        (dt * np.arange(m))[None, :]])
+                        (dt * np.arange(n_int))[None, :]])
         t0 = time.perf_counter()
         try:
             r = F(x0=z, p=c, u=Um)
@@ -287,7 +316,7 @@ def _fast(params, t, x0, inputs, S, c, rtol, atol, max_steps, progress, chunks, 
                 f"{t[k + m]:.6g} s: {str(e).splitlines()[-1] if str(e) else 'error'}; try "
                 "method='reference' or a smaller rtol/atol") from None
         wall += time.perf_counter() - t0
-        Z = np.asarray(r["xf"]).T
+        Z = np.asarray(r["xf"]).T[:m]
         if not np.all(np.isfinite(Z)):
             raise SolverError(f"fast integrator produced NaN/inf after t = {t[k]:.6g} s")
         X[k + 1:k + 1 + m] = Z * S
@@ -297,7 +326,8 @@ def _fast(params, t, x0, inputs, S, c, rtol, atol, max_steps, progress, chunks, 
         if progress is not None:
             progress(k / n_total, float(t[k]))
     info = {"method": "fast", "integrator": "CVODES (BDF) via CasADi, exact AD Jacobian",
-            "rtol": rtol, "atol": atol, "steps": steps, "wall_seconds": wall}
+            "rtol": rtol, "atol": atol, "steps": steps, "wall_seconds": wall, "jit": jit,
+            "build_seconds": compile_seconds}
     return X, info
 
 
