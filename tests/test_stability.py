@@ -257,3 +257,34 @@ def test_eq30_comes_from_the_printed_appendix_b_jacobian(op1):
     res = D.analyze(G, D.saturation_for(G))
     assert len(res.intersections) == 1 and not res.filtering["holds"]
     assert res.filtering["peak_to_dc"] > 0.5
+
+
+def _third_order_loop(K):
+    """Positive loop G(s) = -K/(s+1)^3: G(j√3) = K/8 (real), the classic closed-form case."""
+    sys = control.ss(control.tf([-K], [1, 3, 3, 1]))
+    return L.LoopTransfer("test", "y", (), np.asarray(sys.A), np.asarray(sys.B),
+                          np.asarray(sys.C), None)
+
+
+def test_closed_form_intersection_saturation_stable_deadzone_unstable():
+    """G(jw) N(A) = 1 at w = sqrt(3) with N = 8/K. Saturation (N falls with A): a stable
+    limit cycle; dead zone (N rises with A): an unstable one (Slotine & Li, Ch. 5)."""
+    K = 16.0
+    G = _third_order_loop(K)
+    sat = D.Saturation.centered(0.1)
+    r = D.analyze(G, sat)
+    assert len(r.intersections) == 1
+    i = r.intersections[0]
+    assert i.omega == pytest.approx(math.sqrt(3), rel=1e-9)
+    assert i.N == pytest.approx(8 / K, rel=1e-9)
+    assert float(sat.N(i.amplitude)) == pytest.approx(0.5, rel=1e-9)
+    assert i.stable and i.stable_nyquist
+    assert not r.closed_loop_stable and not r.closed_loop_stable_eig  # K = 16 > 8
+    dz = D.DeadZone(0.1)
+    r2 = D.analyze(G, dz)
+    assert len(r2.intersections) == 1
+    j = r2.intersections[0]
+    assert float(dz.N(j.amplitude)) == pytest.approx(0.5, rel=1e-9)
+    assert not j.stable and not j.stable_nyquist
+    # below the critical gain there is no intersection for the saturation
+    assert D.analyze(_third_order_loop(6.0), sat).intersections == []

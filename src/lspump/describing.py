@@ -170,7 +170,7 @@ class DescribingFunctionAnalysis:
     nonlinearity: object
     intersections: list[Intersection]
     open_loop_rhp_poles: int
-    closed_loop_stable: bool  # Nyquist verdict for the unsaturated loop (N = k)
+    closed_loop_stable: bool  # Nyquist verdict for the linearized loop (N = 1)
     closed_loop_stable_eig: bool  # eigenvalues of the full Jacobian
     filtering: dict
     omega_grid: np.ndarray = field(repr=False)
@@ -360,9 +360,9 @@ def analyze(G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2,
     Gw = G.freqresp(w)
     im = Gw.imag
     out: list[Intersection] = []
-    A_hi = max(nonlinearity.a_min, 1e-12) * 1e6
-    N_max = float(nonlinearity.N(max(nonlinearity.a_min, 1e-12) * 0.5)) if nonlinearity.a_min \
-        else float(nonlinearity.N(1e-9))
+    a0 = nonlinearity.a_min if nonlinearity.a_min > 0 else 1.0
+    A_grid = np.geomspace(a0 * 1e-3, a0 * 1e6, 600)
+    N_grid = np.asarray(nonlinearity.N(A_grid), dtype=float)
     for i in np.nonzero(np.sign(im[:-1]) * np.sign(im[1:]) < 0)[0]:
         wi = brentq(lambda x: G.freqresp(np.array([x]))[0].imag, w[i], w[i + 1], xtol=1e-12,
                     rtol=1e-12)
@@ -370,25 +370,23 @@ def analyze(G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2,
         if g <= 0:
             continue
         n_star = 1.0 / g
-        if not (n_star < N_max):
-            continue  # would need N above its maximum (the small-signal gain)
-        a_lo = max(nonlinearity.a_min, 1e-15)
-        try:
-            A = brentq(lambda a, n=n_star: float(nonlinearity.N(a)) - n, a_lo, A_hi, xtol=1e-15,
-                       rtol=1e-12)
-        except ValueError:
-            continue
-        stable = _loeb_stable(G, nonlinearity, A, wi)
-        P = G.open_loop_rhp_poles
-        n_hi = winding_number(G, 1.0 / float(nonlinearity.N(A * 1.02)), w, Gw)
-        n_lo = winding_number(G, 1.0 / float(nonlinearity.N(A * 0.98)), w, Gw)
-        # Slotine & Li's rule with P open-loop RHP poles: the quasi-linear loop must be stable
-        # just above the amplitude (Z = P - N_ccw = 0) and unstable just below
-        stable_nyq = (P - n_hi) == 0 and (P - n_lo) != 0
-        out.append(Intersection(float(wi), float(A), float(n_star), stable, stable_nyq, n_hi))
-    k = N_max
-    cl = nyquist_closed_loop_stable(G, k, w, Gw)
-    eig_stable = bool(np.all(np.linalg.eigvals(G.A + k * G.B @ G.C).real < 0))
+        # every amplitude with N(A) = n_star (N may rise, fall, or do both)
+        d = N_grid - n_star
+        for j in np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)[0]:
+            A = brentq(lambda a, n=n_star: float(nonlinearity.N(a)) - n, A_grid[j],
+                       A_grid[j + 1], xtol=1e-15, rtol=1e-12)
+            stable = _loeb_stable(G, nonlinearity, A, wi)
+            P = G.open_loop_rhp_poles
+            n_hi = winding_number(G, 1.0 / float(nonlinearity.N(A * 1.02)), w, Gw)
+            n_lo = winding_number(G, 1.0 / float(nonlinearity.N(A * 0.98)), w, Gw)
+            # Slotine & Li's rule with P open-loop RHP poles: the quasi-linear loop must be
+            # stable just above the amplitude (Z = P - N_ccw = 0) and unstable just below
+            stable_nyq = (P - n_hi) == 0 and (P - n_lo) != 0
+            out.append(Intersection(float(wi), float(A), float(n_star), stable, stable_nyq,
+                                    n_hi))
+    # the linearized loop itself (N = 1): the model's Jacobian for the physical cases
+    cl = nyquist_closed_loop_stable(G, 1.0, w, Gw)
+    eig_stable = bool(np.all(np.linalg.eigvals(G.A + G.B @ G.C).real < 0))
     stable_lc = [i for i in out if i.stable]
     star = max(stable_lc, key=lambda i: i.amplitude).omega if stable_lc else None
     filt = filtering_metrics(G, star)

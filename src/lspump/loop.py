@@ -19,6 +19,7 @@ thesis's plots show −G(jω) against −1/N(A), the textbook negative-feedback 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -58,10 +59,7 @@ class LoopTransfer:
         states scaled to O(1) first (the raw matrices span 1e-3..1e13 and lose the zeros)."""
         from scipy.linalg import eigvals
 
-        from .simulate import STATE_SCALE
-
-        names = model.state_names(self.op.params)
-        T = np.array([STATE_SCALE[n] for n in names])
+        T = self._scale
         A = self.A * T[None, :] / T[:, None]
         B = self.B / T[:, None]
         C = self.C * T[None, :]
@@ -89,12 +87,37 @@ class LoopTransfer:
 
     def freqresp(self, w: np.ndarray, s: bool = False) -> np.ndarray:
         """G(jω) for an array of ω [rad/s] (or G(s) for complex s with ``s=True``), evaluated
-        by a modal decomposition of A' (fast for 10⁵ frequencies)."""
-        lam, V = np.linalg.eig(self.A)
-        Vi = np.linalg.solve(V, self.B[:, 0])
-        cv = self.C[0] @ V
+        by a modal decomposition of A' (fast for 10⁵ frequencies), or by direct solves when
+        A' is (nearly) defective."""
         sv = np.asarray(w, dtype=complex) if s else 1j * np.asarray(w, dtype=float)
-        return ((cv * Vi)[None, :] / (sv[:, None] - lam[None, :])).sum(axis=1)
+        modal = self._modal
+        if modal is not None:
+            lam, r = modal
+            return (r[None, :] / (sv[:, None] - lam[None, :])).sum(axis=1)
+        # (nearly) defective A: modal sums lose accuracy; solve (sI - A) x = B per frequency
+        n = self.A.shape[0]
+        M = sv[:, None, None] * np.eye(n)[None] - self.A[None]
+        x = np.linalg.solve(M, np.broadcast_to(self.B[:, 0].astype(complex), (sv.size, n))[..., None])
+        return x[..., 0] @ self.C[0]
+
+    @cached_property
+    def _modal(self):
+        """Poles and residues of G (None when A' is too close to defective for them), from the
+        state-scaled realisation (the raw one's eigenvectors are ill-conditioned by units)."""
+        T = self._scale
+        A = self.A * T[None, :] / T[:, None]
+        lam, V = np.linalg.eig(A)
+        if np.linalg.cond(V) >= 1e8:
+            return None
+        return lam, ((self.C[0] * T) @ V) * np.linalg.solve(V, self.B[:, 0] / T)
+
+    @property
+    def _scale(self) -> np.ndarray:
+        from .simulate import STATE_SCALE
+
+        if self.op is None:
+            return np.ones(self.A.shape[0])
+        return np.array([STATE_SCALE[n] for n in model.state_names(self.op.params)])
 
     @property
     def open_loop_rhp_poles(self) -> int:
