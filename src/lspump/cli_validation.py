@@ -9,6 +9,7 @@ from typing import List, Optional
 import typer
 
 from .errors import LspumpError
+from .io import check_output_path
 
 
 def _progress(enabled: bool):
@@ -43,6 +44,8 @@ def register(app: typer.Typer) -> None:
         from . import validation as v
 
         try:
+            if report is not None:
+                check_output_path(report, (".html", ".htm"), "--report")
             ps = _load(params, set_)
             d = v.load_test_data(data, speed=speed, fcv_area=fcv_area)
             with _progress(not as_json and d.duration > 10) as prog:
@@ -82,6 +85,8 @@ def register(app: typer.Typer) -> None:
         from .calibration import calibrate
 
         try:
+            if out is not None:
+                check_output_path(out, (".toml",), "--out")
             ps = _load(params, set_)
             runs = [v.load_test_data(p) for p in data]
             keys = [k.strip() for k in fit.split(",") if k.strip()]

@@ -185,10 +185,12 @@ def _cvodes(load_model: str, n_out: int, dt: float, rtol: float, atol: float, ma
     S = np.array([STATE_SCALE[n] for n in names])
     z = ca.SX.sym("z", m.n_x)
     # inputs: piecewise linear in time, continuous across output points (a jump in u would
-    # leave CVODES's BDF history inconsistent): u(t) = u_k + (t - t_k) du_k on [t_k, t_k+1]
+    # leave CVODES's BDF history inconsistent): u(t) = a_k + t b_k on [t_k, t_k+1], t relative
+    # to the chunk start. Constant inputs give the same (a, b) on every interval, so CVODES is
+    # not restarted at the output points.
     tt = ca.SX.sym("t")
-    uk = ca.SX.sym("uk", 7)  # u_k (3), du_k (3), t_k (relative to the chunk start)
-    u_t = uk[0:3] + (tt - uk[6]) * uk[3:6]
+    uk = ca.SX.sym("uk", 6)  # a_k (3), b_k (3)
+    u_t = uk[0:3] + tt * uk[3:6]
     ode = ca.substitute(ca.substitute(m.ode, m.x, z * S), m.u, u_t) / S
     dae = {"t": tt, "x": z, "p": m.c, "u": uk, "ode": ode}
     grid = [dt * k for k in range(1, n_out + 1)]
@@ -306,8 +308,9 @@ def _fast(params, t, x0, inputs, S, c, rtol, atol, max_steps, progress, chunks, 
         compile_seconds += time.perf_counter() - t0
         ta = t[k] + dt * np.arange(n_int + 1)
         ua = inputs.at(ta)  # (n_int+1, 3) input at the output points
-        Um = np.vstack([ua[:-1].T, (np.diff(ua, axis=0) / dt).T,
-                        (dt * np.arange(n_int))[None, :]])
+        slope = np.diff(ua, axis=0) / dt  # (n_int, 3)
+        tk = dt * np.arange(n_int)[:, None]
+        Um = np.vstack([(ua[:-1] - tk * slope).T, slope.T])
         t0 = time.perf_counter()
         try:
             r = F(x0=z, p=c, u=Um)
