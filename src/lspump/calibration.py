@@ -24,8 +24,9 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from .errors import LspumpError
+from .io import atomic_write
 from .parameters import Parameters, ParameterSet, check_key
-from .validation import TestData, _atomic_write, dumps_toml, resample, simulate_test
+from .validation import TestData, dumps_toml, resample, simulate_test
 
 #: keys fitted on a linear scale, with default bounds start +- 30 % (ls_droop: 0 .. 0.5)
 _LINEAR = ("ls_droop", "ls_droop_knee", "margin", "y_p", "x_p")
@@ -128,7 +129,7 @@ class CalibrationResult:
                                 "notes": f"RMSE {self.rmse_before:.6g} Pa -> "
                                          f"{self.rmse_after:.6g} Pa"}
         doc = {"meta": meta, "parameters": params}
-        _atomic_write(path, lambda tmp: Path(tmp).write_text(dumps_toml(doc)))
+        atomic_write(path, lambda tmp: Path(tmp).write_text(dumps_toml(doc)))
         return path
 
 

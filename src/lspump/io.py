@@ -22,14 +22,24 @@ def check_output_path(path: str | os.PathLike, suffixes: Sequence[str], what: st
 
 
 def atomic_write(path: str | os.PathLike, writer: Callable[[str], None]) -> Path:
-    """Call ``writer(tmp_name)`` then move the temp file over ``path``; clean up on failure."""
+    """Call ``writer(tmp_name)`` then move the temp file over ``path``; clean up on failure.
+
+    The file gets the usual permissions (0666 less the umask), not mkstemp's private 0600."""
     path = Path(path)
+    if not path.parent.exists():
+        raise LspumpError(f"output file {path}: folder {path.parent} does not exist")
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
     try:
         writer(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
-    except Exception as e:
+    except LspumpError:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    except Exception as e:  # noqa: BLE001 - any writer failure becomes one clear error
         Path(tmp).unlink(missing_ok=True)
         raise LspumpError(f"could not write {path}: {e}") from None
     return path
