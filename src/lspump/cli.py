@@ -40,8 +40,9 @@ def user_errors():
 
 
 @contextmanager
-def progress_bar(description: str, enabled: bool = True):
-    """A rich progress bar on stderr; yields a callback ``cb(fraction, t)``."""
+def progress_bar(description: str, enabled: bool = True, total: float | None = 1.0):
+    """A rich progress bar on stderr; yields ``cb(fraction=None, t=None, description=None)``
+    (``total=None``: an indeterminate bar whose description the callback updates)."""
     if not enabled:
         yield None
         return
@@ -52,10 +53,11 @@ def progress_bar(description: str, enabled: bool = True):
     with Progress(TextColumn("{task.description}"), BarColumn(),
                   TextColumn("{task.percentage:>3.0f}%"), TimeElapsedColumn(),
                   console=console, transient=True) as prog:
-        task = prog.add_task(description, total=1.0)
+        task = prog.add_task(description, total=total)
 
-        def cb(fraction: float, t: float | None = None) -> None:
-            prog.update(task, completed=fraction)
+        def cb(fraction: float | None = None, t: float | None = None,
+               description: str | None = None) -> None:
+            prog.update(task, completed=fraction, description=description)
 
         yield cb
 

@@ -12,22 +12,9 @@ from .errors import LspumpError
 from .io import check_output_path
 
 
-def _progress(enabled: bool):
-    from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
-    return Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
-                    console=Console(stderr=True), transient=True, disable=not enabled)
-
-
-def _load(params: str, sets: Optional[List[str]]):
-    from .parameters import load_set, parse_assignments
-
-    return load_set(params, parse_assignments(sets))
-
-
 def register(app: typer.Typer) -> None:
     """Add the ``validate`` and ``calibrate`` commands to ``app``."""
+    from .cli import load_params, progress_bar
 
     @app.command("validate")
     def validate_cmd(
@@ -46,12 +33,11 @@ def register(app: typer.Typer) -> None:
         try:
             if report is not None:
                 check_output_path(report, (".html", ".htm"), "--report")
-            ps = _load(params, set_)
+            ps = load_params(params, set_)
             d = v.load_test_data(data, speed=speed, fcv_area=fcv_area)
-            with _progress(not as_json and d.duration > 10) as prog:
-                task = prog.add_task("simulating", total=1.0)
+            with progress_bar("simulating", enabled=not as_json and d.duration > 10) as cb:
                 res = v.validate(ps.params, d, parameter_set=ps.name,
-                                 progress=lambda f: prog.update(task, completed=f))
+                                 progress=(lambda f: cb(f)) if cb else None)
             if report is not None:
                 res.to_html(report)
         except LspumpError as e:
@@ -87,14 +73,13 @@ def register(app: typer.Typer) -> None:
         try:
             if out is not None:
                 check_output_path(out, (".toml",), "--out")
-            ps = _load(params, set_)
+            ps = load_params(params, set_)
             runs = [v.load_test_data(p) for p in data]
             keys = [k.strip() for k in fit.split(",") if k.strip()]
-            with _progress(not as_json) as prog:
-                task = prog.add_task("calibrating", total=None)
+            with progress_bar("calibrating", enabled=not as_json, total=None) as cb:
                 res = calibrate(ps, runs, keys, max_nfev=max_nfev,
-                                progress=lambda n, r: prog.update(
-                                    task, description=f"eval {n}: RMSE {r / 1e3:.1f} kPa"))
+                                progress=(lambda n, r: cb(description=f"eval {n}: RMSE "
+                                                              f"{r / 1e3:.1f} kPa")) if cb else None)
             if out is not None:
                 res.write_toml(out)
         except LspumpError as e:

@@ -44,7 +44,7 @@ def _p(symbol: str, unit: str, description: str, check: str = _POS, default: flo
 class Parameters:
     """All parameters of the 8-state LS pump model (Eqs. 4-22), in SI units.
 
-    Field metadata holds the unit, the thesis symbol and a description (``Parameters.describe``).
+    Field metadata holds the unit, the thesis symbol and a description (``Parameters.to_records``).
     Instances are immutable and picklable; use :meth:`replace` or :meth:`with_overrides` to
     change values (both re-validate).
 
@@ -242,15 +242,6 @@ class Parameters:
         return dataclasses.replace(self, **changes)
 
     # ------------------------------------------------------------------ introspection
-    @classmethod
-    def describe(cls) -> list[dict[str, str]]:
-        """Key, unit, symbol and description of every field."""
-        return [
-            {"key": f.name, "unit": f.metadata["unit"], "symbol": f.metadata["symbol"],
-             "description": f.metadata["description"]}
-            for f in dataclasses.fields(cls)
-        ]
-
     def to_records(self) -> list[dict[str, Any]]:
         """``[{"key", "value", "unit", "symbol", "description"}]``, values in SI (CLI contract)."""
         out = []

@@ -16,7 +16,7 @@ font-size:13px;text-align:right}th{background:#eee}td.l,th.l{text-align:left}
 img{max-width:100%}.bad{color:#b00}.ok{color:#070}code{font-size:12px}"""
 
 
-def _table(rows: list[dict], cols: list[str] | None = None) -> str:
+def html_table(rows: list[dict], cols: list[str] | None = None) -> str:
     if not rows:
         return "<p>(none)</p>"
     cols = cols or list(rows[0])
@@ -37,7 +37,7 @@ def _table(rows: list[dict], cols: list[str] | None = None) -> str:
     return f"<table><tr>{head}</tr>{''.join(body)}</table>"
 
 
-def _img(fig) -> str:
+def html_img(fig) -> str:
     plt = _plt()
     s = f'<img src="data:image/png;base64,{fig_to_base64(fig)}"/>'
     plt.close(fig)
@@ -55,20 +55,20 @@ def render(study) -> str:
                  + f"; margin {op.margin_pressure:.6g} Pa; linearly "
                  + ("<span class=ok>stable</span>" if op.stable else "<span class=bad>unstable"
                                                                      "</span>") + "</p>")
-    parts.append(_table([{"state": n, "value": v, "unit": model.STATE_UNITS[n],
+    parts.append(html_table([{"state": n, "value": v, "unit": model.STATE_UNITS[n],
                           "description": model.STATE_LABELS[n]}
                          for n, v in op.as_dict().items()]))
     parts += [f"<p>note: {html.escape(n)}</p>" for n in op.notes]
     parts.append("<h3>Eigenvalues of the exact Jacobian [rad/s]</h3>")
-    parts.append(_table([{"re": float(e.real), "im": float(e.imag),
+    parts.append(html_table([{"re": float(e.real), "im": float(e.imag),
                           "f [Hz]": abs(e.imag) / 6.283185307179586}
                          for e in op.eigenvalues]))
     if study.linear_check is not None:
         parts.append("<h2>Linear against nonlinear (Ch. 4.2, Figs. 34-37)</h2>")
         parts.append("<p>Both models from the operating point perturbed by 1/1000 of each "
                      "state; the linear model uses the exact Jacobian.</p>")
-        parts.append(_table(study.linear_check.rows()))
-        parts.append(_img(study.linear_check.plot()))
+        parts.append(html_table(study.linear_check.rows()))
+        parts.append(html_img(study.linear_check.plot()))
     for c in study.cases:
         parts.append(f"<h2>{c.case.capitalize()} saturation case</h2>")
         parts.append(f"<p><b>Thesis (Ch. 6):</b> {html.escape(study.thesis.get(c.case, ''))}</p>")
@@ -83,25 +83,28 @@ def render(study) -> str:
                      f"{'stable' if a.closed_loop_stable else 'unstable'} (eigenvalues agree: "
                      f"{a.closed_loop_stable == a.closed_loop_stable_eig})</p>")
         parts.append("<h3>Intersections of G(jω) with 1/N(A)</h3>")
-        parts.append(_table([i.to_json() for i in a.intersections]))
+        parts.append(html_table([i.to_json() for i in a.intersections]))
         f = a.filtering
         parts.append("<h3>Filtering hypothesis</h3>")
-        parts.append(_table([{k: v for k, v in f.items()}]))
-        parts.append(_img(a.plot_nyquist()) + _img(a.plot_bode()) + _img(a.plot_N()))
+        parts.append(html_table([{k: v for k, v in f.items()}]))
+        parts.append(html_img(a.plot_nyquist()) + html_img(a.plot_bode()) + html_img(a.plot_N()))
         if c.verification is not None:
             parts.append("<h3>Verification by simulation</h3>")
-            parts.append(_table(c.verification.rows()))
-            parts.append(_img(c.verification.plot()))
+            parts.append(html_table(c.verification.rows()))
+            parts.append(html_img(c.verification.plot()))
     parts.append("<h2>Nonlinear simulation from rest</h2>")
     parts.append(f"<p><b>Thesis:</b> {html.escape(study.thesis.get('simulation', ''))}</p>")
     m = study.simulation.metrics(["x1", "x4", "x6", "swash_angle", "margin_pressure"])
-    parts.append(_table([{"signal": k, **v} for k, v in m.items()]))
+    parts.append(html_table([{"signal": k, **v} for k, v in m.items()]))
     for fig in study.simulation.plot():
-        parts.append(_img(fig))
-    body = "\n".join(parts)
-    return (f"<!doctype html><html><head><meta charset='utf-8'><title>lspump "
-            f"{html.escape(study.scenario)}</title><style>{_CSS}</style></head><body>{body}"
-            "</body></html>")
+        parts.append(html_img(fig))
+    return html_page(f"lspump {study.scenario}", "\n".join(parts))
+
+
+def html_page(title: str, body: str) -> str:
+    """A complete, self-contained HTML document (inline CSS, no external resources)."""
+    return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
+            f"</title><style>{_CSS}</style></head><body>{body}</body></html>")
 
 
 def write_report(study, path: str | os.PathLike) -> Path:

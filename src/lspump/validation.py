@@ -589,28 +589,20 @@ class ValidationResult:
         """One self-contained HTML file (figures as base64 PNG), written atomically."""
         import html
 
-        from .plotting import _plt, fig_to_base64
+        from .report import html_img, html_page, html_table
 
         path = Path(path)
-        figs = self.plot()
-        imgs = "".join(f'<h2>{html.escape(k)}</h2><img src="data:image/png;base64,'
-                       f'{fig_to_base64(f)}"/>' for k, f in figs.items())
-        plt = _plt()
-        for f in figs.values():
-            plt.close(f)
         s = self.summary()
-        rows = "".join(f"<tr><td>{k}</td><td>{v['mean'] / 1e3:.1f}</td><td>{v['max'] / 1e3:.1f}"
-                       f"</td><td>{v['min'] / 1e3:.1f}</td></tr>" for k, v in s.items())
-        sets = "".join(f"<tr><td>{r['index']}</td><td>{r['phase']}</td>"
-                       f"<td>{r['rmse_pa'] / 1e3:.1f}</td></tr>" for r in self.sets())
-        doc = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
-               "</title></head><body>"
-               f"<h1>{html.escape(title)}</h1><p>data: {html.escape(self.data.source)}; "
-               f"parameters: {html.escape(self.parameter_set)}</p>"
-               "<h2>RMSE (Eq. 25) summary, kPa (Table 3 layout)</h2><table border='1'>"
-               f"<tr><th></th><th>mean</th><th>max</th><th>min</th></tr>{rows}</table>"
-               f"{imgs}<h2>sets</h2><table border='1'><tr><th>set</th><th>phase</th>"
-               f"<th>RMSE kPa</th></tr>{sets}</table></body></html>")
+        summary = [{"phase": k, "mean [kPa]": v["mean"] / 1e3, "max [kPa]": v["max"] / 1e3,
+                    "min [kPa]": v["min"] / 1e3} for k, v in s.items()]
+        sets = [{"set": r["index"], "phase": r["phase"], "RMSE [kPa]": r["rmse_pa"] / 1e3}
+                for r in self.sets()]
+        imgs = "".join(f"<h2>{html.escape(k)}</h2>{html_img(f)}" for k, f in self.plot().items())
+        body = (f"<h1>{html.escape(title)}</h1><p>data: {html.escape(self.data.source)}; "
+                f"parameters: {html.escape(self.parameter_set)}</p>"
+                f"<h2>RMSE (Eq. 25) summary, kPa (Table 3 layout)</h2>{html_table(summary)}"
+                f"{imgs}<h2>sets</h2>{html_table(sets)}")
+        doc = html_page(title, body)
         atomic_write(path, lambda tmp: Path(tmp).write_text(doc))
         return path
 
