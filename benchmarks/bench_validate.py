@@ -1,30 +1,76 @@
-"""Benchmark: validate a 2-minute synthetic test-bed run at 1 kHz (issue target: < 5 s), the
-default (JIT-compiled for long runs) path against the interpreted CasADi path in the same run.
+"""Benchmark: validate a 2-minute synthetic test-bed run at 1 kHz (issue target: < 5 s).
+
+Measured in this one run, against a baseline measured in the same run:
+
+* baseline: the interpreted CasADi path (``jit=False``);
+* cold: the compiled path with an empty compile cache (C compile of the right-hand side and
+  Jacobian included, as on a machine's first run);
+* warm: the compiled path in a "new process" (in-memory cache emptied) that loads the
+  compiled integrator from the cache folder;
+* CLI: ``lspump validate FILE.csv --params table2 --json`` end to end in a fresh Python
+  process (interpreter start, imports, CSV read, validation, JSON), cold and warm cache;
+* accuracy: the default tolerance (1e-4) against the same validation at 1e-7.
 
     python benchmarks/bench_validate.py
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 from lspump import parameters, validation
+from lspump import simulate as sim
+
+
+def _timed(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - t0, out
 
 
 def main():
+    tmp = Path(tempfile.mkdtemp(prefix="lspump-bench-"))
+    os.environ["LSPUMP_CACHE_DIR"] = str(tmp / "cache")
     data = validation.make_synthetic(duration=120.0)
+    csv = validation.write_synthetic(tmp / "synthetic_dynamic_120s.csv", data)
     p = parameters.load("table2")
-    t0 = time.perf_counter()
-    base = validation.validate(p, data, jit=False)
-    t_base = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    fast = validation.validate(p, data)
-    t_fast = time.perf_counter() - t0
-    print(f"120 s at 1 kHz: interpreted {t_base:.2f} s, default {t_fast:.2f} s "
-          f"(ratio {t_base / t_fast:.2f}x; target < 5 s: {'met' if t_fast < 5 else 'NOT met'})")
-    s = fast.summary()
-    print(f"RMSE I mean {s['I']['mean'] / 1e3:.1f} kPa, D mean {s['D']['mean'] / 1e3:.1f} kPa "
-          f"(interpreted: {base.summary()['I']['mean'] / 1e3:.1f} kPa)")
+    sim._INTEGRATORS.clear()
+    t_base, base = _timed(lambda: validation.validate(p, data, jit=False))
+    sim._INTEGRATORS.clear()
+    t_cold, cold = _timed(lambda: validation.validate(p, data))
+    sim._INTEGRATORS.clear()
+    t_warm, warm = _timed(lambda: validation.validate(p, data))
+    steps = warm.sim.info["steps"]
+    print(f"120 s at 1 kHz ({data.n} samples), {steps} CVODES steps:")
+    print(f"  interpreted (baseline) {t_base:6.2f} s")
+    print(f"  compiled, cold cache   {t_cold:6.2f} s  ({t_base / t_cold:.2f}x)  "
+          f"target < 5 s: {'met' if t_cold < 5 else 'NOT met'}")
+    print(f"  compiled, warm cache   {t_warm:6.2f} s  ({t_base / t_warm:.2f}x)  "
+          f"target < 5 s: {'met' if t_warm < 5 else 'NOT met'}")
+    for label, fresh in (("cold", True), ("warm", False)):
+        env = dict(os.environ, LSPUMP_CACHE_DIR=str(tmp / ("cli-cache" if fresh else "cache")))
+        cmd = [sys.executable, "-c", "from lspump.cli import app; app()", "validate", str(csv),
+               "--params", "table2", "--json"]
+        t_cli, r = _timed(lambda c=cmd, e=env: subprocess.run(c, env=e, capture_output=True,
+                                                               text=True))
+        ok = "ok" if r.returncode == 0 else f"FAILED rc={r.returncode}: {r.stderr[-300:]}"
+        print(f"  CLI end to end, {label:4s}  {t_cli:6.2f} s  ({ok})")
+    # accuracy of the default tolerance (1e-4): the same validation at 1e-7
+    t_tight, tight = _timed(lambda: validation.validate(p, data, rtol=1e-7, atol=1e-7))
+    d_set = abs(warm.rmse_sets - tight.rmse_sets).max()
+    d_x1 = abs(warm.sim.discharge_pressure - tight.sim.discharge_pressure).max()
+    print(f"  accuracy vs rtol 1e-7 ({t_tight:.1f} s, {tight.sim.info['steps']} steps): per-set "
+          f"RMSE within {d_set:.1f} Pa, discharge pressure within {d_x1:.0f} Pa")
+    s = warm.summary()
+    b = base.summary()
+    print(f"RMSE I/D mean {s['I']['mean'] / 1e3:.2f}/{s['D']['mean'] / 1e3:.2f} kPa "
+          f"(interpreted {b['I']['mean'] / 1e3:.2f}/{b['D']['mean'] / 1e3:.2f}, "
+          f"cold {cold.summary()['I']['mean'] / 1e3:.2f}/{cold.summary()['D']['mean'] / 1e3:.2f})")
 
 
 if __name__ == "__main__":

@@ -152,13 +152,96 @@ def test_bad_input_signal():
         Signal(np.array([0.0, 1.0]), np.array([1.0, np.nan]), "p_load")
 
 
-def test_jit_path_equals_interpreted_path():
-    from lspump.simulate import _compiler_available
+def _native_or_skip():
+    from lspump import native
 
-    if not _compiler_available():
-        pytest.skip("no C compiler on this machine: the jit path falls back by design")
+    if not native.available():
+        pytest.skip("no C compiler on this machine: the native path falls back by design")
+
+
+def test_native_and_casadi_paths_agree():
+    """The native driver and CasADi's CVODES interface (different linear solvers, STALD on
+    one side) integrate the same equations: at rtol 1e-9 they agree to 1e-6 of each state's
+    scale on scenario 3 (both stops, valve branch switches)."""
+    _native_or_skip()
     p = P.load("thesis-scenario3")
-    a = simulate(p, t_end=0.5, jit=False)
-    b = simulate(p, t_end=0.5, jit=True)
-    assert b.solver["jit"] is True
-    np.testing.assert_allclose(a.x, b.x, rtol=1e-9, atol=1e-12)
+    a = simulate(p, t_end=0.5, jit=False, rtol=1e-9, atol=1e-9)
+    b = simulate(p, t_end=0.5, jit=True, rtol=1e-9, atol=1e-9)
+    assert b.solver["jit"] is True and a.solver["jit"] is False
+    scale = np.array([STATE_SCALE[n] for n in a.state_names])
+    peak = np.maximum(np.abs(a.x).max(axis=0), scale)
+    assert (np.abs(a.x - b.x) / peak).max() < 1e-6
+
+
+def test_stald_no_spurious_oscillation_after_settling():
+    """Once the thesis run has settled, BDF orders 3-5 are unstable for its lightly damped
+    modes at the step sizes CVODES wants (lspump.native docstring); with stability limit
+    detection the spool velocity stays at the reference's level (< 1e-7 m/s peak-to-peak over
+    6-8 s; reference 2e-8 m/s at 4.5 s) and a settled system costs almost no steps."""
+    _native_or_skip()
+    p = P.load("thesis")
+    r8 = simulate(p, t_end=8.0)
+    r4 = simulate(p, t_end=4.0, chunks=10)
+    assert r8.solver["stald_order_reductions"] > 0
+    tail = r8.t >= 6.0
+    assert np.ptp(r8.signal("x5")[tail]) < 1e-7
+    assert r8.solver["steps"] < 1.15 * r4.solver["steps"]
+
+
+def test_native_library_is_cached(tmp_path, monkeypatch):
+    """The compiled driver lands in the cache folder; a later process (here: an emptied
+    in-memory cache) loads it instead of compiling and gets bit-identical results."""
+    _native_or_skip()
+    from lspump import native
+
+    monkeypatch.setenv("LSPUMP_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(native, "_LIBS", {})
+    p = P.load("thesis")
+    a = simulate(p, t_end=0.3)
+    files = list(tmp_path.glob("cvodes-native-motor-*"))
+    assert len(files) == 1 and not list(tmp_path.glob(".build-*"))
+    monkeypatch.setattr(native, "_LIBS", {})
+    b = simulate(p, t_end=0.3)
+    assert b.solver["build_seconds"] < 0.3 < a.solver["build_seconds"] + 0.3
+    np.testing.assert_array_equal(a.x, b.x)
+
+
+def _sampled_testbed_inputs(p, t_end, seed=3):
+    """Test-bed inputs sampled at 1 kHz: a noisy load step 4 -> 12 MPa (the validation case)
+    and a pump-speed ramp, so all three input columns vary and must stay in their place."""
+    t = np.arange(int(round(t_end * 1000)) + 1) / 1000.0
+    rng = np.random.default_rng(seed)
+    pl = np.where(t < 0.15, 4e6, 12e6) + rng.normal(0, 45e3, t.size)
+    w = p.omega_p * (1 + 0.05 * t / t_end)
+    return Inputs.from_params(p, p_load=(t, pl), omega_p=(t, w))
+
+
+@pytest.fixture(scope="module")
+def sampled_reference():
+    p = P.load("table2")
+    inp = _sampled_testbed_inputs(p, 0.4)
+    x0 = O.trim(p, inp.at(0.0)).state
+    ref = simulate(p, t_end=0.4, x0=x0, inputs=inp, method="reference", rtol=1e-8, atol=1e-8)
+    return p, inp, x0, ref
+
+
+@pytest.mark.parametrize("jit", [True, False])
+def test_fast_matches_reference_with_sampled_inputs(sampled_reference, jit):
+    """Sampled data drive both fast paths through linear interpolation inside the right-hand
+    side (native: in C; CasADi: a 'linear' interpolant), with no CVODES restart at output
+    points: same trajectory as the reference path, which interpolates the same samples with
+    np.interp. The fast path runs at 1e-10 so that the difference is the reference's own error
+    at 1e-8 (measured 6e-6 of the spool velocity's peak, < 1.3e-6 of every other state's):
+    bound 1e-5 of each state's peak."""
+    if jit:
+        _native_or_skip()
+    p, inp, x0, ref = sampled_reference
+    fast = simulate(p, t_end=0.4, x0=x0, inputs=inp, rtol=1e-10, atol=1e-10, jit=jit)
+    assert fast.solver["jit"] is jit
+    np.testing.assert_array_equal(fast.u, inp.at(fast.t))
+    scale = np.array([STATE_SCALE[n] for n in fast.state_names])
+    peak = np.maximum(np.abs(ref.x).max(axis=0), scale)
+    err = (np.abs(fast.x - ref.x) / peak).max(axis=0)
+    assert err.max() < 1e-5, dict(zip(fast.state_names, err))
+    # the load step moved the pump: discharge pressure follows the load plus the margin
+    assert fast.x[-1, 0] > 12e6 + 2e6

@@ -355,8 +355,6 @@ def derive_y_p(p: Parameters, control_pressure: float) -> float:
     (1.1879e6 Pa) the static equations (f1 = f2 = f3 = f5 = f7 = f8 = 0, x5 = x7 = 0) determine
     x1, x3, x4, x6, x8 and y_p; they are solved here with the exact Jacobian of the motor model.
     """
-    from scipy.optimize import root
-
     pm = p.replace(load_model="motor", y_p=0.0)
     u = model.default_inputs(pm)
     m = model.compiled("motor")
@@ -391,10 +389,39 @@ def derive_y_p(p: Parameters, control_pressure: float) -> float:
         return f / rs, Jz / rs[:, None]
 
     z0 = np.concatenate([x[idx], [yp0]]) / scale
-    sol = root(lambda z: fun(z)[0], z0, jac=lambda z: fun(z)[1], method="hybr",
-               options={"xtol": 1e-13})
-    xx, yp = unpack(sol.x)
-    if not sol.success or np.max(np.abs(fun(sol.x)[0])) > 1e-9 or xx[3] <= pm.x_null:
+    z, ok, msg = _damped_newton(fun, z0)
+    xx, yp = unpack(z)
+    if not ok or np.max(np.abs(fun(z)[0])) > 1e-9 or xx[3] <= pm.x_null:
         raise SolverError(f"deriving y_p from control pressure {control_pressure:.6g} Pa failed: "
-                          f"{sol.message}")
+                          f"{msg}")
     return float(yp)
+
+
+def _damped_newton(fun, z0: np.ndarray, *, tol: float = 1e-13, max_iter: int = 60):
+    """Newton with step halving on a square, scaled system; ``fun(z) -> (f, J)`` exact.
+
+    Returns ``(z, converged, message)``. (A few lines instead of ``scipy.optimize.root``,
+    whose import costs ~0.45 s on every CLI start that loads a set deriving y_p.)"""
+    z = np.asarray(z0, dtype=float).copy()
+    f, J = fun(z)
+    nrm = float(np.linalg.norm(f))
+    for it in range(max_iter):
+        if nrm < tol:
+            return z, True, f"converged in {it} iterations"
+        try:
+            dz = np.linalg.solve(J, -f)
+        except np.linalg.LinAlgError:
+            return z, False, "singular Jacobian"
+        lam = 1.0
+        for _ in range(30):
+            fn, Jn = fun(z + lam * dz)
+            nn = float(np.linalg.norm(fn))
+            if np.isfinite(nn) and nn < (1 - 1e-4 * lam) * nrm:
+                break
+            lam *= 0.5
+        else:
+            return z, nrm < 1e-9, f"no descent after step halving (residual {nrm:.3g})"
+        z, f, J, nrm = z + lam * dz, fn, Jn, nn
+        if np.max(np.abs(lam * dz)) < 1e-15 * max(1.0, float(np.max(np.abs(z)))):
+            return z, nrm < 1e-9, f"step below 1e-15 (residual {nrm:.3g})"
+    return z, nrm < 1e-9, f"{max_iter} iterations (residual {nrm:.3g})"

@@ -56,3 +56,31 @@ def metrics(t: np.ndarray, y: np.ndarray) -> dict[str, float | None]:
         "peak_to_peak": float(np.ptp(y)),
         "dominant_frequency_hz": dominant_frequency(t, y),
     }
+
+
+def zero_phase_lowpass(y, fc: float, rate: float, order: int = 4) -> np.ndarray:
+    """Zero-phase Butterworth low-pass of a uniformly sampled signal (NumPy only).
+
+    The gain is that of a digital Butterworth filter of ``order`` (bilinear transform,
+    pre-warped at ``fc`` [Hz]) run forward and backward, as ``scipy.signal.sosfiltfilt``:
+    ``|H|² = 1 / (1 + (tan(π f / rate) / tan(π fc / rate))^(2·order))``, applied in the
+    frequency domain. The record is extended at both ends by odd reflection over
+    ``12 rate / fc`` samples (more than 25 time constants of the filter's slowest pole at
+    order 4) and its end-to-end linear trend is removed before the FFT, so neither the edges
+    nor the FFT's periodicity leak into the result (agrees with ``sosfiltfilt`` to ~1e-9 of
+    the signal's range away from the first and last 12/fc seconds; measured in the tests).
+    Avoids importing ``scipy.signal`` (about 1 s).
+    """
+    y = np.asarray(y, dtype=float)
+    n = y.size
+    if n < 3:
+        return y.copy()
+    pad = min(n - 1, int(np.ceil(12.0 * rate / fc)))
+    ext = np.concatenate([2 * y[0] - y[pad:0:-1], y, 2 * y[-1] - y[-2:-pad - 2:-1]])
+    trend = np.linspace(ext[0], ext[-1], ext.size)
+    m = 1 << int(np.ceil(np.log2(ext.size)))
+    f = np.fft.rfftfreq(m, 1.0 / rate)
+    ratio = np.tan(np.pi * np.minimum(f, 0.5 * rate * (1 - 1e-12)) / rate) / np.tan(np.pi * fc / rate)
+    gain = 1.0 / (1.0 + ratio ** (2 * order))
+    out = np.fft.irfft(np.fft.rfft(ext - trend, m) * gain, m)[:ext.size] + trend
+    return out[pad:pad + n]

@@ -3,18 +3,21 @@
 Two integrators share the same equations (:func:`lspump.model.equations`):
 
 ``method="fast"`` (default)
-    CasADi's compiled right-hand side and exact AD Jacobian inside SUNDIALS CVODES (BDF,
-    Newton with a dense direct solver), states scaled to O(1) so one absolute tolerance fits
-    pressures (MPa) and positions (0.1 mm) alike. The whole time loop runs in C.
+    SUNDIALS CVODES (BDF, Newton) on the model's compiled right-hand side and exact AD
+    Jacobian, states scaled to O(1) so one absolute tolerance fits pressures (MPa) and
+    positions (0.1 mm) alike; the whole time loop runs in C. With a C compiler (default) it is
+    lspump's native driver with CVODES's stability limit detection (:mod:`lspump.native`);
+    without one, CasADi's CVODES interface.
 ``method="reference"``
     SciPy ``solve_ivp`` BDF on the plain-Python right-hand side at tight tolerance (default
     ``rtol = atol = 1e-9`` scaled): an independent integrator and evaluator, used by the tests
     to check the fast path. About 100-1000 times slower.
 
 Inputs (FCV area, pump speed, load pressure) may vary in time (:mod:`lspump.inputs`). In the
-fast path they are interpolated linearly between output points (exact for a schedule whose
-breakpoints lie on the output grid; sampled data at the output rate are reproduced exactly);
-the reference path evaluates them continuously.
+fast path they are sampled at the output points and interpolated linearly in between inside
+the right-hand side, so CVODES is never restarted at an output point (exact for a schedule
+whose breakpoints lie on the output grid; sampled data at the output rate are reproduced
+exactly); the reference path evaluates them continuously.
 """
 
 from __future__ import annotations
@@ -164,43 +167,53 @@ _INTEGRATORS: dict = {}
 
 
 def _compiler_available() -> bool:
-    import shutil
+    from . import native
 
-    return shutil.which("gcc") is not None or shutil.which("cc") is not None
+    return native.available()
+
+
+def cache_dir() -> Path:
+    """Directory of compiled integrators reused across processes: ``$LSPUMP_CACHE_DIR``, else
+    ``$XDG_CACHE_HOME/lspump``, else ``~/.cache/lspump``. Delete it at any time."""
+    env = os.environ.get("LSPUMP_CACHE_DIR")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "lspump"
 
 
 def _cvodes(load_model: str, n_out: int, dt: float, rtol: float, atol: float, max_steps: int,
-            jit: bool = False):
-    """CVODES integrator over a relative grid 0, dt, ..., n_out*dt (cached per process).
-
-    With ``jit`` the right-hand side and its Jacobian are compiled to machine code by the
-    system C compiler (about 0.5 s once per grid and tolerance, then ~1.8x faster steps)."""
+            varying: bool = False):
+    """CasADi's CVODES interface (the path without a C compiler) over a relative grid dt, ...,
+    n_out*dt with parameters ``p``: ``[constants, u]`` (constant inputs) or ``[constants,
+    input table]`` (``varying``: the table on the output grid, interpolated linearly inside
+    the right-hand side by a CasADi 'linear' interpolant, so CVODES is not restarted at output
+    points). Cached per process."""
     import casadi as ca
 
-    key = (load_model, n_out, dt, rtol, atol, max_steps, jit)
+    key = (load_model, n_out, dt, rtol, atol, max_steps, varying)
     if key in _INTEGRATORS:
         return _INTEGRATORS[key]
     m = model.compiled(load_model)
     names = model.STATE_NAMES_MOTOR if load_model == "motor" else model.STATE_NAMES_TESTBED
     S = np.array([STATE_SCALE[n] for n in names])
-    z = ca.SX.sym("z", m.n_x)
-    # inputs: piecewise linear in time, continuous across output points (a jump in u would
-    # leave CVODES's BDF history inconsistent): u(t) = a_k + t b_k on [t_k, t_k+1], t relative
-    # to the chunk start. Constant inputs give the same (a, b) on every interval, so CVODES is
-    # not restarted at the output points.
-    tt = ca.SX.sym("t")
-    uk = ca.SX.sym("uk", 6)  # a_k (3), b_k (3)
-    u_t = uk[0:3] + tt * uk[3:6]
-    ode = ca.substitute(ca.substitute(m.ode, m.x, z * S), m.u, u_t) / S
-    dae = {"t": tt, "x": z, "p": m.c, "u": uk, "ode": ode}
-    grid = [dt * k for k in range(1, n_out + 1)]
+    tout = [dt * k for k in range(1, n_out + 1)]
+    if varying:
+        lut = ca.interpolant("u_of_t", "linear", [[0.0] + tout], 3, {})
+        z = ca.MX.sym("z", m.n_x)
+        tt = ca.MX.sym("t")
+        cc = ca.MX.sym("c", m.c.shape[0])
+        table = ca.MX.sym("u_table", 3 * (n_out + 1))  # row-major (n_out+1, 3)
+        ode = m.f(z * S, lut(tt, table), cc) / S
+        dae = {"t": tt, "x": z, "p": ca.vertcat(cc, table), "ode": ode}
+    else:
+        z = ca.SX.sym("z", m.n_x)
+        ode = ca.substitute(m.ode, m.x, z * S) / S
+        dae = {"x": z, "p": ca.vertcat(m.c, m.u), "ode": ode}
     # dense sparse-QR on the 6x6/8x8 Newton matrix: ~10 % faster than CasADi's csparse LU here
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps,
             "newton_scheme": "direct", "linear_solver": "qr", "show_eval_warnings": False}
-    if jit:
-        opts.update({"jit": True, "compiler": "shell",
-                     "jit_options": {"flags": ["-O2"], "verbose": False}})
-    F = ca.integrator("lspump_cvodes", "cvodes", dae, 0.0, grid, opts)
+    F = ca.integrator("lspump_cvodes", "cvodes", dae, 0.0, tout, opts)
     if len(_INTEGRATORS) > 32:
         _INTEGRATORS.clear()
     _INTEGRATORS[key] = F
@@ -247,9 +260,10 @@ def simulate(
     progress : callable, optional
         ``progress(fraction, t)`` called after each of ``chunks`` pieces of the run.
     jit : bool, optional
-        Compile the fast path's right-hand side and Jacobian with the C compiler (~0.5 s once
-        per process, ~1.8x faster steps). Default: on for runs of 20 000 output points or
-        more when a compiler is found; a failed compile falls back to the interpreted path.
+        Use the native compiled driver (:mod:`lspump.native`: CVODES with stability limit
+        detection, the model compiled to C; ~0.6 s once per machine, cached in
+        :func:`cache_dir`). Default: whenever a C compiler is found; ``False`` (or no
+        compiler) uses CasADi's CVODES interface, which lacks stability limit detection.
     parameter_set : str
         Name recorded in the result.
 
@@ -276,7 +290,7 @@ def simulate(
     U = inputs.at(t)
     if method == "fast":
         if jit is None:
-            jit = t.size > 20_000 and _compiler_available()
+            jit = _compiler_available()
         X, info = _fast(params, t, x0, inputs, S, c, rtol or 1e-6, atol or 1e-6, max_steps,
                         progress, chunks, dt_save, bool(jit))
     else:
@@ -285,53 +299,67 @@ def simulate(
 
 
 def _fast(params, t, x0, inputs, S, c, rtol, atol, max_steps, progress, chunks, dt, jit):
+    from . import native
+
     n_total = t.size - 1
     chunks = max(1, min(chunks, n_total))
     per = int(math.ceil(n_total / chunks))
+    varying = not inputs.is_constant
+    u0 = inputs.at(float(t[0]))
+    lm = params.load_model
     X = np.empty((t.size, x0.size))
     X[0] = x0
     z = x0 / S
     steps = 0
+    stald = 0
     wall = 0.0
-    compile_seconds = 0.0
+    build = 0.0
+    use_native = bool(jit)
+    if use_native:
+        t0 = time.perf_counter()
+        try:
+            native.library(lm)
+        except (RuntimeError, OSError):
+            use_native = False  # no working compiler: CasADi's interface
+        build = time.perf_counter() - t0
     k = 0
     while k < n_total:
         m = min(per, n_total - k)
-        # jit: one compiled integrator per run (the last chunk runs a full chunk, kept in part)
-        n_int = per if jit else m
+        # inputs at the piece's output points (held beyond the end of a schedule)
+        table = inputs.at(t[k] + dt * np.arange(m + 1)) if varying else u0[None, :]
         t0 = time.perf_counter()
         try:
-            F = _cvodes(params.load_model, n_int, dt, rtol, atol, max_steps, jit)
-        except RuntimeError:
-            jit, n_int = False, m  # no working compiler: interpreted path
-            F = _cvodes(params.load_model, n_int, dt, rtol, atol, max_steps, False)
-        compile_seconds += time.perf_counter() - t0
-        ta = t[k] + dt * np.arange(n_int + 1)
-        ua = inputs.at(ta)  # (n_int+1, 3) input at the output points
-        slope = np.diff(ua, axis=0) / dt  # (n_int, 3)
-        tk = dt * np.arange(n_int)[:, None]
-        Um = np.vstack([(ua[:-1] - tk * slope).T, slope.T])
-        t0 = time.perf_counter()
-        try:
-            r = F(x0=z, p=c, u=Um)
-        except RuntimeError as e:
+            if use_native:
+                Z, st = native.run(lm, z, c, table, m, dt, rtol, atol, max_steps)
+                stald += st["stald_order_reductions"]
+            else:
+                F = _cvodes(lm, m, dt, rtol, atol, max_steps, varying)
+                pvec = np.r_[c, table.ravel()]
+                Z = np.asarray(F(x0=z, p=pvec)["xf"]).T
+                st = {"nsteps": int(F.stats().get("nsteps", 0))}
+        except (RuntimeError, SolverError) as e:
+            msg = str(e).splitlines()[-1] if str(e) else "error"
             raise SolverError(
                 f"fast integrator (CVODES) failed between t = {t[k]:.6g} s and "
-                f"{t[k + m]:.6g} s: {str(e).splitlines()[-1] if str(e) else 'error'}; try "
-                "method='reference' or a smaller rtol/atol") from None
+                f"{t[k + m]:.6g} s: {msg}; try method='reference' or a smaller rtol/atol"
+            ) from None
         wall += time.perf_counter() - t0
-        Z = np.asarray(r["xf"]).T[:m]
         if not np.all(np.isfinite(Z)):
             raise SolverError(f"fast integrator produced NaN/inf after t = {t[k]:.6g} s")
         X[k + 1:k + 1 + m] = Z * S
         z = Z[-1]
-        steps += int(F.stats().get("nsteps", 0))
+        steps += st["nsteps"]
         k += m
         if progress is not None:
             progress(k / n_total, float(t[k]))
-    info = {"method": "fast", "integrator": "CVODES (BDF) via CasADi, exact AD Jacobian",
-            "rtol": rtol, "atol": atol, "steps": steps, "wall_seconds": wall, "jit": jit,
-            "build_seconds": compile_seconds}
+    if use_native:
+        integrator = ("CVODES (BDF, stability limit detection), native driver, exact AD "
+                      "Jacobian")
+    else:
+        integrator = "CVODES (BDF) via CasADi, exact AD Jacobian"
+    info = {"method": "fast", "integrator": integrator, "rtol": rtol, "atol": atol,
+            "steps": steps, "wall_seconds": wall, "jit": use_native, "build_seconds": build,
+            "stald_order_reductions": stald}
     return X, info
 
 

@@ -36,6 +36,7 @@ from . import model
 from .errors import LspumpError, NoEquilibriumError, SolverError
 from .io import atomic_write
 from .parameters import Parameters
+from .signals import zero_phase_lowpass
 from .units import canonical_unit, parse_quantity, to_si
 
 SAMPLE_RATE = 1000.0  # Hz, the thesis's data rate (2001 points per 2 s set)
@@ -320,17 +321,13 @@ def resample(data: TestData, rate: float = SAMPLE_RATE) -> TestData:
 
 # ---------------------------------------------------------------------- test-bed simulation
 def _lowpass(y: np.ndarray, fc: float | None, rate: float) -> np.ndarray:
-    """4th-order Butterworth, zero phase (``None`` or <= 0: unfiltered)."""
+    """4th-order Butterworth, zero phase (``None`` or <= 0: unfiltered); see
+    :func:`lspump.signals.zero_phase_lowpass`."""
     if fc is None or fc <= 0:
         return y
     if fc >= 0.5 * rate:
         raise LspumpError(f"input_filter_hz must be below the Nyquist frequency {rate / 2:g} Hz")
-    from scipy.signal import butter, sosfiltfilt
-
-    if y.size <= 30:
-        return y
-    sos = butter(4, fc / (0.5 * rate), output="sos")
-    return sosfiltfilt(sos, y)
+    return zero_phase_lowpass(y, fc, rate)
 
 
 @dataclass

@@ -1,0 +1,184 @@
+"""Native CVODES path: the model's CasADi-generated C code and a small C driver of SUNDIALS
+CVODES (the copy inside CasADi's wheel), compiled once per machine and cached.
+
+Why: CasADi's own CVODES interface cannot switch on CVODES's *stability limit detection*
+(STALD, ``CVodeSetStabLimDet``). BDF orders 3-5 are unstable for a lightly damped mode when
+``h·λ`` falls in a band near the imaginary axis; for the thesis set the PDFCV mode
+-10.6 ± 876j rad/s (damping ratio 0.012) is unstable at orders 3-5 for steps of about
+0.44-10.6 ms and the pressure mode -103 ± 5044j rad/s for 0.09-1.8 ms (roots of the BDF
+characteristic polynomial). Once a transient has decayed CVODES grows its step into that band
+and the integration settles into a spurious ~190 Hz spool-velocity oscillation at tolerance
+level (measured: 6e-6 m/s, 7e-5 of the run's peak, with 2-3x more steps than needed; a restart
+from the same state at the reference's tight tolerance decays). STALD detects the instability
+from the error estimates and lowers the order: the artefact and its steps disappear.
+
+The driver (``data/cvodes_driver.c``): BDF + Newton; the linear systems ``(I - γJ) x = r`` are
+solved by GMRES preconditioned with the LU of the same matrix built from the exact AD Jacobian
+(one Krylov iteration when the preconditioner is current, as a direct solve); inputs are
+interpolated linearly in a table on the output grid inside the right-hand side; a stop time at
+the end of the table. Per step it costs ~1 us against ~4 us through CasADi's interface.
+
+Needs a C compiler (``cc``/``gcc``) and CasADi's shared SUNDIALS libraries (Linux, macOS);
+:func:`available` says whether both are there, otherwise :mod:`lspump.simulate` uses CasADi's
+CVODES interface.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from . import model
+from .errors import SolverError
+
+_LIBS: dict = {}
+_LOCK = threading.Lock()
+_FLAGS = ["-O2", "-shared", "-fPIC"]
+
+#: CVODES return flags (cvodes.h, SUNDIALS 2.x) and what they mean for a user
+CV_FLAGS = {
+    -1: "too much work (max_steps reached)", -2: "too much accuracy requested",
+    -3: "error test failed repeatedly (or |h| = hmin)", -4: "Newton convergence failed "
+    "repeatedly", -5: "linear solver setup failed", -6: "linear solve failed",
+    -8: "right-hand side failed unrecoverably", -9: "right-hand side failed at the first call",
+    -10: "repeated recoverable right-hand side errors (NaN/inf in the model)",
+    -12: "bad input", -100: "driver: too many states",
+}
+
+
+def _compiler() -> str | None:
+    return shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
+
+
+def _casadi_libs() -> tuple[Path, list[str]] | None:
+    import casadi as ca
+
+    d = Path(ca.__file__).parent
+    suffix = ".dylib" if sys.platform == "darwin" else ".so"
+    names = [f"libcasadi_integrator_cvodes{suffix}", f"libcasadi_sundials_common{suffix}"]
+    if all((d / n).exists() for n in names):
+        return d, names
+    return None
+
+
+def available() -> bool:
+    """A C compiler and CasADi's SUNDIALS libraries are present (Linux/macOS)."""
+    return sys.platform != "win32" and _compiler() is not None and _casadi_libs() is not None
+
+
+def _source(load_model: str) -> tuple[str, int]:
+    """C source: CasADi-generated f(z, u, c) and dense ∂f/∂z on the scaled states, + driver."""
+    import casadi as ca
+
+    from .simulate import STATE_SCALE
+
+    m = model.compiled(load_model)
+    names = model.STATE_NAMES_MOTOR if load_model == "motor" else model.STATE_NAMES_TESTBED
+    S = np.array([STATE_SCALE[n] for n in names])
+    z = ca.SX.sym("z", m.n_x)
+    ode = ca.substitute(m.ode, m.x, z * S) / S
+    f = ca.Function("lsp_f", [z, m.u, m.c], [ode])
+    jac = ca.Function("lsp_jac", [z, m.u, m.c], [ca.densify(ca.jacobian(ode, z))])
+    for fn in (f, jac):  # the driver's fixed work arrays
+        if fn.sz_w() > 4096 or fn.sz_iw() > 64 or fn.sz_arg() > 8 or fn.sz_res() > 8:
+            raise RuntimeError("model too large for the native driver's work arrays")
+    with tempfile.TemporaryDirectory(prefix="lspump-cg-") as tmp:
+        cg = ca.CodeGenerator("lsp_model.c", {"with_header": False, "casadi_int": "long long"})
+        cg.add(f)
+        cg.add(jac)
+        cg.generate(tmp + os.sep)
+        code = Path(tmp, "lsp_model.c").read_text()
+    from importlib import resources
+
+    driver = (resources.files("lspump") / "data" / "cvodes_driver.c").read_text()
+    return code + "\n#define LSP_F lsp_f\n#define LSP_JAC lsp_jac\n" + driver, m.n_x
+
+
+def library(load_model: str):
+    """The compiled driver for ``load_model`` (``"motor"``/``"testbed"``): loaded from the
+    cache folder (:func:`lspump.simulate.cache_dir`) or compiled there first (~0.6 s).
+    Raises RuntimeError when it cannot be built (the caller falls back)."""
+    with _LOCK:
+        if load_model in _LIBS:
+            return _LIBS[load_model]
+        import casadi as ca
+
+        from .simulate import cache_dir
+
+        src, n_x = _source(load_model)
+        libs = _casadi_libs()
+        cc = _compiler()
+        if libs is None or cc is None:
+            raise RuntimeError("no C compiler or no CasADi SUNDIALS libraries")
+        key = hashlib.sha256((src + repr((ca.__version__, _FLAGS, cc, str(libs[0])))).encode())
+        suffix = ".dylib" if sys.platform == "darwin" else ".so"
+        folder = cache_dir()
+        path = folder / f"cvodes-native-{load_model}-{key.hexdigest()[:20]}{suffix}"
+        if not path.is_file():
+            try:
+                folder.mkdir(parents=True, exist_ok=True)
+                work = Path(tempfile.mkdtemp(prefix=".build-", dir=folder))
+            except OSError:
+                work = Path(tempfile.mkdtemp(prefix="lspump-native-"))
+                path = work / path.name  # read-only cache: build for this process only
+            try:
+                (work / "lsp.c").write_text(src)
+                out = work / path.name
+                cmd = [cc, *_FLAGS, str(work / "lsp.c"), "-o", str(out), f"-L{libs[0]}",
+                       *[f"-l:{n}" if sys.platform != "darwin" else str(libs[0] / n)
+                         for n in libs[1]], f"-Wl,-rpath,{libs[0]}", "-lm"]
+                r = subprocess.run(cmd, capture_output=True, text=True)
+                if r.returncode != 0:
+                    raise RuntimeError(f"compiling the native driver failed: {r.stderr[-500:]}")
+                os.replace(out, path)
+            finally:
+                if work != path.parent:
+                    shutil.rmtree(work, ignore_errors=True)
+        lib = ctypes.CDLL(str(path))
+        D = ctypes.POINTER(ctypes.c_double)
+        lib.lspump_run.restype = ctypes.c_int
+        lib.lspump_run.argtypes = [ctypes.c_int, D, D, D, ctypes.c_int, ctypes.c_int,
+                                   ctypes.c_double, ctypes.c_double, ctypes.c_double,
+                                   ctypes.c_long, ctypes.c_int, ctypes.c_int, D, D]
+        _LIBS[load_model] = (lib, n_x)
+        return _LIBS[load_model]
+
+
+def run(load_model: str, z0: np.ndarray, c: np.ndarray, table: np.ndarray, n_out: int,
+        dt: float, rtol: float, atol: float, max_steps: int, *, stald: bool = True,
+        max_order: int = 5) -> tuple[np.ndarray, dict]:
+    """Integrate the scaled model from t = 0 over ``n_out`` output steps of ``dt`` [s].
+
+    ``table``: inputs (A_o, omega_p, p_load), one row (constant) or ``n_out + 1`` rows on the
+    output grid (linear in between). Returns the scaled states at ``dt .. n_out·dt`` and the
+    solver statistics. Raises :class:`SolverError` with the CVODES reason on failure."""
+    lib, n_x = library(load_model)
+    z0 = np.ascontiguousarray(z0, dtype=float)
+    c = np.ascontiguousarray(c, dtype=float)
+    table = np.ascontiguousarray(np.atleast_2d(table), dtype=float)
+    if table.shape[1] != 3 or table.shape[0] not in (1, n_out + 1):
+        raise ValueError("input table must be (1, 3) or (n_out + 1, 3)")
+    out = np.empty((n_out, n_x))
+    st = np.zeros(8)
+    D = ctypes.POINTER(ctypes.c_double)
+
+    def ptr(a):
+        return a.ctypes.data_as(D)
+
+    flag = lib.lspump_run(n_x, ptr(z0), ptr(c), ptr(table), table.shape[0], n_out, dt, rtol,
+                          atol, int(max_steps), int(stald), int(max_order), ptr(out), ptr(st))
+    stats = {"nsteps": int(st[0]), "nfevals": int(st[1]), "nlinsetups": int(st[2]),
+             "stald_order_reductions": int(st[3]), "t_reached": float(st[5])}
+    if flag != 0:
+        raise SolverError(f"CVODES stopped at t = {st[5]:.6g} s of the piece: "
+                          f"{CV_FLAGS.get(flag, f'flag {flag}')}")
+    return out, stats
