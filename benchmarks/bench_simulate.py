@@ -40,17 +40,20 @@ def main():
     a = ap.parse_args()
     rtol = atol = 1e-6
     print(f"cases from rest, {a.t_end} s, rtol = atol = {rtol} (scaled states)")
-    print("lspump s: default fast path; jit s: compiled RHS/Jacobian, warm (its one-time "
-          "compile is printed in brackets)")
-    print(f"{'case':18s} {'baseline s':>11s} {'lspump s':>9s} {'ratio':>7s} {'jit s':>7s} "
-          f"{'ratio':>7s} {'f_base Hz':>10s} {'f_lspump Hz':>11s}")
+    print("native s: the default fast path (lspump.native, CVODES with stability limit "
+          "detection; its one-time compile per machine in brackets); casadi s: CasADi's CVODES "
+          "interface (the path without a C compiler)")
+    print(f"{'case':18s} {'baseline s':>11s} {'native s':>9s} {'ratio':>7s} {'casadi s':>9s} "
+          f"{'ratio':>7s} {'f_base Hz':>10s} {'f_native Hz':>11s} {'steps nat/cas':>15s}")
     for name in a.cases.split(","):
         p = parameters.load(name)
-        simulate(p, t_end=0.01)  # warm the integrator build
-        res = simulate(p, t_end=a.t_end, rtol=rtol, atol=atol, jit=False)
-        cold = simulate(p, t_end=a.t_end, rtol=rtol, atol=atol, jit=True)
-        hot = simulate(p, t_end=a.t_end, rtol=rtol, atol=atol, jit=True)
-        wj = hot.solver["wall_seconds"]
+        from lspump import native
+
+        native._LIBS.clear()
+        cold = simulate(p, t_end=0.01, jit=True)  # compile (or load) the native driver
+        cas = simulate(p, t_end=a.t_end, rtol=rtol, atol=atol, jit=False)
+        res = simulate(p, t_end=a.t_end, rtol=rtol, atol=atol)
+        wn, wc = res.solver["wall_seconds"], cas.solver["wall_seconds"]
         wb, tb, xb = baseline(p, a.t_end, rtol, atol)
         i6 = model.state_names(p).index("x6")
         half = tb >= a.t_end / 2
@@ -58,9 +61,9 @@ def main():
         mask = res.window()
         ff = dominant_frequency(res.t[mask], res.signal("x6")[mask])
         fs = lambda f: "-" if f is None else f"{f:.3f}"  # noqa: E731
-        print(f"{name:18s} {wb:11.2f} {res.solver['wall_seconds']:9.3f} "
-              f"{wb / res.solver['wall_seconds']:7.1f} {wj:7.3f} {wb / wj:7.1f} {fs(fb):>10s} "
-              f"{fs(ff):>11s}  [compile {cold.solver['build_seconds']:.2f} s]")
+        print(f"{name:18s} {wb:11.2f} {wn:9.3f} {wb / wn:7.1f} {wc:9.3f} {wb / wc:7.1f} "
+              f"{fs(fb):>10s} {fs(ff):>11s} {res.solver['steps']:>7d}/{cas.solver['steps']:<7d}"
+              f"  [compile {cold.solver['build_seconds']:.2f} s]")
     p = parameters.load("thesis")
     operating_point.trim(p)
     n = 50

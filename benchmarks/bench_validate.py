@@ -2,11 +2,11 @@
 
 Measured in this one run, against a baseline measured in the same run:
 
-* baseline: the interpreted CasADi path (``jit=False``);
-* cold: the compiled path with an empty compile cache (C compile of the right-hand side and
-  Jacobian included, as on a machine's first run);
-* warm: the compiled path in a "new process" (in-memory cache emptied) that loads the
-  compiled integrator from the cache folder;
+* baseline: CasADi's CVODES interface (``jit=False``, the path without a C compiler);
+* cold: the native driver (``lspump.native``) with an empty cache folder (C compile of the
+  model and driver included, as on a machine's first run);
+* warm: the native driver in a "new process" (in-memory cache emptied) that loads the
+  compiled library from the cache folder;
 * CLI: ``lspump validate FILE.csv --params table2 --json`` end to end in a fresh Python
   process (interpreter start, imports, CSV read, validation, JSON), cold and warm cache;
 * accuracy: the default tolerance (1e-4) against the same validation at 1e-7.
@@ -23,8 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from lspump import parameters, validation
-from lspump import simulate as sim
+from lspump import native, parameters, validation
 
 
 def _timed(fn):
@@ -35,22 +34,23 @@ def _timed(fn):
 
 def main():
     tmp = Path(tempfile.mkdtemp(prefix="lspump-bench-"))
-    os.environ["LSPUMP_CACHE_DIR"] = str(tmp / "cache")
+    os.environ["LSPUMP_CACHE_DIR"] = str(tmp / "data-cache")
     data = validation.make_synthetic(duration=120.0)
     csv = validation.write_synthetic(tmp / "synthetic_dynamic_120s.csv", data)
     p = parameters.load("table2")
-    sim._INTEGRATORS.clear()
     t_base, base = _timed(lambda: validation.validate(p, data, jit=False))
-    sim._INTEGRATORS.clear()
+    os.environ["LSPUMP_CACHE_DIR"] = str(tmp / "cache")  # empty: the next run compiles
+    native._LIBS.clear()
     t_cold, cold = _timed(lambda: validation.validate(p, data))
-    sim._INTEGRATORS.clear()
+    native._LIBS.clear()
     t_warm, warm = _timed(lambda: validation.validate(p, data))
     steps = warm.sim.info["steps"]
     print(f"120 s at 1 kHz ({data.n} samples), {steps} CVODES steps:")
-    print(f"  interpreted (baseline) {t_base:6.2f} s")
-    print(f"  compiled, cold cache   {t_cold:6.2f} s  ({t_base / t_cold:.2f}x)  "
+    print(f"  CasADi CVODES (baseline) {t_base:6.2f} s  ({base.sim.info['steps']} steps)")
+    print(f"  native, cold cache     {t_cold:6.2f} s  ({t_base / t_cold:.2f}x, compile "
+          f"{cold.sim.info.get('build_seconds', 0):.2f} s)  "
           f"target < 5 s: {'met' if t_cold < 5 else 'NOT met'}")
-    print(f"  compiled, warm cache   {t_warm:6.2f} s  ({t_base / t_warm:.2f}x)  "
+    print(f"  native, warm cache     {t_warm:6.2f} s  ({t_base / t_warm:.2f}x)  "
           f"target < 5 s: {'met' if t_warm < 5 else 'NOT met'}")
     for label, fresh in (("cold", True), ("warm", False)):
         env = dict(os.environ, LSPUMP_CACHE_DIR=str(tmp / ("cli-cache" if fresh else "cache")))
@@ -69,7 +69,7 @@ def main():
     s = warm.summary()
     b = base.summary()
     print(f"RMSE I/D mean {s['I']['mean'] / 1e3:.2f}/{s['D']['mean'] / 1e3:.2f} kPa "
-          f"(interpreted {b['I']['mean'] / 1e3:.2f}/{b['D']['mean'] / 1e3:.2f}, "
+          f"(CasADi path {b['I']['mean'] / 1e3:.2f}/{b['D']['mean'] / 1e3:.2f}, "
           f"cold {cold.summary()['I']['mean'] / 1e3:.2f}/{cold.summary()['D']['mean'] / 1e3:.2f})")
 
 

@@ -373,7 +373,8 @@ def simulate_test(params: Parameters, data: TestData, *, input_filter_hz: float 
     before the recording. ``input_filter_hz`` low-passes the measured load pressure (4th-order
     Butterworth, zero phase; ``None`` = raw). ``rtol``/``atol`` are on the scaled states.
     ``progress(fraction)`` is called after each of ``chunks`` pieces (default one per 2 s).
-    ``jit`` as in :func:`~lspump.simulate.simulate` (auto: compiled for runs of 20 s or more).
+    ``jit`` as in :func:`~lspump.simulate.simulate` (default: the native driver when a C
+    compiler is found).
     A margin droop is part of the model (``Parameters.ls_droop``), not of this layer.
     """
     from .inputs import Inputs
@@ -410,6 +411,8 @@ def simulate_test(params: Parameters, data: TestData, *, input_filter_hz: float 
                           info={"steps": int(res.solver.get("steps", 0)), "rtol": res.solver["rtol"],
                                 "atol": res.solver["atol"], "input_filter_hz": input_filter_hz,
                                 "wall_seconds": float(res.solver.get("wall_seconds", 0.0)),
+                                "build_seconds": float(res.solver.get("build_seconds", 0.0)),
+                                "integrator": res.solver.get("integrator", ""),
                                 "ls_droop": float(p.ls_droop)})
 
 
