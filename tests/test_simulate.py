@@ -201,8 +201,13 @@ def test_native_library_is_cached(tmp_path, monkeypatch):
     files = list(tmp_path.glob("cvodes-native-motor-*"))
     assert len(files) == 1 and not list(tmp_path.glob(".build-*"))
     monkeypatch.setattr(native, "_LIBS", {})
+
+    def no_compiler(*args, **kwargs):
+        raise AssertionError("the cached library should have been loaded, not compiled")
+
+    monkeypatch.setattr(native.subprocess, "run", no_compiler)
     b = simulate(p, t_end=0.3)
-    assert b.solver["build_seconds"] < 0.3 < a.solver["build_seconds"] + 0.3
+    assert b.solver["jit"] is True
     np.testing.assert_array_equal(a.x, b.x)
 
 
@@ -245,3 +250,14 @@ def test_fast_matches_reference_with_sampled_inputs(sampled_reference, jit):
     assert err.max() < 1e-5, dict(zip(fast.state_names, err))
     # the load step moved the pump: discharge pressure follows the load plus the margin
     assert fast.x[-1, 0] > 12e6 + 2e6
+
+
+@pytest.mark.parametrize("jit", [True, False])
+def test_solver_failure_is_a_clear_error(jit):
+    """A step budget that cannot cover the run is a SolverError naming where and why."""
+    from lspump.errors import SolverError
+
+    if jit:
+        _native_or_skip()
+    with pytest.raises(SolverError, match=r"failed between t = 0 s and .*(max_steps|steps)"):
+        simulate(P.load("thesis-scenario2"), t_end=0.5, max_steps=50, jit=jit)

@@ -55,6 +55,21 @@ CV_FLAGS = {
 }
 
 
+#: the same flags by name, as CasADi's interface reports them
+CV_NAMES = {"CV_TOO_MUCH_WORK": -1, "CV_TOO_MUCH_ACC": -2, "CV_ERR_FAILURE": -3,
+            "CV_CONV_FAILURE": -4, "CV_LSETUP_FAIL": -5, "CV_LSOLVE_FAIL": -6,
+            "CV_RHSFUNC_FAIL": -8, "CV_FIRST_RHSFUNC_ERR": -9, "CV_REPTD_RHSFUNC_ERR": -10,
+            "CV_ILL_INPUT": -12}
+
+
+def explain(message: str) -> str:
+    """A CVODES error message with the flag name replaced by what it means."""
+    for name, flag in CV_NAMES.items():
+        if name in message:
+            return f"{name}: {CV_FLAGS[flag]}"
+    return message
+
+
 def _compiler() -> str | None:
     return shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
 

@@ -212,7 +212,8 @@ def _cvodes(load_model: str, n_out: int, dt: float, rtol: float, atol: float, ma
         dae = {"x": z, "p": ca.vertcat(m.c, m.u), "ode": ode}
     # dense sparse-QR on the 6x6/8x8 Newton matrix: ~10 % faster than CasADi's csparse LU here
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps,
-            "newton_scheme": "direct", "linear_solver": "qr", "show_eval_warnings": False}
+            "newton_scheme": "direct", "linear_solver": "qr", "show_eval_warnings": False,
+            "disable_internal_warnings": True}  # library code never prints
     F = ca.integrator("lspump_cvodes", "cvodes", dae, 0.0, tout, opts)
     if len(_INTEGRATORS) > 32:
         _INTEGRATORS.clear()
@@ -338,11 +339,12 @@ def _fast(params, t, x0, inputs, S, c, rtol, atol, max_steps, progress, chunks, 
                 Z = np.asarray(F(x0=z, p=pvec)["xf"]).T
                 st = {"nsteps": int(F.stats().get("nsteps", 0))}
         except (RuntimeError, SolverError) as e:
-            msg = str(e).splitlines()[-1] if str(e) else "error"
+            msg = native.explain(str(e).splitlines()[-1] if str(e) else "error")
+            hint = ("raise max_steps" if "max_steps" in msg
+                    else "try method='reference' or a smaller rtol/atol")
             raise SolverError(
                 f"fast integrator (CVODES) failed between t = {t[k]:.6g} s and "
-                f"{t[k + m]:.6g} s: {msg}; try method='reference' or a smaller rtol/atol"
-            ) from None
+                f"{t[k + m]:.6g} s: {msg}; {hint}") from None
         wall += time.perf_counter() - t0
         if not np.all(np.isfinite(Z)):
             raise SolverError(f"fast integrator produced NaN/inf after t = {t[k]:.6g} s")
