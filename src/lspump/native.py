@@ -80,14 +80,28 @@ def _casadi_libs() -> tuple[Path, list[str]] | None:
     d = Path(ca.__file__).parent
     suffix = ".dylib" if sys.platform == "darwin" else ".so"
     names = [f"libcasadi_integrator_cvodes{suffix}", f"libcasadi_sundials_common{suffix}"]
-    if all((d / n).exists() for n in names):
-        return d, names
-    return None
+    if not all((d / n).exists() for n in names):
+        return None
+    # the driver is written against the SUNDIALS 2.x API that CasADi 3.x bundles (CVSpgmr was
+    # removed in SUNDIALS 3, CVodeSetIterType in 4): another API means "not available"
+    try:
+        lib = ctypes.CDLL(str(d / names[0]))
+    except OSError:
+        return None
+    if not all(hasattr(lib, sym) for sym in ("CVSpgmr", "CVodeSetIterType", "CVodeSetStabLimDet")):
+        return None
+    return d, names
+
+
+_AVAILABLE: list = []
 
 
 def available() -> bool:
-    """A C compiler and CasADi's SUNDIALS libraries are present (Linux/macOS)."""
-    return sys.platform != "win32" and _compiler() is not None and _casadi_libs() is not None
+    """A C compiler and CasADi's SUNDIALS 2.x libraries are present (Linux/macOS)."""
+    if not _AVAILABLE:
+        _AVAILABLE.append(sys.platform != "win32" and _compiler() is not None
+                          and _casadi_libs() is not None)
+    return _AVAILABLE[0]
 
 
 def _source(load_model: str) -> tuple[str, int]:
