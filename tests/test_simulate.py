@@ -261,3 +261,18 @@ def test_solver_failure_is_a_clear_error(jit):
         _native_or_skip()
     with pytest.raises(SolverError, match=r"failed between t = 0 s and .*(max_steps|steps)"):
         simulate(P.load("thesis-scenario2"), t_end=0.5, max_steps=50, jit=jit)
+
+
+def test_native_works_with_an_unwritable_cache(tmp_path, monkeypatch):
+    """A cache folder that cannot be created only costs the compile: the run still uses the
+    native driver (built in a temporary folder that is removed once loaded)."""
+    _native_or_skip()
+    from lspump import native
+
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv("LSPUMP_CACHE_DIR", str(blocker / "cache"))
+    monkeypatch.setattr(native, "_LIBS", {})
+    r = simulate(P.load("thesis"), t_end=0.1)
+    assert r.solver["jit"] is True
+    assert blocker.is_file()

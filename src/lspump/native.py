@@ -152,13 +152,14 @@ def library(load_model: str):
         suffix = ".dylib" if sys.platform == "darwin" else ".so"
         folder = cache_dir()
         path = folder / f"cvodes-native-{load_model}-{key.hexdigest()[:20]}{suffix}"
+        scratch = None
         if not path.is_file():
             try:
                 folder.mkdir(parents=True, exist_ok=True)
                 work = Path(tempfile.mkdtemp(prefix=".build-", dir=folder))
             except OSError:
-                work = Path(tempfile.mkdtemp(prefix="lspump-native-"))
-                path = work / path.name  # read-only cache: build for this process only
+                work = scratch = Path(tempfile.mkdtemp(prefix="lspump-native-"))
+                path = work / path.name  # unwritable cache: build for this process only
             try:
                 (work / "lsp.c").write_text(src)
                 out = work / path.name
@@ -173,6 +174,8 @@ def library(load_model: str):
                 if work != path.parent:
                     shutil.rmtree(work, ignore_errors=True)
         lib = ctypes.CDLL(str(path))
+        if scratch is not None:  # loaded: the file is no longer needed (POSIX)
+            shutil.rmtree(scratch, ignore_errors=True)
         D = ctypes.POINTER(ctypes.c_double)
         lib.lspump_run.restype = ctypes.c_int
         lib.lspump_run.argtypes = [ctypes.c_int, D, D, D, ctypes.c_int, ctypes.c_int,
