@@ -113,11 +113,11 @@ class LoopTransfer:
 
     @property
     def _scale(self) -> np.ndarray:
-        from .simulate import STATE_SCALE
+        from .simulate import state_scale
 
         if self.op is None:
             return np.ones(self.A.shape[0])
-        return np.array([STATE_SCALE[n] for n in model.state_names(self.op.params)])
+        return state_scale(self.op.params)
 
     @property
     def open_loop_rhp_poles(self) -> int:

@@ -108,11 +108,10 @@ def _source(load_model: str) -> tuple[str, int]:
     """C source: CasADi-generated f(z, u, c) and dense ∂f/∂z on the scaled states, + driver."""
     import casadi as ca
 
-    from .simulate import STATE_SCALE
+    from .simulate import state_scale
 
     m = model.compiled(load_model)
-    names = model.STATE_NAMES_MOTOR if load_model == "motor" else model.STATE_NAMES_TESTBED
-    S = np.array([STATE_SCALE[n] for n in names])
+    S = state_scale(load_model)
     z = ca.SX.sym("z", m.n_x)
     ode = ca.substitute(m.ode, m.x, z * S) / S
     f = ca.Function("lsp_f", [z, m.u, m.c], [ode])

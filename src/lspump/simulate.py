@@ -159,17 +159,15 @@ class SimulationResult:
         return "\n".join(lines)
 
 
-def _scale(p: Parameters) -> np.ndarray:
-    return np.array([STATE_SCALE[n] for n in model.state_names(p)])
+def state_scale(p: Parameters | str) -> np.ndarray:
+    """:data:`STATE_SCALE` as a vector in state order, for a parameter set or a load model
+    name (``"motor"``/``"testbed"``)."""
+    names = model.state_names(p) if isinstance(p, Parameters) else (
+        model.STATE_NAMES_MOTOR if p == "motor" else model.STATE_NAMES_TESTBED)
+    return np.array([STATE_SCALE[n] for n in names])
 
 
 _INTEGRATORS: dict = {}
-
-
-def _compiler_available() -> bool:
-    from . import native
-
-    return native.available()
 
 
 def cache_dir() -> Path:
@@ -195,8 +193,7 @@ def _cvodes(load_model: str, n_out: int, dt: float, rtol: float, atol: float, ma
     if key in _INTEGRATORS:
         return _INTEGRATORS[key]
     m = model.compiled(load_model)
-    names = model.STATE_NAMES_MOTOR if load_model == "motor" else model.STATE_NAMES_TESTBED
-    S = np.array([STATE_SCALE[n] for n in names])
+    S = state_scale(load_model)
     tout = [dt * k for k in range(1, n_out + 1)]
     if varying:
         lut = ca.interpolant("u_of_t", "linear", [[0.0] + tout], 3, {})
@@ -286,12 +283,14 @@ def simulate(
         raise LspumpError(f"x0 must be {n} finite numbers (states {model.state_names(params)})")
     n_steps = int(round(t_end / dt_save))
     t = np.linspace(0.0, n_steps * dt_save, n_steps + 1)
-    S = _scale(params)
+    S = state_scale(params)
     c = model.constants(params)
     U = inputs.at(t)
     if method == "fast":
         if jit is None:
-            jit = _compiler_available()
+            from . import native
+
+            jit = native.available()
         X, info = _fast(params, t, x0, inputs, S, c, rtol or 1e-6, atol or 1e-6, max_steps,
                         progress, chunks, dt_save, bool(jit))
     else:

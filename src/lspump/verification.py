@@ -149,7 +149,7 @@ def simulate_loop(analysis: DescribingFunctionAnalysis, x0: np.ndarray, t_end: f
     G, nl = analysis.G, analysis.nonlinearity
     A, b, c = G.A, G.B[:, 0], G.C[0]
     t_eval = np.arange(0.0, t_end + dt / 2, dt)
-    S = np.array(_scales(G))
+    S = _scales(G)
     if isinstance(nl, (Saturation, DeadZone)):
         import casadi as ca
 
@@ -185,9 +185,9 @@ def simulate_loop(analysis: DescribingFunctionAnalysis, x0: np.ndarray, t_end: f
 
 
 def _scales(G):
-    from .simulate import STATE_SCALE
+    from .simulate import state_scale
 
-    return [STATE_SCALE[n] for n in model.state_names(G.op.params)]
+    return state_scale(G.op.params)
 
 
 def verify(analysis: DescribingFunctionAnalysis, *, t_end: float | None = None,
@@ -282,11 +282,11 @@ def compare_linear_nonlinear(op, *, perturbation: float = 1e-3, t_end: float = 2
     typical scale) and simulate the linear and the nonlinear model (Ch. 4.2)."""
     from scipy.linalg import expm
 
-    from .simulate import STATE_SCALE
+    from .simulate import state_scale
 
     p = op.params
     names = model.state_names(p)
-    S = np.array([STATE_SCALE[n] for n in names])
+    S = state_scale(p)
     d0 = perturbation * np.where(op.state != 0, op.state, S)
     J = op.jacobian()
     n_t = int(round(t_end / dt))
