@@ -131,29 +131,37 @@ def _newton(p: Parameters, x0: np.ndarray, u: np.ndarray, *, tol: float = 1e-12,
     """Damped Newton on f(x, u) = 0 with the exact Jacobian and variable scaling."""
     m = model.compiled(p.load_model)
     c = model.constants(p)
-    names = model.state_names(p)
-    xs = np.array([_SCALES[n] for n in names])
+    xs = np.array([_SCALES[n] for n in model.state_names(p)])
+    x0 = np.array(x0, dtype=float)
+    w = 1.0 / np.maximum(np.abs(np.asarray(m.jac_x(x0, u, c))) @ xs, 1e-300)  # residual in
+    # "state-scale" units
+    return _damped_newton(lambda x: w * np.asarray(m.f(x, u, c)).ravel(),
+                          lambda x: w[:, None] * np.asarray(m.jac_x(x, u, c)), x0, xs,
+                          tol=tol, max_iter=max_iter, what="operating point")
+
+
+def _damped_newton(residual, jacobian, x0: np.ndarray, scale: np.ndarray, *, tol: float,
+                   max_iter: int, what: str) -> tuple[np.ndarray, float, int]:
+    """Newton with step halving on a square system, in variables scaled by ``scale``.
+
+    ``residual(x)`` (already row-scaled) and its exact ``jacobian(x)``; a step is halved up to
+    20 times until the residual norm decreases. Stops when the norm is below ``tol`` or the
+    scaled step below 1e-13. Returns ``(x, residual norm, iterations)``; the caller judges
+    convergence. A singular Jacobian is a :class:`SolverError` naming ``what``."""
     x = np.array(x0, dtype=float)
-
-    def F(x):
-        return np.asarray(m.f(x, u, c)).ravel()
-
-    J = np.asarray(m.jac_x(x, u, c))
-    w = 1.0 / np.maximum(np.abs(J) @ xs, 1e-300)  # residual in "state-scale" units
-    f = F(x)
-    nrm = np.linalg.norm(w * f)
+    f = residual(x)
+    nrm = np.linalg.norm(f)
     for it in range(1, max_iter + 1):
-        J = np.asarray(m.jac_x(x, u, c))
         try:
-            dz = np.linalg.solve((w[:, None] * J) * xs[None, :], -(w * f))
+            dz = np.linalg.solve(jacobian(x) * scale[None, :], -f)
         except np.linalg.LinAlgError:
-            raise SolverError("operating point: singular Jacobian during Newton") from None
-        dx = dz * xs
+            raise SolverError(f"{what}: singular Jacobian during Newton") from None
+        dx = dz * scale
         lam = 1.0
         for _ in range(20):
             xn = x + lam * dx
-            fn = F(xn)
-            nn = np.linalg.norm(w * fn)
+            fn = residual(xn)
+            nn = np.linalg.norm(fn)
             if np.isfinite(nn) and nn < (1 - 1e-4 * lam) * nrm or nn < tol:
                 break
             lam *= 0.5
@@ -370,58 +378,28 @@ def derive_y_p(p: Parameters, control_pressure: float) -> float:
     idx = [0, 2, 3, 5, 7]  # x1, x3, x4, x6, x8
     rows = [0, 1, 2, 4, 6, 7]
     scale = np.array([1e7, 1e7, 1e-4, 1e-2, 10.0, 1e-2])
+    dyp = np.zeros(6)
+    dyp[4] = -pm.k_1 / (pm.m_1 + pm.m_2)  # ∂f7/∂y_p, Eq. 21
 
-    def unpack(z):
-        v = z * scale
+    def unpack(v):  # unknowns v = (x1, x3, x4, x6, x8, y_p)
         xx = x.copy()
         xx[idx] = v[:5]
-        return xx, v[5]
+        return xx, model.constants(pm.replace(y_p=v[5]))
 
-    def fun(z):
-        xx, yp = unpack(z)
-        c = model.constants(pm.replace(y_p=yp))
-        f = np.asarray(m.f(xx, u, c)).ravel()[rows]
-        J = np.asarray(m.jac_x(xx, u, c))[np.ix_(rows, idx)]
-        dyp = np.zeros(6)
-        dyp[4] = -pm.k_1 / (pm.m_1 + pm.m_2)  # ∂f7/∂y_p, Eq. 21
-        Jz = np.column_stack([J, dyp]) * scale[None, :]
-        rs = np.maximum(np.abs(Jz).sum(axis=1), 1e-300)
-        return f / rs, Jz / rs[:, None]
+    def f_rows(v):
+        xx, c = unpack(v)
+        return np.asarray(m.f(xx, u, c)).ravel()[rows]
 
-    z0 = np.concatenate([x[idx], [yp0]]) / scale
-    z, ok, msg = _damped_newton(fun, z0)
-    xx, yp = unpack(z)
-    if not ok or np.max(np.abs(fun(z)[0])) > 1e-9 or xx[3] <= pm.x_null:
+    def j_rows(v):
+        xx, c = unpack(v)
+        return np.column_stack([np.asarray(m.jac_x(xx, u, c))[np.ix_(rows, idx)], dyp])
+
+    v0 = np.concatenate([x[idx], [yp0]])
+    w = 1.0 / np.maximum(np.abs(j_rows(v0)) @ scale, 1e-300)  # rows in state-scale units
+    v, nrm, it = _damped_newton(lambda v: w * f_rows(v), lambda v: w[:, None] * j_rows(v), v0,
+                                scale, tol=1e-13, max_iter=60, what="deriving y_p")
+    yp = v[5]
+    if not nrm <= 1e-9 or unpack(v)[0][3] <= pm.x_null:
         raise SolverError(f"deriving y_p from control pressure {control_pressure:.6g} Pa failed: "
-                          f"{msg}")
+                          f"scaled residual {nrm:.3g} after {it} Newton iterations")
     return float(yp)
-
-
-def _damped_newton(fun, z0: np.ndarray, *, tol: float = 1e-13, max_iter: int = 60):
-    """Newton with step halving on a square, scaled system; ``fun(z) -> (f, J)`` exact.
-
-    Returns ``(z, converged, message)``. (A few lines instead of ``scipy.optimize.root``,
-    whose import costs ~0.45 s on every CLI start that loads a set deriving y_p.)"""
-    z = np.asarray(z0, dtype=float).copy()
-    f, J = fun(z)
-    nrm = float(np.linalg.norm(f))
-    for it in range(max_iter):
-        if nrm < tol:
-            return z, True, f"converged in {it} iterations"
-        try:
-            dz = np.linalg.solve(J, -f)
-        except np.linalg.LinAlgError:
-            return z, False, "singular Jacobian"
-        lam = 1.0
-        for _ in range(30):
-            fn, Jn = fun(z + lam * dz)
-            nn = float(np.linalg.norm(fn))
-            if np.isfinite(nn) and nn < (1 - 1e-4 * lam) * nrm:
-                break
-            lam *= 0.5
-        else:
-            return z, nrm < 1e-9, f"no descent after step halving (residual {nrm:.3g})"
-        z, f, J, nrm = z + lam * dz, fn, Jn, nn
-        if np.max(np.abs(lam * dz)) < 1e-15 * max(1.0, float(np.max(np.abs(z)))):
-            return z, nrm < 1e-9, f"step below 1e-15 (residual {nrm:.3g})"
-    return z, nrm < 1e-9, f"{max_iter} iterations (residual {nrm:.3g})"
