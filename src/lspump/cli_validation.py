@@ -2,19 +2,17 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import List, Optional
 
 import typer
 
-from .errors import LspumpError
 from .io import check_output_path
 
 
 def register(app: typer.Typer) -> None:
     """Add the ``validate`` and ``calibrate`` commands to ``app``."""
-    from .cli import load_params, progress_bar
+    from .cli import emit_json, load_params, progress_bar, user_errors
 
     @app.command("validate")
     def validate_cmd(
@@ -30,7 +28,7 @@ def register(app: typer.Typer) -> None:
         """Validate the test-bed model against a run (Ch. 4.1: RMSE per 2 s set, Table 3)."""
         from . import validation as v
 
-        try:
+        with user_errors():
             if report is not None:
                 check_output_path(report, (".html", ".htm"), "--report")
             ps = load_params(params, set_)
@@ -40,11 +38,8 @@ def register(app: typer.Typer) -> None:
                                  progress=(lambda f: cb(f)) if cb else None)
             if report is not None:
                 res.to_html(report)
-        except LspumpError as e:
-            typer.echo(f"error: {e}", err=True)
-            raise typer.Exit(2) from None
         if as_json:
-            typer.echo(res.to_json())
+            emit_json(res.to_dict())
             return
         s = res.summary()
         typer.echo(f"{d.source}: {len(res.rmse_sets)} sets of {res.set_points} points, "
@@ -70,7 +65,7 @@ def register(app: typer.Typer) -> None:
         from . import validation as v
         from .calibration import calibrate
 
-        try:
+        with user_errors():
             if out is not None:
                 check_output_path(out, (".toml",), "--out")
             ps = load_params(params, set_)
@@ -82,11 +77,8 @@ def register(app: typer.Typer) -> None:
                                                               f"{r / 1e3:.1f} kPa")) if cb else None)
             if out is not None:
                 res.write_toml(out)
-        except LspumpError as e:
-            typer.echo(f"error: {e}", err=True)
-            raise typer.Exit(2) from None
         if as_json:
-            typer.echo(json.dumps(res.to_dict()))
+            emit_json(res.to_dict())
             return
         typer.echo(res.summary())
         if out is not None:
