@@ -536,53 +536,40 @@ class ValidationResult:
         plt = _plt()
         figs = {}
         d, s = self.data, self.sim
-        fig, ax = plt.subplots(figsize=(8, 3.2))
+
+        def new(name, size, xlabel, ylabel, title):
+            fig, ax = plt.subplots(figsize=size)
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
+            ax.set_title(title, fontsize=9)
+            ax.grid(True, alpha=0.3)
+            figs[name] = fig
+            return ax
+
+        ax = new("pressure", (8, 3.2), "time [s]", "pressure [MPa]",
+                 "pump discharge pressure (cf. Fig. 21)")
         ax.plot(d.t, d.discharge_pressure / 1e6, lw=0.6, label="data")
         ax.plot(s.t, s.discharge_pressure / 1e6, lw=0.9, label="model")
         ax.plot(d.t, d.load_pressure / 1e6, lw=0.5, alpha=0.6, label="load pressure (input)")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("pressure [MPa]")
-        ax.set_title("pump discharge pressure (cf. Fig. 21)", fontsize=9)
-        ax.legend(fontsize=8)
-        ax.grid(True, alpha=0.3)
-        fig.tight_layout()
-        figs["pressure"] = fig
-        fig, ax = plt.subplots(figsize=(8, 3.0))
+        ax = new("flow", (8, 3.0), "time [s]", "flow [L/min]", "flow (cf. Fig. 22)")
         if d.flow is not None:
             ax.plot(d.t, d.flow * 6e4, lw=0.6, label="data")
         ax.plot(s.t, s.flow * 6e4, lw=0.9, label="model (FCV flow)")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("flow [L/min]")
-        ax.set_title("flow (cf. Fig. 22)", fontsize=9)
-        ax.legend(fontsize=8)
-        ax.grid(True, alpha=0.3)
-        fig.tight_layout()
-        figs["flow"] = fig
-        fig, ax = plt.subplots(figsize=(6, 3.0))
+        ax = new("rmse", (6, 3.0), "data set", "RMSE [kPa]", "RMSE per set (cf. Fig. 29)")
         idx = np.arange(1, self.rmse_sets.size + 1)
         ph = np.asarray(self.set_phases)
         for key, mk in (("I", "o-"), ("D", "s-")):
             ax.plot(idx[ph == key], self.rmse_sets[ph == key] / 1e3, mk, ms=4, label=key)
-        ax.set_xlabel("data set")
-        ax.set_ylabel("RMSE [kPa]")
-        ax.set_title("RMSE per set (cf. Fig. 29)", fontsize=9)
-        ax.legend(fontsize=8)
-        ax.grid(True, alpha=0.3)
-        fig.tight_layout()
-        figs["rmse"] = fig
         k = fft_set or int(np.argmax(self.rmse_sets)) + 1
         f, ad, am = self.fft(k)
-        fig, ax = plt.subplots(figsize=(6, 3.0))
+        ax = new("fft", (6, 3.0), "frequency [Hz]", "amplitude [kPa]",
+                 f"FFT of set {k} (cf. Figs. 31, 33)")
         sel = f <= 100
         ax.semilogy(f[sel][1:], ad[sel][1:] / 1e3, lw=0.8, label="data")
         ax.semilogy(f[sel][1:], am[sel][1:] / 1e3, lw=0.8, label="model")
-        ax.set_xlabel("frequency [Hz]")
-        ax.set_ylabel("amplitude [kPa]")
-        ax.set_title(f"FFT of set {k} (cf. Figs. 31, 33)", fontsize=9)
-        ax.legend(fontsize=8)
-        ax.grid(True, alpha=0.3)
-        fig.tight_layout()
-        figs["fft"] = fig
+        for fig in figs.values():
+            fig.axes[0].legend(fontsize=8)
+            fig.tight_layout()
         return figs
 
     def to_html(self, path: str | os.PathLike, title: str = "lspump validation report") -> Path:
