@@ -16,7 +16,6 @@ typedef int (*CVSpilsJacTimesVecFn)(N_Vector, N_Vector, realtype, N_Vector, N_Ve
 typedef void (*CVErrHandlerFn)(int, const char *, const char *, char *, void *);
 extern void *CVodeCreate(int lmm, int iter);
 extern int CVodeInit(void *mem, CVRhsFn f, realtype t0, N_Vector y0);
-extern int CVodeReInit(void *mem, realtype t0, N_Vector y0);
 extern int CVodeSStolerances(void *mem, realtype rtol, realtype atol);
 extern int CVodeSetUserData(void *mem, void *data);
 extern int CVodeSetMaxNumSteps(void *mem, long mxsteps);
@@ -32,7 +31,6 @@ extern int CVodeGetNumSteps(void *mem, long *n);
 extern int CVodeGetNumRhsEvals(void *mem, long *n);
 extern int CVodeGetNumLinSolvSetups(void *mem, long *n);
 extern int CVodeGetNumStabLimOrderReds(void *mem, long *n);
-extern int CVodeGetCurrentTime(void *mem, realtype *t);
 extern void CVodeFree(void **mem);
 extern N_Vector N_VNew_Serial(long n);
 extern void N_VDestroy_Serial(N_Vector v);
