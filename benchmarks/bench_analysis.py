@@ -15,7 +15,10 @@ import control
 import numpy as np
 from scipy.optimize import fsolve
 
-from lspump import describing, loop, model, operating_point, parameters
+from lspump.model import equations as model
+from lspump.model import sets as parameters
+from lspump.solve import operating_point
+from lspump.stability import describing, loop
 
 
 def baseline(p, x_guess):

@@ -16,9 +16,14 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from lspump import describing, loop, model, operating_point, parameters
+from lspump.model import equations as model
+from lspump.model import sets as parameters
+from lspump.model.equations import STATE_SCALE
 from lspump.signals import dominant_frequency
-from lspump.simulate import STATE_SCALE, simulate
+from lspump.solve import operating_point
+from lspump.solve.simulation import simulate
+from lspump.solve.solver import Solver
+from lspump.stability import describing, loop
 
 
 def baseline(p, t_end, rtol, atol):
@@ -40,19 +45,19 @@ def main():
     a = ap.parse_args()
     rtol = atol = 1e-6
     print(f"cases from rest, {a.t_end} s, rtol = atol = {rtol} (scaled states)")
-    print("native s: the default fast path (lspump.native, CVODES with stability limit "
+    print("native s: the default fast path (lspump.solve.native, CVODES with stability limit "
           "detection; its one-time compile per machine in brackets); casadi s: CasADi's CVODES "
           "interface (the path without a C compiler)")
     print(f"{'case':18s} {'baseline s':>11s} {'native s':>9s} {'ratio':>7s} {'casadi s':>9s} "
           f"{'ratio':>7s} {'f_base Hz':>10s} {'f_native Hz':>11s} {'steps nat/cas':>15s}")
     for name in a.cases.split(","):
         p = parameters.load(name)
-        from lspump import native
+        from lspump.solve import native
 
         native._LIBS.clear()
-        cold = simulate(p, t_end=0.01, jit=True)  # compile (or load) the native driver
-        cas = simulate(p, t_end=a.t_end, rtol=rtol, atol=atol, jit=False)
-        res = simulate(p, t_end=a.t_end, rtol=rtol, atol=atol)
+        cold = simulate(p, t_end=0.01, solver=Solver("native"))  # compile (or load) the driver
+        cas = simulate(p, t_end=a.t_end, solver=Solver("casadi", rtol=rtol, atol=atol))
+        res = simulate(p, t_end=a.t_end, solver=Solver("native", rtol=rtol, atol=atol))
         wn, wc = res.solver["wall_seconds"], cas.solver["wall_seconds"]
         wb, tb, xb = baseline(p, a.t_end, rtol, atol)
         i6 = model.state_names(p).index("x6")
@@ -79,12 +84,12 @@ def main():
         describing.analyze(G, describing.saturation_for(G))
     print(f"full DF analysis (trim, Jacobian, G(s), intersections), warm: "
           f"{(time.perf_counter() - t0) / 10 * 1e3:.1f} ms")
-    code = ("import resource;from lspump import parameters,simulate;"
-            "r=simulate.simulate(parameters.load('thesis-scenario2'),t_end=60.0,dt_save=1e-3);"
+    code = ("import resource;import lspump;"
+            "r=lspump.simulate(lspump.load('thesis-scenario2'),t_end=60.0,dt_save=1e-3);"
             "r.to_frame();print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
     rss = int(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                              check=True).stdout.split()[-1])
-    base = int(subprocess.run([sys.executable, "-c", "import resource,lspump.simulate,pandas;"
+    base = int(subprocess.run([sys.executable, "-c", "import resource,lspump.solve.simulation,pandas;"
                                "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"],
                               capture_output=True, text=True, check=True).stdout.split()[-1])
     print(f"60 s run saved at 1 kHz (+ DataFrame): peak RSS {rss / 1024:.0f} MB "

@@ -3,15 +3,9 @@
     python examples/diagnose_scenario2.py
 """
 
-from lspump import parameters as P
-from lspump.describing import analyze, saturation_for
-from lspump.loop import loop_transfer
-from lspump.operating_point import trim
-from lspump.simulate import simulate
-from lspump.sweeps import sweep
-from lspump.verification import verify
+from lspump import analyze, load, loop_transfer, saturation_for, simulate, sweep, trim, verify
 
-p = P.load("thesis-scenario2")
+p = load("thesis-scenario2")
 op = trim(p)
 print(op.summary())
 

@@ -1,13 +1,35 @@
-"""Exceptions raised by lspump.
+"""Exceptions and warnings raised by lspump.
 
-Every error a user can cause (bad parameter, bad file, bad unit, a solver that fails) is an
-:class:`LspumpError` with a message that names the problem; the CLI turns it into one line on
-stderr and exit status 2.
+Every error a user can cause (a bad parameter, file, unit or argument, a solver that fails) is
+an :class:`LspumpError` whose message names the problem: the parameter, the file and key, the
+column, the valid range. The CLI prints it as one line ``error: ...`` on stderr and exits with
+status 2. Anything else that escapes is a bug in lspump and keeps its traceback.
+
+Warnings (:class:`LspumpWarning`) are for things a researcher may want on purpose: a parameter
+outside its typical range, a solver that fell back to a slower path. The CLI prints them as
+``warning: ...`` on stderr.
 """
+
+from __future__ import annotations
+
+__all__ = [
+    "LspumpError",
+    "LspumpTypeError",
+    "SolverError",
+    "NoEquilibriumError",
+    "NoCycleError",
+    "LspumpWarning",
+    "ParameterRangeWarning",
+    "SolverFallbackWarning",
+]
 
 
 class LspumpError(ValueError):
-    """A user-facing error: bad input or a computation that could not be completed."""
+    """A user-facing error: bad input, or a computation that could not be completed."""
+
+
+class LspumpTypeError(LspumpError, TypeError):
+    """An argument of the wrong type given to a public function (also a :class:`TypeError`)."""
 
 
 class SolverError(LspumpError):
@@ -16,3 +38,19 @@ class SolverError(LspumpError):
 
 class NoEquilibriumError(LspumpError):
     """No equilibrium exists inside the physical limits for this parameter set."""
+
+
+class NoCycleError(LspumpError):
+    """No periodic orbit exists or none could be found; the message says why."""
+
+
+class LspumpWarning(UserWarning):
+    """Base class of lspump's warnings."""
+
+
+class ParameterRangeWarning(LspumpWarning):
+    """A parameter lies outside the range typical of LS pumps (but inside the physical one)."""
+
+
+class SolverFallbackWarning(LspumpWarning):
+    """The requested integrator is not available here; a slower one was used instead."""

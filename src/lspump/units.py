@@ -9,18 +9,30 @@ quantity's SI unit, so ``--set V_L=2bar`` fails with a message naming both.
 from __future__ import annotations
 
 import math
+import numbers
 import re
 
 from .errors import LspumpError
+
+__all__ = [
+    "PA_PER_BAR", "PA_PER_MPA", "M3S_PER_LPM", "RADS_PER_RPM", "canonical_unit", "to_si",
+    "from_si", "parse_quantity", "si_unit",
+]
+
+#: Named conversion factors (value in the unit times the factor gives SI).
+PA_PER_BAR = 1e5
+PA_PER_MPA = 1e6
+M3S_PER_LPM = 1e-3 / 60.0  # m^3/s per L/min
+RADS_PER_RPM = 2 * math.pi / 60.0  # rad/s per rev/min
 
 # unit string -> (factor to SI, SI unit it converts to)
 _UNITS: dict[str, tuple[float, str]] = {
     # pressure
     "Pa": (1.0, "Pa"),
     "kPa": (1e3, "Pa"),
-    "MPa": (1e6, "Pa"),
+    "MPa": (PA_PER_MPA, "Pa"),
     "GPa": (1e9, "Pa"),
-    "bar": (1e5, "Pa"),
+    "bar": (PA_PER_BAR, "Pa"),
     "mbar": (1e2, "Pa"),
     "psi": (6894.757293168, "Pa"),
     # length
@@ -28,6 +40,9 @@ _UNITS: dict[str, tuple[float, str]] = {
     "cm": (1e-2, "m"),
     "mm": (1e-3, "m"),
     "um": (1e-6, "m"),
+    # velocity
+    "m/s": (1.0, "m/s"),
+    "mm/s": (1e-3, "m/s"),
     # area
     "m^2": (1.0, "m^2"),
     "cm^2": (1e-4, "m^2"),
@@ -40,9 +55,9 @@ _UNITS: dict[str, tuple[float, str]] = {
     "cc": (1e-6, "m^3"),
     # flow
     "m^3/s": (1.0, "m^3/s"),
-    "L/min": (1e-3 / 60.0, "m^3/s"),
-    "l/min": (1e-3 / 60.0, "m^3/s"),
-    "lpm": (1e-3 / 60.0, "m^3/s"),
+    "L/min": (M3S_PER_LPM, "m^3/s"),
+    "l/min": (M3S_PER_LPM, "m^3/s"),
+    "lpm": (M3S_PER_LPM, "m^3/s"),
     "L/s": (1e-3, "m^3/s"),
     # displacement per shaft angle
     "m^3/rad": (1.0, "m^3/rad"),
@@ -51,8 +66,8 @@ _UNITS: dict[str, tuple[float, str]] = {
     "m^3/rev": (1.0 / (2 * math.pi), "m^3/rad"),
     # angular speed
     "rad/s": (1.0, "rad/s"),
-    "rpm": (2 * math.pi / 60.0, "rad/s"),
-    "rev/min": (2 * math.pi / 60.0, "rad/s"),
+    "rpm": (RADS_PER_RPM, "rad/s"),
+    "rev/min": (RADS_PER_RPM, "rad/s"),
     # angle
     "rad": (1.0, "rad"),
     "deg": (math.pi / 180.0, "rad"),
@@ -111,6 +126,8 @@ _NUM = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$"
 
 def canonical_unit(unit: str) -> str:
     """Return the canonical spelling of ``unit``; raise :class:`LspumpError` if unknown."""
+    if not isinstance(unit, str):
+        raise LspumpError(f"unit {unit!r} is not a text such as 'bar' or 'm^3'")
     u = unit.strip()
     u = _ALIASES.get(u, u)
     if u not in _UNITS:
@@ -120,6 +137,11 @@ def canonical_unit(unit: str) -> str:
         hint = f" (did you mean {', '.join(repr(c) for c in close)}?)" if close else ""
         raise LspumpError(f"unknown unit {unit!r}{hint}")
     return u
+
+
+def si_unit(unit: str) -> str:
+    """The SI unit that ``unit`` converts to (``"bar"`` -> ``"Pa"``)."""
+    return _UNITS[canonical_unit(unit)][1]
 
 
 def to_si(value: float, unit: str, expected_si: str | None = None, *, what: str = "value") -> float:
@@ -136,7 +158,12 @@ def to_si(value: float, unit: str, expected_si: str | None = None, *, what: str 
     what : str
         Name used in error messages (the parameter or column).
     """
-    u = canonical_unit(unit)
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise LspumpError(f"{what}: {value!r} is not a number")
+    try:
+        u = canonical_unit(unit)
+    except LspumpError as e:
+        raise LspumpError(f"{what}: {e}") from None
     factor, si = _UNITS[u]
     if expected_si is not None and si != _UNITS[canonical_unit(expected_si)][1]:
         raise LspumpError(
@@ -150,10 +177,17 @@ def parse_quantity(text: str, expected_si: str | None = None, *, what: str = "va
 
     Raises :class:`LspumpError` naming ``what`` if the text is not a number with a known unit.
     """
-    m = _NUM.match(str(text))
+    if not isinstance(text, str):
+        raise LspumpError(f"{what}: {text!r} is not a text such as '21bar'")
+    m = _NUM.match(text)
     if not m:
         raise LspumpError(f"{what}: cannot parse {text!r} as a number with an optional unit")
     number, unit = m.group(1), m.group(2)
     if unit == "":
         return float(number)
     return to_si(float(number), unit, expected_si, what=what)
+
+
+def from_si(value, unit: str):
+    """Convert an SI value (or array) to ``unit``: ``from_si(2.1e6, "bar")`` gives 21."""
+    return value / _UNITS[canonical_unit(unit)][0]

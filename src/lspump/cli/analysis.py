@@ -1,0 +1,138 @@
+"""``lspump df``, ``lspump study`` and ``lspump sweep``: the stability analysis."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, List, Optional
+
+import typer
+
+from ..errors import LspumpError
+from ..io import Outputs, check_output_path
+from .common import (
+    AtolOpt,
+    IntegratorOpt,
+    JsonOpt,
+    ParamsOpt,
+    QuietOpt,
+    RtolOpt,
+    SetOpt,
+    emit_json,
+    load_params,
+    make_solver,
+    progress_bar,
+    user_errors,
+)
+
+JacobianOpt = Annotated[str, typer.Option(
+    "--jacobian", help="exact | appendix-b (the printed partials, for comparison)")]
+
+
+def df_cmd(
+    params: ParamsOpt = "thesis",
+    set_: SetOpt = None,
+    case: Annotated[str, typer.Option("--case", help="actuator | spool")] = "actuator",
+    routing: Annotated[str, typer.Option("--routing", help="thesis | column")] = "thesis",
+    form: Annotated[str, typer.Option("--form", help="biased | symmetric (Eq. 29)")] = "biased",
+    jacobian: JacobianOpt = "exact",
+    json_out: JsonOpt = False,
+):
+    """Describing-function analysis: G(s), intersections with 1/N(A), verdicts."""
+    from ..solve.linearization import appendix_b_jacobian
+    from ..solve.operating_point import trim
+    from ..stability.describing import analyze, saturation_for
+    from ..stability.loop import loop_transfer
+
+    with user_errors():
+        if jacobian not in ("exact", "appendix-b"):
+            raise LspumpError(f"--jacobian must be 'exact' or 'appendix-b', got {jacobian!r}")
+        if form not in ("biased", "symmetric"):
+            raise LspumpError(f"--form must be 'biased' or 'symmetric', got {form!r}")
+        ps = load_params(params, set_)
+        op = trim(ps)
+        A = appendix_b_jacobian(ps.params, op) if jacobian == "appendix-b" else None
+        G = loop_transfer(op, case, routing=routing, A=A)
+        res = analyze(G, saturation_for(G, form=form))
+        if json_out:
+            emit_json({"parameter_set": ps.name, "jacobian": jacobian, **res.to_dict()})
+            return
+        typer.echo(f"{ps.name}: operating point branch {op.branch}")
+        typer.echo(res.summary())
+
+
+def study_cmd(
+    scenario: Annotated[str, typer.Argument(help="scenario1 | scenario2 | scenario3 (or a set)")],
+    set_: SetOpt = None,
+    report: Annotated[Optional[Path], typer.Option("--report", help="write FILE.html")] = None,
+    t_end: Annotated[float, typer.Option("--t-end", help="NL simulation from rest [s]")] = 6.0,
+    jacobian: JacobianOpt = "exact",
+    integrator: IntegratorOpt = "auto",
+    rtol: RtolOpt = None,
+    atol: AtolOpt = None,
+    json_out: JsonOpt = False,
+    quiet: QuietOpt = False,
+):
+    """The Ch. 6 chain for both saturation cases, with verification and a report."""
+    from ..model.sets import parse_assignments
+    from ..report.study import render
+    from ..study.scenarios import run_study
+
+    with user_errors():
+        if report is not None:
+            check_output_path(report, (".html", ".htm"), "--report")
+        solver = make_solver(integrator, rtol, atol)
+        overrides = parse_assignments(set_)
+        with progress_bar(f"study {scenario}", enabled=not (json_out or quiet)) as cb:
+            st = run_study(scenario, overrides=overrides, t_end=t_end, jacobian=jacobian,
+                           solver=solver, progress=(lambda f, what: cb(f, description=what))
+                           if cb else None)
+        outputs = Outputs()
+        if report is not None:
+            text = render(st)
+            outputs.add(report, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+        outputs.commit()
+        if json_out:
+            emit_json(st.to_dict())
+            return
+        typer.echo(st.summary())
+        if report is not None:
+            typer.echo(f"wrote {report}")
+
+
+def sweep_cmd(
+    params: ParamsOpt = "thesis",
+    set_: SetOpt = None,
+    vary: Annotated[List[str], typer.Option(
+        "--vary", help="KEY=START:STOP:N[:log], once (root locus) or twice (map)")] = ...,
+    out: Annotated[Optional[Path], typer.Option(
+        "--out", help="write the table (.csv or .parquet)")] = None,
+    plot: Annotated[Optional[Path], typer.Option(
+        "--plot", help="stability map / root locus (.png, .svg or .pdf)")] = None,
+    json_out: JsonOpt = False,
+    quiet: QuietOpt = False,
+):
+    """Stability and DF verdicts over a grid of designs (a root locus for one key)."""
+    from ..plotting.common import FIGURE_FORMATS, figure_writer
+    from ..stability.sweeps import parse_ranges, sweep
+
+    with user_errors():
+        grid = parse_ranges(vary, max_keys=2)
+        if out is not None:
+            check_output_path(out, (".csv", ".parquet"), "--out")
+        if plot is not None:
+            check_output_path(plot, FIGURE_FORMATS, "--plot")
+        ps = load_params(params, set_)
+        with progress_bar("sweep", enabled=not (json_out or quiet)) as cb:
+            res = sweep(ps, grid, progress=cb)
+        df = res.to_frame()
+        outputs = Outputs()
+        if out is not None:
+            write = df.to_csv if out.suffix.lower() == ".csv" else df.to_parquet
+            outputs.add(out, lambda tmp: write(tmp, index=False))
+        if plot is not None:
+            outputs.add(plot, figure_writer(res.plot(), plot.suffix))
+        outputs.commit()
+        if json_out:
+            emit_json(res.to_dict())
+            return
+        typer.echo(df.to_string(index=False, max_rows=60))

@@ -1,0 +1,27 @@
+"""The model stage: parameters (cited TOML sets, SI dataclass), the equations of Ch. 3
+(Eqs. 4-22) with their exact derivatives, the static relations, and the model inputs."""
+
+from .equations import (
+    INPUT_NAMES,
+    OUTPUT_NAMES,
+    STATE_LABELS,
+    STATE_SCALE,
+    STATE_UNITS,
+    initial_state,
+    jacobian,
+    rhs,
+    state_names,
+)
+from .inputs import Inputs, Signal
+from .parameters import Parameters, check_key, parameter_info
+from .sets import ParameterSet, list_sets, load, load_set, parse_assignments, thesis
+from .statics import derive_y_p
+
+__all__ = [
+    "Parameters", "ParameterSet", "load", "load_set", "list_sets", "thesis",
+    "parse_assignments", "check_key", "parameter_info", "derive_y_p", "Inputs", "Signal",
+    "rhs", "jacobian", "initial_state", "state_names", "STATE_NAMES", "STATE_UNITS",
+    "STATE_LABELS", "STATE_SCALE", "OUTPUT_NAMES", "INPUT_NAMES",
+]
+
+STATE_NAMES = ("x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8")

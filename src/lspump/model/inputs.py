@@ -1,0 +1,124 @@
+"""Time-varying model inputs: FCV area A_o, pump speed omega_p, load pressure p_load.
+
+Each input is a constant, a schedule of ``(time, value)`` breakpoints, or sampled data; all
+three are linearly interpolated in time and held constant outside their range. The test-bed
+mode of Ch. 4.1 feeds the measured load pressure through ``p_load``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import LspumpError, LspumpTypeError
+from .equations import INPUT_NAMES, INPUT_UNITS
+
+__all__ = ["Signal", "Inputs", "as_signal", "INPUT_LIMITS"]
+
+#: Physical limits of the inputs [SI]: an FCV area cannot be negative, the pump turns forward
+#: (0 = stopped), a gauge load pressure cannot be below -1 bar.
+INPUT_LIMITS = {"A_o": (0.0, 0.1), "omega_p": (0.0, 2000.0), "p_load": (-1e5, 1e8)}
+
+
+@dataclass(frozen=True)
+class Signal:
+    """A scalar signal of time: ``value(t)`` by linear interpolation of ``(times, values)``."""
+
+    times: np.ndarray
+    values: np.ndarray
+    name: str = "signal"
+
+    def __post_init__(self):
+        try:
+            t = np.asarray(self.times, dtype=float)
+            v = np.asarray(self.values, dtype=float)
+        except (TypeError, ValueError):
+            raise LspumpTypeError(f"input {self.name}: times and values must be numbers") from None
+        if t.ndim != 1 or v.shape != t.shape or t.size == 0:
+            raise LspumpError(f"input {self.name}: times and values must be 1-D of equal length")
+        if not np.all(np.isfinite(t)) or not np.all(np.isfinite(v)):
+            raise LspumpError(f"input {self.name}: contains NaN or inf")
+        if t.size > 1 and np.any(np.diff(t) <= 0):
+            raise LspumpError(f"input {self.name}: times must be strictly increasing")
+        if self.name in INPUT_LIMITS:
+            lo, hi = INPUT_LIMITS[self.name]
+            if v.min() < lo or v.max() > hi:
+                bad = v.min() if v.min() < lo else v.max()
+                raise LspumpError(f"input {self.name}: value {bad:g} {INPUT_UNITS[self.name]} is "
+                                  f"outside {lo:g} .. {hi:g} {INPUT_UNITS[self.name]}")
+        object.__setattr__(self, "times", t)
+        object.__setattr__(self, "values", v)
+
+    @classmethod
+    def constant(cls, value: float, name: str = "signal") -> "Signal":
+        if isinstance(value, bool):
+            raise LspumpTypeError(f"input {name}: {value!r} is not a number")
+        return cls(np.array([0.0]), np.array([value], dtype=float), name)
+
+    @classmethod
+    def schedule(cls, points: Sequence[tuple[float, float]], name: str = "signal") -> "Signal":
+        """Piecewise-linear schedule through ``[(t0, v0), (t1, v1), ...]``."""
+        try:
+            arr = np.asarray(points, dtype=float)
+        except (TypeError, ValueError):
+            raise LspumpTypeError(f"input {name}: a schedule is a list of (time, value) pairs, "
+                                  f"got {points!r}") from None
+        if arr.ndim != 2 or arr.shape[1] != 2:
+            raise LspumpError(f"input {name}: a schedule is a list of (time, value) pairs")
+        return cls(arr[:, 0], arr[:, 1], name)
+
+    @property
+    def is_constant(self) -> bool:
+        return self.values.size == 1 or bool(np.all(self.values == self.values[0]))
+
+    def __call__(self, t):
+        if self.values.size == 1:
+            return np.full(np.shape(t), self.values[0]) if np.ndim(t) else float(self.values[0])
+        return np.interp(t, self.times, self.values)
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """The three model inputs as :class:`Signal` objects (SI)."""
+
+    A_o: Signal
+    omega_p: Signal
+    p_load: Signal
+
+    @classmethod
+    def from_params(cls, p, **overrides) -> "Inputs":
+        """Constant inputs of a parameter set; keyword overrides may be numbers, Signals or
+        ``(times, values)`` tuples (e.g. ``p_load=(t, measured)``)."""
+        base = {"A_o": p.A_o, "omega_p": p.omega_p, "p_load": 0.0}
+        out = {}
+        for k in INPUT_NAMES:
+            v = overrides.pop(k, base[k])
+            out[k] = as_signal(v, k)
+        if overrides:
+            raise LspumpError(f"unknown input(s) {sorted(overrides)}; inputs are {INPUT_NAMES}")
+        return cls(**out)
+
+    def at(self, t) -> np.ndarray:
+        """Input values at times ``t``: shape (len(t), 3), or (3,) for a scalar time."""
+        cols = [self.A_o(t), self.omega_p(t), self.p_load(t)]
+        return np.column_stack(cols) if np.ndim(t) else np.array(cols, dtype=float)
+
+    @property
+    def is_constant(self) -> bool:
+        return self.A_o.is_constant and self.omega_p.is_constant and self.p_load.is_constant
+
+
+def as_signal(v, name: str) -> Signal:
+    """A :class:`Signal` from a Signal, a number, ``(times, values)`` or ``[(t, v), ...]``."""
+    if isinstance(v, Signal):
+        return Signal(v.times, v.values, name)  # re-checked against this input's limits
+    if isinstance(v, bool) or isinstance(v, (str, bytes)):
+        raise LspumpTypeError(f"input {name}: {v!r} is not a number, a (times, values) pair "
+                              "or a schedule")
+    if isinstance(v, tuple) and len(v) == 2:
+        return Signal(np.asarray(v[0]), np.asarray(v[1]), name)
+    if np.ndim(v) == 0:
+        return Signal.constant(float(v), name)
+    return Signal.schedule(v, name)

@@ -1,0 +1,305 @@
+"""Parameter sets as cited data: TOML files with a source and a unit beside every value.
+
+Each built-in set is a file under ``lspump/model/data`` with a ``[meta]`` table citing its source
+in the thesis (App. C, Table 2, Ch. 6) and in docs/reconciliations.md. A set may name a ``base``
+set (a built-in name, or a ``.toml`` path relative to the file) and override some of its values
+(``thesis`` = ``appendix-c`` with the reconciled load volume; the scenarios = ``thesis`` with one
+piston area scaled). User files follow the same format::
+
+    [meta]
+    name = "my-pump"
+    base = "thesis"
+    source = "supplier data sheet"
+
+    [parameters]
+    k_spool = { value = 20, unit = "N/mm", source = "data sheet p. 3" }
+    margin = "25 bar"          # a text with a unit, or a bare SI number
+
+y_p is not listed anywhere in the thesis (reconciliation R4): a set may declare
+``[derive] y_p = { control_pressure = ..., unit = "Pa" }``; y_p is then solved so that the
+model's regulating-branch equilibrium has that control pressure (:mod:`lspump.model.statics`).
+A set that inherits from a base keeps the base's y_p (a spring is hardware: changing a piston
+area in Ch. 6 does not re-tune the spring), unless it declares its own ``[derive]`` or ``y_p``.
+
+Every problem with a file is an :class:`~lspump.errors.LspumpError` naming the file, the table
+and key, and what was expected.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import numbers
+import os
+import tomllib
+import warnings
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+from ..errors import LspumpError, LspumpTypeError, ParameterRangeWarning
+from ..units import parse_quantity, to_si
+from .parameters import LOAD_MODELS, Parameters, check_key, override_value
+
+__all__ = ["ParameterSet", "load_set", "load", "list_sets", "thesis", "parse_assignments",
+           "as_params"]
+
+_META_KEYS = ("name", "base", "title", "source", "notes", "load_model")
+_ENTRY_KEYS = ("value", "unit", "source", "note")
+_TABLES = ("meta", "parameters", "derive")
+
+
+@dataclass(frozen=True)
+class ParameterSet:
+    """A named, cited parameter set: the validated :class:`Parameters`, its ``[meta]``, the
+    source of every value, and the overrides applied on top (``--set``, kept as given)."""
+
+    name: str
+    params: Parameters
+    meta: Mapping[str, Any]
+    sources: Mapping[str, str]  # per-key citation
+    overrides: Mapping[str, Any] = field(default_factory=dict)
+    path: str = ""
+
+
+def _data_dir():
+    return resources.files("lspump.model") / "data"
+
+
+def list_sets() -> list[str]:
+    """Names of the built-in parameter sets."""
+    return sorted(p.name[:-5] for p in _data_dir().iterdir() if p.name.endswith(".toml"))
+
+
+def _decode(raw: bytes, where: str) -> dict:
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise LspumpError(f"{where}: not UTF-8 text (byte {e.start} is 0x{raw[e.start]:02x}); "
+                          "save the file as UTF-8") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise LspumpError(f"{where}: not valid TOML: {e}") from None
+
+
+def _read_toml(name_or_path: str | os.PathLike, relative_to: Path | None = None
+               ) -> tuple[dict, str, Path | None]:
+    """``(document, where, path)`` of a built-in set name or a TOML file."""
+    if not isinstance(name_or_path, (str, os.PathLike)) or str(name_or_path).strip() == "":
+        raise LspumpTypeError(f"a parameter set is a built-in name or a .toml path, got "
+                              f"{name_or_path!r}")
+    text = str(name_or_path)
+    p = Path(text)
+    if relative_to is not None and not p.is_absolute():
+        p = relative_to / p
+    if p.suffix.lower() == ".toml" or os.sep in text or p.is_file():
+        if p.is_dir():
+            raise LspumpError(f"parameter file {p}: is a folder, expected a .toml file")
+        if not p.is_file():
+            raise LspumpError(f"parameter file {p}: not found")
+        try:
+            raw = p.read_bytes()
+        except OSError as e:
+            raise LspumpError(f"parameter file {p}: cannot read ({e.strerror})") from None
+        return _decode(raw, f"parameter file {p}"), f"parameter file {p}", p.resolve()
+    res = _data_dir() / f"{text}.toml"
+    if not res.is_file():
+        close = difflib.get_close_matches(text, list_sets(), n=3, cutoff=0.4)
+        hint = f"; did you mean {', '.join(close)}?" if close else ""
+        raise LspumpError(f"unknown parameter set {text!r} (not a built-in set nor a .toml file)"
+                          f"{hint}; built-in sets: {', '.join(list_sets())}")
+    return _decode(res.read_bytes(), f"built-in set {text}"), f"lspump/model/data/{text}.toml", None
+
+
+def _check_structure(doc: dict, where: str) -> None:
+    unknown = [k for k in doc if k not in _TABLES]
+    if unknown:
+        raise LspumpError(f"{where}: unknown table(s) or top-level key(s) {sorted(unknown)}; "
+                          "use [meta], [parameters], [derive]")
+    for t in _TABLES:
+        if t in doc and not isinstance(doc[t], dict):
+            raise LspumpError(f"{where}: '{t}' must be a table ([{t}]), got "
+                              f"{type(doc[t]).__name__} {doc[t]!r}")
+    for k, v in doc.get("meta", {}).items():
+        if k not in _META_KEYS:
+            close = difflib.get_close_matches(k, _META_KEYS, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise LspumpError(f"{where}: [meta] has an unknown key {k!r}{hint}; known keys: "
+                              f"{', '.join(_META_KEYS)}")
+        if not isinstance(v, str):
+            raise LspumpError(f"{where}: [meta] {k} must be a text, got {type(v).__name__} {v!r}")
+    lm = doc.get("meta", {}).get("load_model")
+    if lm is not None and lm not in LOAD_MODELS:
+        raise LspumpError(f"{where}: [meta] load_model = {lm!r}; use 'motor' or 'testbed'")
+
+
+def _value_si(key: str, entry: Any, where: str) -> Any:
+    """The SI value of one ``[parameters]`` entry: a number (SI), a text with a unit, or a
+    table ``{ value, unit, source }``."""
+    what = f"{where}: [parameters] {key}"
+    try:
+        f = check_key(key)
+    except LspumpError as e:
+        raise LspumpError(f"{where}: [parameters] {e}") from None
+    md = f.metadata
+    if md["check"] == "choice":
+        v = entry.get("value") if isinstance(entry, dict) else entry
+        if v not in LOAD_MODELS:
+            raise LspumpError(f"{what}: {v!r} is not one of {', '.join(LOAD_MODELS)}")
+        return v
+    si_unit = md["unit"] or "-"
+    if isinstance(entry, dict):
+        extra = [k for k in entry if k not in _ENTRY_KEYS]
+        if extra:
+            raise LspumpError(f"{what}: unknown field(s) {extra}; an entry is "
+                              "{ value = ..., unit = \"...\", source = \"...\" }")
+        if "value" not in entry:
+            raise LspumpError(f"{what}: has no 'value'")
+        value, unit = entry["value"], entry.get("unit", si_unit)
+        if not isinstance(unit, str):
+            raise LspumpError(f"{what}: unit must be a text such as {si_unit!r}, got "
+                              f"{type(unit).__name__} {unit!r}")
+        if "source" in entry and not isinstance(entry["source"], str):
+            raise LspumpError(f"{what}: source must be a text, got {entry['source']!r}")
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise LspumpError(f"{what}: value must be a number, got {type(value).__name__} "
+                              f"{value!r}")
+        return to_si(value, unit, si_unit, what=what)
+    if isinstance(entry, str):
+        return parse_quantity(entry, md["unit"] or None, what=what)
+    if isinstance(entry, bool) or not isinstance(entry, numbers.Real):
+        raise LspumpError(f"{what}: expected a number, a text with a unit or a table "
+                          f"{{ value, unit, source }}, got {type(entry).__name__} {entry!r}")
+    return float(entry)
+
+
+def _resolve(name_or_path, relative_to: Path | None, stack: tuple[str, ...]
+             ) -> tuple[dict[str, Any], dict[str, str], dict, str, Path | None]:
+    """Values (SI, y_p derived), sources, meta, where and path of a set and its bases."""
+    from .statics import derive_y_p
+
+    doc, where, path = _read_toml(name_or_path, relative_to)
+    ident = str(path) if path is not None else where
+    if ident in stack:
+        chain = " -> ".join([*stack, ident])
+        raise LspumpError(f"{where}: its 'base' chain is circular ({chain})")
+    _check_structure(doc, where)
+    meta = dict(doc.get("meta", {}))
+    values: dict[str, Any] = {}
+    sources: dict[str, str] = {}
+    base = meta.get("base")
+    if base:
+        try:
+            bvals, bsrc, _, _, _ = _resolve(base, path.parent if path else None, (*stack, ident))
+        except LspumpError as e:
+            msg = str(e)
+            raise LspumpError(msg if "circular" in msg else f"{where}: base {base!r}: {msg}") \
+                from None
+        values.update(bvals)
+        sources.update(bsrc)
+    for key, entry in doc.get("parameters", {}).items():
+        values[key] = _value_si(key, entry, where)
+        src = entry.get("source") if isinstance(entry, dict) else None
+        sources[key] = src or meta.get("source", where)
+    derive = doc.get("derive", {})
+    for k in derive:
+        if k != "y_p":
+            raise LspumpError(f"{where}: [derive] {k}: only y_p can be derived")
+    if "y_p" in derive:
+        values.setdefault("y_p", 0.0)
+    missing = [f.name for f in dataclasses.fields(Parameters)
+               if f.name not in values and f.default is dataclasses.MISSING]
+    if missing:
+        raise LspumpError(f"{where}: missing parameter(s) {', '.join(missing)} (give them in "
+                          "[parameters] or name a complete 'base' set)")
+    try:
+        params = Parameters(**values)
+    except LspumpError as e:
+        raise LspumpError(f"{where}: {e}") from None
+    if "y_p" in derive:
+        spec = derive["y_p"]
+        if not isinstance(spec, dict) or "control_pressure" not in spec:
+            raise LspumpError(f"{where}: [derive] y_p must be a table "
+                              "{ control_pressure = ..., unit = \"Pa\" }")
+        unit = spec.get("unit", "Pa")
+        if not isinstance(unit, str):
+            raise LspumpError(f"{where}: [derive] y_p unit must be a text, got {unit!r}")
+        x2 = to_si(spec["control_pressure"], unit, "Pa", what=f"{where}: [derive] y_p")
+        try:
+            params = params.replace(y_p=derive_y_p(params, x2))
+        except LspumpError as e:
+            raise LspumpError(f"{where}: [derive] y_p: {e}") from None
+        values["y_p"] = params.y_p
+        sources["y_p"] = str(spec.get("source", "derived"))
+    if meta.get("load_model"):
+        values["load_model"] = meta["load_model"]
+    return values, sources, meta, where, path
+
+
+def load_set(name_or_path: str | os.PathLike = "thesis",
+             overrides: Mapping[str, Any] | None = None) -> ParameterSet:
+    """Load a built-in set by name, or a TOML file by path, and apply ``overrides``.
+
+    Overrides are applied after y_p has been derived (a user changing the FCV area does not
+    re-tune the bias spring); override ``y_p`` itself to change it. Values outside their
+    typical range are reported as :class:`~lspump.errors.ParameterRangeWarning`.
+    """
+    if overrides is not None and not isinstance(overrides, Mapping):
+        raise LspumpTypeError(f"overrides must be a mapping such as {{'margin': '21bar'}}, got "
+                              f"{type(overrides).__name__}")
+    values, sources, meta, where, path = _resolve(name_or_path, None, ())
+    params = Parameters(**values)
+    if overrides:
+        changes = {k: override_value(k, v) for k, v in overrides.items()}
+        params = dataclasses.replace(params, **changes)
+        for k in changes:
+            sources[k] = f"override {k}={overrides[k]}"
+    for msg in params.atypical():
+        warnings.warn(ParameterRangeWarning(msg), stacklevel=2)
+    name = meta.get("name", str(name_or_path))
+    return ParameterSet(name=name, params=params, meta=meta, sources=sources,
+                        overrides=dict(overrides or {}), path=str(path) if path else where)
+
+
+def load(name_or_path: str | os.PathLike = "thesis",
+         overrides: Mapping[str, Any] | None = None) -> Parameters:
+    """Shorthand: the :class:`Parameters` of :func:`load_set`."""
+    return load_set(name_or_path, overrides).params
+
+
+def thesis() -> Parameters:
+    """The default set: App. C reconciled (docs/reconciliations.md) so that it reproduces the
+    thesis."""
+    return load("thesis")
+
+
+def parse_assignments(items: list[str] | None, option: str = "--set") -> dict[str, str]:
+    """Parse CLI ``KEY=VALUE`` strings (values keep their unit text for the overrides).
+    A key given twice is an error (the second would silently win)."""
+    out: dict[str, str] = {}
+    for item in items or []:
+        if "=" not in item:
+            raise LspumpError(f"{option} {item!r}: expected KEY=VALUE, e.g. {option} margin=21bar")
+        k, v = item.split("=", 1)
+        k, v = k.strip(), v.strip()
+        check_key(k)
+        if v == "":
+            raise LspumpError(f"{option} {item!r}: empty value for {k}")
+        if k in out:
+            raise LspumpError(f"{option}: {k} is given twice ({k}={out[k]} and {k}={v})")
+        out[k] = v
+    return out
+
+
+def as_params(obj: Any, what: str) -> tuple[Parameters, str]:
+    """``(Parameters, set name)`` from :class:`Parameters` or :class:`ParameterSet`; a clear
+    :class:`~lspump.errors.LspumpTypeError` naming ``what`` for anything else."""
+    if isinstance(obj, ParameterSet):
+        return obj.params, obj.name
+    if isinstance(obj, Parameters):
+        return obj, ""
+    hint = " (load it first: lspump.load_set(...))" if isinstance(obj, (str, os.PathLike)) else ""
+    raise LspumpTypeError(f"{what} must be lspump Parameters or a ParameterSet{hint}, got "
+                          f"{type(obj).__name__}")

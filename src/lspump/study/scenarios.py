@@ -1,0 +1,192 @@
+"""The three scenarios of Ch. 6 as one chain: operating point, eigenvalues, G(s) for both
+saturation cases, N(A), intersections, verdicts, filtering, verification by simulation, and
+a comparison with what the thesis reports. :func:`run_study` returns a :class:`Study`;
+:func:`lspump.report.write_report` turns it into one self-contained HTML file."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+from ..errors import LspumpError
+from ..model.sets import load_set
+from ..results import Result
+from ..solve.linearization import appendix_b_jacobian
+from ..solve.operating_point import OperatingPoint, trim
+from ..solve.simulation import SimulationResult, simulate
+from ..solve.solver import Solver, as_solver
+from ..stability.describing import DescribingFunctionAnalysis, analyze, saturation_for
+from ..stability.loop import loop_transfer
+from ..stability.verification import (
+    LinearComparison,
+    Verification,
+    compare_linear_nonlinear,
+    verify,
+)
+
+__all__ = ["SCENARIOS", "THESIS", "CaseResult", "Study", "run_study"]
+
+SCENARIOS = {"scenario1": "thesis", "scenario2": "thesis-scenario2",
+             "scenario3": "thesis-scenario3"}
+
+# What Ch. 6 reports, per scenario and case (for the comparison table).
+THESIS = {
+    "scenario1": {
+        "actuator": "no intersection: no limit cycle (Fig. 42), correct",
+        "spool": "one intersection: a false limit-cycle prediction (Fig. 43); blamed on the "
+                 "filtering hypothesis (two resonant peaks near the low-frequency gain, Fig. 54)",
+        "simulation": "stable (Figs. 16-20, 34-37)",
+    },
+    "scenario2": {
+        "actuator": "one intersection, stable limit cycle near 278 rad/s (44 Hz), 19 mm (Fig. 44)",
+        "spool": "not reported",
+        "simulation": "NL simulation: a 40-50 Hz component and a saturated ~20 Hz one (Fig. 46); "
+                      "loop simulation close to 44 Hz (Fig. 45)",
+    },
+    "scenario3": {
+        "actuator": "one intersection, stable limit cycle near 17.1 rad/s (3 Hz), 80 mm (Fig. 47)",
+        "spool": "no intersection (Fig. 50); the loop simulation is unstable (Fig. 52)",
+        "simulation": "NL simulation 3-4 Hz with the actuator hitting both stops (Fig. 48)",
+    },
+}
+
+
+@dataclass
+class CaseResult:
+    """One saturation case of a study: the analysis and its verification, or why not."""
+
+    case: str
+    analysis: DescribingFunctionAnalysis | None
+    verification: Verification | None
+    reason: str | None = None
+
+    def to_dict(self) -> dict:
+        d = {"case": self.case, "analysis": self.analysis.to_dict() if self.analysis else None,
+             "verification": self.verification.to_dict() if self.verification else None}
+        if self.reason:
+            d["reason"] = self.reason
+        return d
+
+
+@dataclass
+class Study(Result):
+    scenario: str
+    parameter_set: str
+    op: OperatingPoint
+    cases: list[CaseResult]
+    simulation: SimulationResult
+    linear_check: LinearComparison | None = None
+    thesis: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """The ``lspump study --json`` contract."""
+        sim = self.simulation.metrics(["x1", "x4", "x6"])
+        return {"scenario": self.scenario, "parameter_set": self.parameter_set,
+                "operating_point": self.op.to_dict(),
+                "cases": [c.to_dict() for c in self.cases],
+                "simulation_from_rest": {"t_end": float(self.simulation.t[-1]), "signals": sim},
+                "linear_vs_nonlinear": self.linear_check.rows() if self.linear_check else None,
+                "thesis": self.thesis}
+
+    def summary(self) -> str:
+        lines = [f"{self.scenario} ({self.parameter_set}): operating point {self.op.branch} "
+                 f"branch, {'stable' if self.op.stable else 'unstable'}"]
+        for c in self.cases:
+            lines.append(f"[{c.case}] thesis: {self.thesis.get(c.case, '')}")
+            if c.analysis is None:
+                lines.append(f"  not analysed: {c.reason}")
+                continue
+            lines.append("  " + c.analysis.summary().replace("\n", "\n  "))
+            if c.verification is not None:
+                for r in c.verification.rows():
+                    mh = r["measured_hz"]
+                    lines.append(f"  {r['simulation']}: measured "
+                                 f"{'-' if mh is None else f'{mh:.4g} Hz'}, amplitude "
+                                 f"{r['measured_amplitude']:.3g}: {r['verdict']}")
+        m = self.simulation.metrics(["x6"])["x6"]
+        f = m["dominant_frequency_hz"]
+        lines.append(f"NL simulation from rest: x6 p2p {m['peak_to_peak']:.4g} m, dominant "
+                     f"{'-' if f is None else f'{f:.4g} Hz'}; thesis: "
+                     f"{self.thesis.get('simulation', '')}")
+        return "\n".join(lines)
+
+    def to_frame(self):
+        """One row per saturation case: prediction and what the simulations measured."""
+        import pandas as pd
+
+        rows = []
+        for c in self.cases:
+            row = {"case": c.case, "thesis": self.thesis.get(c.case, ""),
+                   "analysed": c.analysis is not None, "reason": c.reason or ""}
+            if c.verification is not None:
+                for r in c.verification.rows():
+                    key = "loop" if r["simulation"].startswith("loop") else "nonlinear"
+                    row[f"{key}_verdict"] = r["verdict"]
+                    row[f"{key}_measured_hz"] = r["measured_hz"]
+                    row["predicted_hz"] = r["predicted_hz"]
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+    def plot(self) -> dict:
+        """Every figure of the study (as the HTML report shows them)."""
+        figs = {"eigenvalues": self.op.plot()}
+        if self.linear_check is not None:
+            figs["linear_vs_nonlinear"] = self.linear_check.plot()
+        for c in self.cases:
+            if c.analysis is not None:
+                for k, f in c.analysis.plot().items():
+                    figs[f"{c.case}_{k}"] = f
+            if c.verification is not None:
+                figs[f"{c.case}_verification"] = c.verification.plot()
+        for k, f in self.simulation.plot().items():
+            figs[f"simulation_{k}"] = f
+        return figs
+
+
+def run_study(scenario: str, *, overrides=None, t_end: float = 6.0, jacobian: str = "exact",
+              solver: Solver | None = None,
+              progress: Callable[[float, str], None] | None = None) -> Study:
+    """Run the whole chain for ``scenario`` (``scenario1``..``3`` or any parameter set name).
+
+    ``jacobian="appendix-b"`` breaks the loops of the App. B partials as printed instead of the
+    exact Jacobian (to compare with the thesis's Eq. 30; the verification still simulates the
+    exact model). ``solver`` integrates every simulation of the study."""
+    if not isinstance(scenario, str):
+        raise LspumpError(f"scenario must be scenario1..3 or a parameter set name, got "
+                          f"{scenario!r}")
+    if jacobian not in ("exact", "appendix-b"):
+        raise LspumpError(f"jacobian must be 'exact' or 'appendix-b', got {jacobian!r}")
+    solver = as_solver(solver)
+    name = SCENARIOS.get(scenario, scenario)
+    ps = load_set(name, overrides)
+
+    def step(f, what):
+        if progress:
+            progress(f, what)
+
+    from ..solve.simulation import check_time_grid
+
+    check_time_grid(t_end, 1e-3)
+    step(0.0, "operating point")
+    op = trim(ps)
+    A = appendix_b_jacobian(ps.params, op) if jacobian == "appendix-b" else None
+    cases = []
+    for i, case in enumerate(("actuator", "spool")):
+        step(0.1 + 0.3 * i, f"{case} case: G(s), describing function")
+        G = loop_transfer(op, case, A=A)
+        try:
+            nl = saturation_for(G)
+        except LspumpError as e:
+            cases.append(CaseResult(case, None, None, str(e)))
+            continue
+        a = analyze(G, nl)
+        step(0.2 + 0.3 * i, f"{case} case: verification by simulation")
+        cases.append(CaseResult(case, a, verify(a, solver=solver)))
+    step(0.6, "linear against nonlinear (Ch. 4.2)")
+    lin = compare_linear_nonlinear(op, t_end=1.0,
+                                   solver=solver.replace(rtol=min(solver.rtol, 1e-8),
+                                                         atol=min(solver.atol, 1e-8)))
+    step(0.7, "nonlinear simulation from rest")
+    sim = simulate(ps, t_end=t_end, solver=solver)
+    step(1.0, "done")
+    return Study(scenario, ps.name, op, cases, sim, lin, THESIS.get(scenario, {}))

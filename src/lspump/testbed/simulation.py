@@ -1,0 +1,150 @@
+"""The test-bed simulation of Ch. 4.1: the model without its load dynamics, driven by the
+measured load pressure, predicting the discharge pressure and flow on the data's time base."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import LspumpError, LspumpTypeError, NoEquilibriumError, SolverError
+from ..model import equations as model
+from ..model.inputs import Inputs
+from ..model.parameters import Parameters
+from ..model.sets import ParameterSet, as_params
+from ..results import Result
+from ..signals import zero_phase_lowpass
+from ..solve.operating_point import trim
+from ..solve.simulation import simulate
+from ..solve.solver import Solver, as_solver
+from .data import SAMPLE_RATE, TestData, resample
+
+__all__ = ["TestSimulation", "simulate_test", "settings", "TESTBED_SOLVER"]
+
+#: Default solver of test-bed runs: rtol = atol = 1e-4 on the scaled states (per-set RMSE
+#: within 0.2 Pa of a 1e-7 solve, docs/validation.md).
+TESTBED_SOLVER = Solver(rtol=1e-4, atol=1e-4)
+
+
+def _lowpass(y: np.ndarray, fc: float | None, rate: float) -> np.ndarray:
+    """4th-order Butterworth, zero phase (``None`` or <= 0: unfiltered); see
+    :func:`lspump.signals.zero_phase_lowpass`."""
+    if fc is None or fc <= 0:
+        return y
+    if fc >= 0.5 * rate:
+        raise LspumpError(f"input_filter_hz must be below the Nyquist frequency {rate / 2:g} Hz")
+    return zero_phase_lowpass(y, fc, rate)
+
+
+@dataclass
+class TestSimulation(Result):
+    """Model prediction on the data grid (uniform, starts at 0)."""
+
+    t: np.ndarray
+    discharge_pressure: np.ndarray
+    flow: np.ndarray
+    pump_flow: np.ndarray
+    load_input: np.ndarray
+    states: np.ndarray
+    info: dict
+
+    __test__ = False
+
+    @property
+    def margin(self) -> np.ndarray:
+        return self.discharge_pressure - self.load_input
+
+    def to_frame(self):
+        import pandas as pd
+
+        cols = {"t [s]": self.t, "p_load [Pa]": self.load_input,
+                "discharge_pressure [Pa]": self.discharge_pressure,
+                "margin_pressure [Pa]": self.margin, "fcv_flow [m^3/s]": self.flow,
+                "pump_flow [m^3/s]": self.pump_flow}
+        for i, n in enumerate(model.STATE_NAMES_TESTBED):
+            cols[f"{n} [{model.STATE_UNITS[n]}]"] = self.states[:, i]
+        return pd.DataFrame(cols)
+
+    def to_dict(self) -> dict:
+        return {"t_end": float(self.t[-1]), "samples": int(self.t.size),
+                "mean_margin_pa": float(self.margin.mean()), "solver": dict(self.info)}
+
+    def summary(self) -> str:
+        return (f"test-bed simulation over {self.t[-1]:g} s ({self.t.size} samples): margin "
+                f"{self.margin.min() / 1e6:.3g}..{self.margin.max() / 1e6:.3g} MPa, "
+                f"{self.info.get('steps', 0)} CVODES steps")
+
+    def plot(self):
+        from ..plotting.testbed import plot_test_simulation
+
+        return plot_test_simulation(self)
+
+
+def settings(params: Parameters, data: TestData) -> Parameters:
+    """``params`` in test-bed mode with the run's pump speed and FCV area (when given)."""
+    ch: dict[str, Any] = {"load_model": "testbed"}
+    if data.speed is not None:
+        ch["omega_p"] = data.speed
+    if data.fcv_area is not None:
+        ch["A_o"] = data.fcv_area
+    return params.replace(**ch)
+
+
+def simulate_test(params: Parameters | ParameterSet, data: TestData, *,
+                  input_filter_hz: float | None = 30.0, solver: Solver | None = None,
+                  chunks: int | None = None, progress: Callable[[float], None] | None = None,
+                  resample_rate: float = SAMPLE_RATE) -> TestSimulation:
+    """Drive the test-bed model with the measured load pressure; predict discharge pressure and
+    flow on the data's (resampled, uniform) time base.
+
+    The integration is :func:`lspump.solve.simulation.simulate` (the load pressure interpolated
+    linearly between the data samples inside the ODE) with ``dt_save`` = one data sample, so
+    the output lands on the data grid. The run starts at the equilibrium
+    (:func:`lspump.solve.operating_point.trim`) for the first load pressure, as a test bed
+    settled before the recording. ``input_filter_hz`` low-passes the measured load pressure
+    (4th-order Butterworth, zero phase; ``None`` = raw). ``solver``: default
+    :data:`TESTBED_SOLVER`; one automatic retry at 100x tighter tolerance if CVODES gives up.
+    ``progress(fraction)`` is called after each of ``chunks`` pieces (default one per 2 s).
+    A margin droop is part of the model (``Parameters.ls_droop``), not of this layer.
+    """
+    params, _ = as_params(params, "simulate_test: params")
+    if not isinstance(data, TestData):
+        raise LspumpTypeError(f"simulate_test: data must be TestData (load_test_data(path)), got "
+                              f"{type(data).__name__}")
+    solver = as_solver(solver, TESTBED_SOLVER)
+    if input_filter_hz is not None and (isinstance(input_filter_hz, bool) or
+                                        not isinstance(input_filter_hz, (int, float))):
+        raise LspumpTypeError(f"input_filter_hz must be a number of Hz or None, got "
+                              f"{input_filter_hz!r}")
+    p = settings(params, data)
+    d = resample(data, resample_rate)
+    p_in = _lowpass(d.load_pressure, input_filter_hz, resample_rate)
+    t = d.t
+    try:
+        x0 = trim(p, u=np.array([p.A_o, p.omega_p, p_in[0]])).state
+    except NoEquilibriumError:
+        x0 = model.initial_state(p)
+    n = t.size - 1
+    chunks = max(1, min(chunks or int(math.ceil(t[-1] / 2.0)), n))
+    cb = None if progress is None else (lambda frac, _t: progress(frac))
+    res, err = None, None
+    for s in (solver, solver.replace(rtol=max(solver.rtol * 1e-2, 1e-14),
+                                     atol=max(solver.atol * 1e-2, 1e-14))):
+        try:
+            res = simulate(p, t_end=n / resample_rate, x0=x0,
+                           inputs=Inputs.from_params(p, p_load=(t, p_in)),
+                           dt_save=1.0 / resample_rate, solver=s, progress=cb, chunks=chunks)
+            break
+        except SolverError as e:
+            err = e
+    if res is None:
+        raise SolverError(f"test-bed simulation of {data.source or 'the run'} failed: {err}")
+    X = res.x
+    out = res.outputs
+    info = {k: res.solver.get(k) for k in ("integrator", "requested", "rtol", "atol", "steps",
+                                             "wall_seconds", "build_seconds", "fallback")}
+    info.update(input_filter_hz=input_filter_hz, ls_droop=float(p.ls_droop))
+    return TestSimulation(t=t, discharge_pressure=X[:, 0].copy(), flow=out["fcv_flow"],
+                          pump_flow=out["pump_flow"], load_input=p_in, states=X, info=info)

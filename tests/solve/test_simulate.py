@@ -1,0 +1,283 @@
+"""Simulation: settling on the trimmed point, fast path against the reference path,
+results API, inputs, errors."""
+
+import numpy as np
+import pytest
+
+from lspump.errors import LspumpError
+from lspump.model import sets as P
+from lspump.model.equations import STATE_SCALE
+from lspump.model.inputs import Inputs, Signal
+from lspump.signals import dominant_frequency
+from lspump.solve import operating_point as O
+from lspump.solve.simulation import simulate
+from lspump.solve.solver import Solver
+
+
+@pytest.fixture(scope="module")
+def thesis_run():
+    return simulate(P.load("thesis"), t_end=5.0, parameter_set="thesis")
+
+
+def test_thesis_from_rest_settles_on_trimmed_point(thesis_run):
+    """Ch. 4.2: a 5 s run from rest reaches the operating point; tail average vs Newton."""
+    res = thesis_run
+    op = O.trim(res.params)
+    tail = res.x[res.t >= 4.5].mean(axis=0)
+    scale = np.array([STATE_SCALE[n] for n in res.state_names])
+    rel = np.abs(tail - op.state) / np.maximum(np.abs(op.state), scale)
+    assert rel.max() < 1e-4, dict(zip(res.state_names, rel))
+
+
+def test_default_initial_state_is_ch41(thesis_run):
+    x0 = thesis_run.x[0]
+    assert x0[3] == pytest.approx(thesis_run.params.x_null)
+    assert np.all(np.delete(x0, 3) == 0)
+
+
+def test_fast_matches_reference_stable_case(thesis_run):
+    """Issue: stable case final state to 1e-6 relative. Positions, pressures and the motor
+    speed are compared relative to their final value; the two velocities, whose final value is
+    zero, relative to their peak magnitude during the run (a relative error of a zero is
+    undefined)."""
+    ref = simulate(P.load("thesis"), t_end=5.0, solver=Solver.reference())
+    fast = thesis_run
+    names = fast.state_names
+    for i, n in enumerate(names):
+        if n in ("x5", "x7"):
+            denom = np.abs(ref.x[:, i]).max()
+        else:
+            denom = abs(ref.x[-1, i])
+        assert abs(fast.x[-1, i] - ref.x[-1, i]) / denom < 1e-6, n
+
+
+@pytest.mark.parametrize("name,t_end", [("thesis-scenario2", 1.5), ("thesis-scenario3", 2.0)])
+def test_fast_matches_reference_limit_cycles(name, t_end):
+    """Issue: dominant frequency within 1 %, peak-to-peak within 2 % (x1, x4, x6)."""
+    p = P.load(name)
+    fast = simulate(p, t_end=t_end)
+    ref = simulate(p, t_end=t_end, solver=Solver.reference())
+    w = (t_end / 3, t_end)
+    mf, mr = fast.metrics(["x1", "x4", "x6"], window=w), ref.metrics(["x1", "x4", "x6"], window=w)
+    for s in ("x1", "x4", "x6"):
+        fr, ff = mr[s]["dominant_frequency_hz"], mf[s]["dominant_frequency_hz"]
+        assert ff == pytest.approx(fr, rel=0.01), s
+        assert mf[s]["peak_to_peak"] == pytest.approx(mr[s]["peak_to_peak"], rel=0.02), s
+
+
+def test_scenario3_actuator_hits_both_stops():
+    res = simulate(P.load("thesis-scenario3"), t_end=3.0)
+    x6 = res.signal("x6")[res.t > 1.0]
+    y_max = res.params.y_max
+    assert x6.min() < 1e-4 and x6.max() > y_max - 1e-4
+    # penalty stops: penetration stays tiny (< 0.1 mm)
+    assert x6.min() > -1e-4 and x6.max() < y_max + 1e-4
+
+
+def test_result_frame_units_and_export(tmp_path, thesis_run):
+    df = thesis_run.to_frame()
+    assert "x1 [Pa]" in df and "x6 [m]" in df and "swash_angle [rad]" in df
+    assert "margin_pressure [Pa]" in df and "pump_flow [m^3/s]" in df
+    out = thesis_run.save(tmp_path / "r.parquet")
+    import pandas as pd
+
+    back = pd.read_parquet(out)
+    np.testing.assert_allclose(back["x1 [Pa]"].to_numpy(), thesis_run.x[:, 0])
+    thesis_run.save(tmp_path / "r.csv")
+    with pytest.raises(LspumpError, match="suffix"):
+        thesis_run.save(tmp_path / "r.txt")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv", "r.parquet"]
+
+
+def test_metrics_keys_and_window(thesis_run):
+    m = thesis_run.metrics()
+    assert set(m) == {f"x{i}" for i in range(1, 9)} | {"swash_angle", "margin_pressure"}
+    for v in m.values():
+        assert set(v) == {"min", "max", "mean", "peak_to_peak", "dominant_frequency_hz"}
+        assert v["min"] <= v["mean"] <= v["max"]
+    with pytest.raises(LspumpError, match="window"):
+        thesis_run.metrics(window=(10.0, 11.0))
+
+
+def test_dominant_frequency_closed_form():
+    t = np.linspace(0, 2, 2001)
+    assert dominant_frequency(t, 3 + np.sin(2 * np.pi * 7.3 * t)) == pytest.approx(7.3, rel=2e-3)
+    assert dominant_frequency(t, np.full_like(t, 5.0)) is None
+
+
+def test_plot_writes_figs_16_to_20(tmp_path, thesis_run):
+    figs = thesis_run.plot(tmp_path)
+    assert len(figs) == 5
+    assert len(list(tmp_path.glob("fig*.png"))) == 5
+
+
+def test_progress_callback_monotone():
+    seen = []
+    simulate(P.load("thesis"), t_end=0.2, progress=lambda f, t: seen.append(f), chunks=5)
+    assert seen == sorted(seen) and seen[-1] == pytest.approx(1.0) and len(seen) == 5
+
+
+def test_time_varying_inputs_change_the_flow():
+    p = P.load("thesis")
+    op = O.trim(p)
+    inp = Inputs.from_params(p, A_o=Signal.schedule([(0, p.A_o), (0.5, p.A_o), (0.6, 1.2 * p.A_o)]))
+    res = simulate(p, t_end=2.0, x0=op.state, inputs=inp)
+    assert res.signal("A_o")[-1] == pytest.approx(1.2 * p.A_o)
+    q0, q1 = res.signal("fcv_flow")[0], res.signal("fcv_flow")[-1]
+    assert q1 > 1.1 * q0  # LS pump: flow follows the FCV area at ~constant margin
+
+
+def test_testbed_mode_follows_load_pressure():
+    p = P.load("table2")
+    t = np.array([0.0, 1.0, 1.001, 3.0])
+    pl = np.array([5e6, 5e6, 8e6, 8e6])
+    op = O.trim(p, np.array([p.A_o, p.omega_p, 5e6]))
+    res = simulate(p, t_end=3.0, x0=op.state, inputs=Inputs.from_params(p, p_load=(t, pl)))
+    assert res.x.shape[1] == 6
+    late = res.t > 2.5
+    assert res.signal("margin_pressure")[late].mean() == pytest.approx(2.95e6, rel=0.05)
+
+
+@pytest.mark.parametrize("kw,msg", [({"t_end": -1}, "t_end"), ({"t_end": float("nan")}, "t_end"),
+                                    ({"dt_save": 0}, "dt_save"), ({"solver": "rk4"}, "solver"),
+                                    ({"x0": [1, 2]}, "x0")])
+def test_bad_simulation_arguments(kw, msg):
+    args = {"t_end": 0.1, **kw}
+    with pytest.raises(LspumpError, match=msg):
+        simulate(P.load("thesis"), **args)
+
+
+def test_bad_input_signal():
+    with pytest.raises(LspumpError, match="strictly increasing"):
+        Signal(np.array([0.0, 1.0, 1.0]), np.array([1.0, 2.0, 3.0]), "p_load")
+    with pytest.raises(LspumpError, match="NaN"):
+        Signal(np.array([0.0, 1.0]), np.array([1.0, np.nan]), "p_load")
+
+
+def _native_or_skip():
+    from lspump.solve import native
+
+    if not native.available():
+        pytest.skip("no C compiler on this machine: the native path falls back by design")
+
+
+def test_native_and_casadi_paths_agree():
+    """The native driver and CasADi's CVODES interface (different linear solvers, STALD on
+    one side) integrate the same equations: at rtol 1e-9 they agree to 1e-6 of each state's
+    scale on scenario 3 (both stops, valve branch switches)."""
+    _native_or_skip()
+    p = P.load("thesis-scenario3")
+    a = simulate(p, t_end=0.5, solver=Solver("casadi", rtol=1e-9, atol=1e-9))
+    b = simulate(p, t_end=0.5, solver=Solver("native", rtol=1e-9, atol=1e-9))
+    assert b.solver["integrator"] == "native" and a.solver["integrator"] == "casadi"
+    scale = np.array([STATE_SCALE[n] for n in a.state_names])
+    peak = np.maximum(np.abs(a.x).max(axis=0), scale)
+    assert (np.abs(a.x - b.x) / peak).max() < 1e-6
+
+
+def test_stald_no_spurious_oscillation_after_settling():
+    """Once the thesis run has settled, BDF orders 3-5 are unstable for its lightly damped
+    modes at the step sizes CVODES wants (lspump.native docstring); with stability limit
+    detection the spool velocity stays at the reference's level (< 1e-7 m/s peak-to-peak over
+    6-8 s; reference 2e-8 m/s at 4.5 s) and a settled system costs almost no steps."""
+    _native_or_skip()
+    p = P.load("thesis")
+    r8 = simulate(p, t_end=8.0)
+    r4 = simulate(p, t_end=4.0, chunks=10)
+    assert r8.solver["stald_order_reductions"] > 0
+    tail = r8.t >= 6.0
+    assert np.ptp(r8.signal("x5")[tail]) < 1e-7
+    assert r8.solver["steps"] < 1.15 * r4.solver["steps"]
+
+
+def test_native_library_is_cached(tmp_path, monkeypatch):
+    """The compiled driver lands in the cache folder; a later process (here: an emptied
+    in-memory cache) loads it instead of compiling and gets bit-identical results."""
+    _native_or_skip()
+    from lspump.solve import native
+
+    monkeypatch.setenv("LSPUMP_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(native, "_LIBS", {})
+    p = P.load("thesis")
+    a = simulate(p, t_end=0.3)
+    files = list(tmp_path.glob("cvodes-native-motor-*.so"))
+    assert len(files) == 1 and not list(tmp_path.glob(".build-*"))
+    monkeypatch.setattr(native, "_LIBS", {})
+
+    def no_compiler(*args, **kwargs):
+        raise AssertionError("the cached library should have been loaded, not compiled")
+
+    monkeypatch.setattr(native.subprocess, "run", no_compiler)
+    b = simulate(p, t_end=0.3)
+    assert b.solver["integrator"] == "native"
+    np.testing.assert_array_equal(a.x, b.x)
+
+
+def _sampled_testbed_inputs(p, t_end, seed=3):
+    """Test-bed inputs sampled at 1 kHz: a noisy load step 4 -> 12 MPa (the validation case)
+    and a pump-speed ramp, so all three input columns vary and must stay in their place."""
+    t = np.arange(int(round(t_end * 1000)) + 1) / 1000.0
+    rng = np.random.default_rng(seed)
+    pl = np.where(t < 0.15, 4e6, 12e6) + rng.normal(0, 45e3, t.size)
+    w = p.omega_p * (1 + 0.05 * t / t_end)
+    return Inputs.from_params(p, p_load=(t, pl), omega_p=(t, w))
+
+
+@pytest.fixture(scope="module")
+def sampled_reference():
+    p = P.load("table2")
+    inp = _sampled_testbed_inputs(p, 0.4)
+    x0 = O.trim(p, inp.at(0.0)).state
+    ref = simulate(p, t_end=0.4, x0=x0, inputs=inp, solver=Solver.reference(1e-8, 1e-8))
+    return p, inp, x0, ref
+
+
+@pytest.mark.parametrize("jit", [True, False])
+def test_fast_matches_reference_with_sampled_inputs(sampled_reference, jit):
+    """Sampled data drive both fast paths through linear interpolation inside the right-hand
+    side (native: in C; CasADi: a 'linear' interpolant), with no CVODES restart at output
+    points: same trajectory as the reference path, which interpolates the same samples with
+    np.interp. The fast path runs at 1e-10 so that the difference is the reference's own error
+    at 1e-8 (measured 6e-6 of the spool velocity's peak, < 1.3e-6 of every other state's):
+    bound 1e-5 of each state's peak."""
+    if jit:
+        _native_or_skip()
+    p, inp, x0, ref = sampled_reference
+    integrator = "native" if jit else "casadi"
+    fast = simulate(p, t_end=0.4, x0=x0, inputs=inp,
+                    solver=Solver(integrator, rtol=1e-10, atol=1e-10))
+    assert fast.solver["integrator"] == integrator
+    np.testing.assert_array_equal(fast.u, inp.at(fast.t))
+    scale = np.array([STATE_SCALE[n] for n in fast.state_names])
+    peak = np.maximum(np.abs(ref.x).max(axis=0), scale)
+    err = (np.abs(fast.x - ref.x) / peak).max(axis=0)
+    assert err.max() < 1e-5, dict(zip(fast.state_names, err))
+    # the load step moved the pump: discharge pressure follows the load plus the margin
+    assert fast.x[-1, 0] > 12e6 + 2e6
+
+
+@pytest.mark.parametrize("jit", [True, False])
+def test_solver_failure_is_a_clear_error(jit):
+    """A step budget that cannot cover the run is a SolverError naming where and why."""
+    from lspump.errors import SolverError
+
+    if jit:
+        _native_or_skip()
+    with pytest.raises(SolverError, match=r"failed between t = 0 s and .*(max_steps|steps)"):
+        simulate(P.load("thesis-scenario2"), t_end=0.5,
+                 solver=Solver("native" if jit else "casadi", max_steps=50))
+
+
+def test_native_works_with_an_unwritable_cache(tmp_path, monkeypatch):
+    """A cache folder that cannot be created only costs the compile: the run still uses the
+    native driver (built in a temporary folder that is removed once loaded)."""
+    _native_or_skip()
+    from lspump.solve import native
+
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv("LSPUMP_CACHE_DIR", str(blocker / "cache"))
+    monkeypatch.setattr(native, "_LIBS", {})
+    r = simulate(P.load("thesis"), t_end=0.1)
+    assert r.solver["integrator"] == "native"
+    assert blocker.is_file()
