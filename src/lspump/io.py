@@ -31,7 +31,7 @@ from .errors import LspumpError, LspumpTypeError
 
 __all__ = [
     "check_output_path", "check_output_dir", "atomic_write", "Outputs", "json_text",
-    "json_safe", "dumps_toml", "install_signal_cleanup",
+    "json_safe", "dumps_toml", "install_signal_cleanup", "text_writer",
 ]
 
 _TEMPS: set[str] = set()
@@ -123,6 +123,14 @@ def _write_temp(path: Path, writer: Callable[[str], None]) -> str:
         _drop_temp(tmp)
         raise
     return tmp
+
+
+def text_writer(text: str) -> Callable[[str], None]:
+    """``writer(tmp)`` that writes ``text`` (UTF-8) to the temporary file."""
+    def write(tmp: str) -> None:
+        Path(tmp).write_text(text, encoding="utf-8")
+
+    return write
 
 
 def atomic_write(path: str | os.PathLike, writer: Callable[[str], None]) -> Path:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["dominant_frequency", "spectrum", "metrics", "zero_phase_lowpass"]
+
 
 def dominant_frequency(t: np.ndarray, y: np.ndarray, *, rel_floor: float = 1e-9) -> float | None:
     """Frequency [Hz] of the largest non-DC FFT peak of ``y(t)`` (uniform ``t``).

@@ -89,7 +89,7 @@ def test_orifice_regularisation_is_sqrt_away_from_zero_and_linear_near_it():
 
 def test_operating_point_flow_and_force_balance_closed_form():
     """At App. B's point: pump flow = FCV flow = motor flow (Eqs. 5, 6, 10, 22) and the spool
-    force balance (Eq. 12) hold; this is the reconciliation of NOTES.md items 2-3."""
+    force balance (Eq. 12) hold; this is the reconciliation of docs/reconciliations.md R2-R3."""
     p = P.load("thesis")
     x = O.trim(p).state
     out = M.outputs_numpy(x[None, :], M.default_inputs(p)[None, :], M.constants(p), "motor")
@@ -99,7 +99,7 @@ def test_operating_point_flow_and_force_balance_closed_form():
     assert x[2] * p.V_m == pytest.approx(p.b_m * x[7], rel=1e-9)
     spool = (x[0] - x[2]) * p.A_A - (p.x_p + x[3]) * p.k_spool + out["flow_force"][0]
     assert abs(spool) < 1e-6
-    assert out["flow_force"][0] < 0  # closing (NOTES.md item 3)
+    assert out["flow_force"][0] < 0  # closing (docs/reconciliations.md R3)
 
 
 def test_end_stop_pushes_back_and_never_pulls():

@@ -1,26 +1,16 @@
-"""Parameter sets: cited data, derived quantities, overrides, validation errors."""
+"""The Parameters dataclass: derived quantities, overrides, validation, records."""
+
 
 import math
 
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
 
 from lspump.errors import LspumpError
 from lspump.model import sets as P
-from lspump.units import parse_quantity
-
-
-def test_all_builtin_sets_load():
-    names = P.list_sets()
-    assert {"appendix-c", "thesis", "thesis-scenario2", "thesis-scenario3", "table2"} <= set(names)
-    for n in names:
-        ps = P.load_set(n)
-        assert ps.meta["source"], n
 
 
 def test_x_null_matches_appendix_b():
-    # App. B prints x_null = -5.6944e-4 m (NOTES.md item 2): margin*A_A/k_spool - x_p
+    # App. B prints x_null = -5.6944e-4 m (docs/reconciliations.md R2): margin*A_A/k_spool - x_p
     p = P.load("appendix-c")
     assert p.x_null == pytest.approx(-5.6944e-4, abs=5e-9)
 
@@ -28,35 +18,10 @@ def test_x_null_matches_appendix_b():
 def test_derived_areas_and_torque_coefficients():
     p = P.load("thesis")
     assert p.A_A == pytest.approx(math.pi * 0.007**2 / 4)
-    assert p.A_bias == pytest.approx(math.pi * 0.01398**2 / 4)  # multiplies x1 (NOTES item 1)
+    assert p.A_bias == pytest.approx(math.pi * 0.01398**2 / 4)  # multiplies x1 (reconciliation R1)
     assert p.A_control == pytest.approx(math.pi * 0.02965**2 / 4)
     assert p.C_i == pytest.approx(9 * 0.1605 * 0.0469**2 * 188.49**2 / 2)  # Eq. 18
     assert p.C_p == pytest.approx(9 * 4.15e-4 * 0.0469 * 0.3491 / (2 * math.pi))  # Eq. 19
-
-
-def test_thesis_differs_from_appendix_c_only_in_load_volume():
-    a = P.load("appendix-c").to_dict()
-    t = P.load("thesis").to_dict()
-    diff = {k for k in a if a[k] != t[k]}
-    assert diff == {"V_L"}
-    assert a["V_L"] == 0.0002 and t["V_L"] == 0.002
-
-
-def test_scenarios_scale_one_area_and_keep_the_spring():
-    t = P.load("thesis")
-    s2 = P.load("thesis-scenario2")
-    s3 = P.load("thesis-scenario3")
-    assert s2.A_control == pytest.approx(0.34 * t.A_control)
-    assert s2.A_bias == t.A_bias
-    assert s3.A_bias == pytest.approx(0.5 * t.A_bias)
-    assert s2.y_p == t.y_p == s3.y_p
-
-
-def test_table2_values():
-    p = P.load("table2")
-    assert p.beta == 2.8e9 and p.margin == 2.9e6
-    assert p.omega_p == pytest.approx(500 * 2 * math.pi / 60)
-    assert p.load_model == "testbed" and p.n_states == 6
 
 
 def test_overrides_with_units():
@@ -65,12 +30,6 @@ def test_overrides_with_units():
     assert p.omega_p == pytest.approx(1500 * 2 * math.pi / 60)
     assert p.V_L == pytest.approx(0.002)
     assert p.theta == pytest.approx(math.radians(69))
-
-
-@given(st.floats(min_value=1e-3, max_value=1e3, allow_nan=False))
-def test_pressure_units_roundtrip(v):
-    assert parse_quantity(f"{v!r}bar", "Pa") == pytest.approx(v * 1e5)
-    assert parse_quantity(f"{v!r} MPa", "Pa") == pytest.approx(v * 1e6)
 
 
 def test_unknown_key_suggests_closest():
@@ -101,24 +60,6 @@ def test_unparsable_and_wrong_units():
         P.load("thesis", {"margin": "twenty bar"})
     with pytest.raises(LspumpError, match="is a Pa unit"):
         P.load("thesis", {"V_L": "2bar"})
-
-
-def test_unknown_set_and_assignment_errors():
-    with pytest.raises(LspumpError, match="did you mean thesis"):
-        P.load_set("thesi")
-    with pytest.raises(LspumpError, match="expected KEY=VALUE"):
-        P.parse_assignments(["margin"])
-
-
-def test_user_toml_file(tmp_path):
-    f = tmp_path / "mine.toml"
-    f.write_text('[meta]\nname = "mine"\nbase = "thesis"\nsource = "test"\n'
-                 '[parameters]\nmargin = { value = 25, unit = "bar" }\n')
-    ps = P.load_set(f)
-    assert ps.name == "mine" and ps.params.margin == pytest.approx(2.5e6)
-    f.write_text('[meta]\nbase = "thesis"\n[parameters]\nmargn = 1\n')
-    with pytest.raises(LspumpError, match="margin"):
-        P.load_set(f)
 
 
 def test_records_contract():

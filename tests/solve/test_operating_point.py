@@ -1,4 +1,4 @@
-"""Operating point against App. B, eigenvalues against Eqs. 30-31 (NOTES.md item 5)."""
+"""Operating point against App. B, eigenvalues against Eqs. 30-31 (docs/reconciliations.md R5)."""
 
 import numpy as np
 import pytest
@@ -10,7 +10,7 @@ from lspump.solve import operating_point as O
 # App. B table (x_{1o}..x_{8o})
 APP_B = {"x1": 1.2307e7, "x2": 1.1879e6, "x3": 1.0086e7, "x4": -5.3267e-4, "x6": 1.1866e-2,
          "x8": 33.619}
-# Poles implied by closing Eq. 30 or Eq. 31 in positive feedback (NOTES.md item 5) [rad/s]
+# Poles implied by closing Eq. 30 or Eq. 31 in positive feedback (docs/reconciliations.md R5) [rad/s]
 THESIS_POLES = [complex(-2.91, 20.18), complex(-52.76, 50.21), complex(-17.19, 876.4),
                 complex(-46.28, 5042.8)]
 
@@ -42,7 +42,7 @@ def test_thesis_eigenvalue_frequencies_within_3_percent():
 
 
 def test_slow_pairs_damping_matches_too():
-    """The two slow pairs carry no hand adjustment (NOTES.md item 5): damping also agrees."""
+    """The two slow pairs carry no hand adjustment (docs/reconciliations.md R5): damping also agrees."""
     op = O.trim(P.load("thesis"))
     ev = op.eigenvalues[op.eigenvalues.imag > 0]
     for pole in THESIS_POLES[:2]:
@@ -60,7 +60,7 @@ def test_appendix_c_as_printed_is_unstable():
 
 
 def test_scenario3_equilibrium_is_in_the_vented_branch():
-    """NOTES.md item 9: x6 ~ 0.0159 m, x1 ~ 8.46 MPa, margin ~ 1.16 MPa, x2 at tank."""
+    """docs/reconciliations.md R9: x6 ~ 0.0159 m, x1 ~ 8.46 MPa, margin ~ 1.16 MPa, x2 at tank."""
     p = P.load("thesis-scenario3")
     op = O.trim(p)
     d = op.as_dict()

@@ -27,6 +27,7 @@ def fitted():
     return calibrate(start, d, ["beta", "ls_droop"], thin=4, solver=Solver(rtol=1e-5, atol=1e-5))
 
 
+@pytest.mark.slow
 def test_recovers_true_beta_and_ls_droop(fitted):
     # Truth: beta = 2.0 GPa, ls_droop = 0.07. With 45 kPa white noise on 1501 residuals the
     # 95 % half-widths are about 2.9 % on beta and 0.0004 on ls_droop (measured: beta
@@ -84,3 +85,39 @@ def test_cli_calibrate_errors_and_json(tmp_path):
     bad = CliRunner().invoke(app, ["calibrate", str(path), "--params", "table2", "--fit",
                                    "droop"])  # the old validation-layer key is gone
     assert bad.exit_code == 2 and "unknown parameter 'droop'" in bad.output
+
+
+def test_written_set_keeps_the_set_overrides(tmp_path):
+    """The calibrated TOML keeps every --set override the fit was made with: loading it gives
+    the same parameters the fit used."""
+    d = data.load_test_data(synthetic.synthetic_path()).slice(28.0, 32.0)
+    path = data.save_test_data(d, tmp_path / "s.csv")
+    out = tmp_path / "o.toml"
+    r = CliRunner().invoke(app, ["calibrate", str(path), "--params", "table2", "--fit", "ls_droop",
+                                 "--set", "V_pd=8L", "--set", "K_AG=5", "--max-evals", "2",
+                                 "--json", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    back = load_set(out).params
+    assert back.V_pd == pytest.approx(0.008) and back.K_AG == 5.0
+    assert json.loads(r.stdout)["overrides"] == {"V_pd": "8L", "K_AG": "5"}
+
+
+def test_intervals_stay_inside_bounds():
+    """A bound close to the estimate clips the 95 % interval (and a positive key's interval,
+    computed in log space, stays positive)."""
+    d = data.load_test_data(synthetic.synthetic_path()).slice(28.0, 30.0)
+    start = load_set("table2", {"V_pd": 0.008, "V_c": 0.0004, "beta": 2e9, "ls_droop": 0.1})
+    res = calibrate(start, d, ["ls_droop"], bounds={"ls_droop": (0.0698, 0.2)}, thin=4,
+                    max_nfev=8, solver=Solver(rtol=1e-5, atol=1e-5))
+    lo, hi = 0.0698, 0.2
+    assert lo <= res.ci_low["ls_droop"] <= res.values["ls_droop"] <= res.ci_high["ls_droop"] <= hi
+
+
+def test_weakly_identifiable_pair_is_reported():
+    from lspump.errors import LspumpWarning
+
+    d = data.load_test_data(synthetic.synthetic_path()).slice(28.0, 30.0)
+    with pytest.warns(LspumpWarning, match="beta, V_pd are poorly identifiable"):
+        res = calibrate(load_set("table2"), d, ["beta", "V_pd"], thin=8, max_nfev=2,
+                        solver=Solver(rtol=1e-5, atol=1e-5))
+    assert res.notes and "poorly identifiable" in res.notes[0]

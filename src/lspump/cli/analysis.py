@@ -8,7 +8,7 @@ from typing import Annotated, List, Optional
 import typer
 
 from ..errors import LspumpError
-from ..io import Outputs, check_output_path
+from ..io import Outputs, check_output_path, text_writer
 from .common import (
     AtolOpt,
     IntegratorOpt,
@@ -89,7 +89,7 @@ def study_cmd(
         outputs = Outputs()
         if report is not None:
             text = render(st)
-            outputs.add(report, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+            outputs.add(report, text_writer(text))
         outputs.commit()
         if json_out:
             emit_json(st.to_dict())

@@ -8,12 +8,28 @@ from __future__ import annotations
 import sys
 from typing import Annotated, Optional
 
-import click
 import typer
 from typer.core import TyperGroup
 
 from ..io import install_signal_cleanup
 from . import analysis, params, simulate, testbed
+
+
+def _usage_errors() -> tuple[type, ...]:
+    """Click's UsageError class(es): Typer >= 0.20 vendors its own click, older Typer uses the
+    click package; catch whichever raises (typer.BadParameter derives from the right one)."""
+    classes = {c for c in typer.BadParameter.__mro__ if c.__name__ == "UsageError"}
+    try:
+        import click
+
+        classes.add(click.UsageError)
+    except ImportError:  # pragma: no cover
+        pass
+    return tuple(classes)
+
+
+_USAGE = _usage_errors()
+
 
 
 class _Group(TyperGroup):
@@ -24,18 +40,19 @@ class _Group(TyperGroup):
              **extra):
         install_signal_cleanup()
         try:
-            rv = super().main(args=args, prog_name=prog_name or "lspump",
+            rv = super().main(args=args, prog_name="lspump",
                               complete_var=complete_var, standalone_mode=False, **extra)
-        except click.exceptions.NoArgsIsHelpError as e:
-            click.echo(e.ctx.get_help() if e.ctx else str(e))
-            rv = 0
-        except click.UsageError as e:
-            cmd = e.ctx.command_path if e.ctx else "lspump"
-            click.echo(f"error: {' '.join(e.format_message().split())} (see '{cmd} --help')",
-                       err=True)
-            rv = 2
-        except click.exceptions.Abort:
-            click.echo("error: interrupted", err=True)
+        except _USAGE as e:
+            if type(e).__name__ == "NoArgsIsHelpError":  # bare 'lspump' or 'lspump params'
+                typer.echo(e.ctx.get_help() if e.ctx else str(e))
+                rv = 0
+            else:
+                cmd = e.ctx.command_path if e.ctx else "lspump"
+                typer.echo(f"error: {' '.join(e.format_message().split())} (see '{cmd} "
+                           "--help')", err=True)
+                rv = 2
+        except typer.Abort:
+            typer.echo("error: interrupted", err=True)
             rv = 130
         if not standalone_mode:
             return rv

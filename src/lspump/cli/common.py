@@ -7,7 +7,6 @@ import sys
 import time
 import warnings
 from contextlib import contextmanager
-from pathlib import Path
 from typing import Annotated, List, Optional
 
 import typer
@@ -169,10 +168,3 @@ def make_solver(integrator: str = "auto", rtol: float | None = None,
             .replace("solver max_steps", "--max-steps").replace("solver integrator",
                                                                  "--integrator")
         raise LspumpError(msg) from None
-
-
-def check_out(path: Optional[Path], suffixes, what: str) -> Optional[Path]:
-    """An output file option checked before any work (None passes)."""
-    from ..io import check_output_path
-
-    return None if path is None else check_output_path(path, suffixes, what)

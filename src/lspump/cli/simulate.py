@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from ..io import Outputs, check_output_dir, check_output_path, json_text
+from ..io import Outputs, check_output_dir, check_output_path, json_text, text_writer
 from .common import (
     AtolOpt,
     IntegratorOpt,
@@ -73,7 +73,7 @@ def simulate_cmd(
                 outputs.add(Path(plot) / f"{name}.png", figure_writer(fig, ".png"))
         if summary is not None:
             text = json_text(doc)
-            outputs.add(summary, lambda tmp: Path(tmp).write_text(text))
+            outputs.add(summary, text_writer(text))
         outputs.commit()
         if json_out:
             emit_json(doc)

@@ -8,7 +8,8 @@ from typing import Annotated, List, Optional
 import typer
 
 from ..errors import LspumpError
-from ..io import Outputs, check_output_path
+from ..io import Outputs, check_output_path, text_writer
+from ..units import from_si
 from .common import (
     AtolOpt,
     IntegratorOpt,
@@ -57,7 +58,7 @@ def validate_cmd(
         outputs = Outputs()
         if report is not None:
             text = render_validation(res)
-            outputs.add(report, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+            outputs.add(report, text_writer(text))
         outputs.commit()
         if json_out:
             emit_json(res.to_dict())
@@ -101,11 +102,11 @@ def calibrate_cmd(
         with progress_bar("calibrating", enabled=not (json_out or quiet), total=None) as cb:
             res = calibrate(ps, runs, keys, max_nfev=max_nfev, solver=solver,
                             progress=(lambda n, r: cb(description=f"eval {n}: RMSE "
-                                                      f"{r / 1e3:.1f} kPa")) if cb else None)
+                                                      f"{from_si(r, 'kPa'):.1f} kPa")) if cb else None)
         outputs = Outputs()
         if out is not None:
             text = res.toml_text(out.stem)
-            outputs.add(out, lambda tmp: Path(tmp).write_text(text))
+            outputs.add(out, text_writer(text))
         outputs.commit()
         if json_out:
             emit_json(res.to_dict())

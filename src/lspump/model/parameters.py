@@ -48,10 +48,9 @@ class _Range:
 
     def text(self, unit: str) -> str:
         u = f" {unit}" if unit and unit != "-" else ""
-        left = f"> {self.lo:g}" if self.lo_open else f"{self.lo:g}"
-        if self.lo_open:
-            return f"{left} and <= {self.hi:g}{u}"
-        return f"{left} .. {self.hi:g}{u}"
+        if self.lo_open and self.lo == 0:
+            return f"> 0 and <= {self.hi:g}{u}"
+        return f"{self.lo:g} .. {self.hi:g}{u}"
 
 
 def _p(symbol: str, unit: str, description: str, physical: tuple, typical: tuple,

@@ -73,8 +73,8 @@ def render(study) -> str:
 
 def write_report(study: Study, path: str | os.PathLike) -> Path:
     """Write the report atomically (no half-written file on failure)."""
-    from ..io import atomic_write, check_output_path
+    from ..io import atomic_write, check_output_path, text_writer
 
     path = check_output_path(path, (".html", ".htm"), "report")
     text = render(study)
-    return atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    return atomic_write(path, text_writer(text))

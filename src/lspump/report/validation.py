@@ -34,8 +34,8 @@ def render_validation(result: ValidationResult, title: str = "lspump validation 
 
 def write_validation_report(result: ValidationResult, path: str | os.PathLike) -> Path:
     """Write :func:`render_validation` atomically."""
-    from ..io import atomic_write, check_output_path
+    from ..io import atomic_write, check_output_path, text_writer
 
     path = check_output_path(path, (".html", ".htm"), "report")
     text = render_validation(result)
-    return atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    return atomic_write(path, text_writer(text))

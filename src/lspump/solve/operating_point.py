@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from .._numerics import damped_newton
-from ..errors import LspumpError, LspumpTypeError, NoEquilibriumError
+from ..errors import LspumpError, LspumpTypeError, NoEquilibriumError, SolverError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
@@ -247,7 +247,12 @@ def trim(p: Parameters | ParameterSet, u=None, *, x0=None, branch: str | None = 
             break
         if g is None:
             g = guess_lower(p, u) if label == BRANCH_LOWER else guess_full_stroke(p, u)
-        x, res, it = _newton(p, g, u)
+        try:
+            x, res, it = _newton(p, g, u)
+        except SolverError:
+            notes.append(f"{label} branch: Newton met a singular Jacobian from its closed-form "
+                         "start")
+            continue
         if not np.all(np.isfinite(x)) or res > 1e-8:
             notes.append(f"{label} branch: no root found from its closed-form start "
                          f"(Newton stalled at scaled residual {res:.2e})")

@@ -248,8 +248,9 @@ class DescribingFunctionAnalysis(Result):
 
 
 # ---------------------------------------------------------------------- numerics
-def winding_number(G: LoopTransfer, point: complex, w: np.ndarray, Gw: np.ndarray) -> int:
-    """Counter-clockwise encirclements of ``point`` by G(jω), ω from −∞ to ∞."""
+def winding_number(point: complex, Gw: np.ndarray) -> int:
+    """Counter-clockwise encirclements of ``point`` by G(jω), ω from −∞ to ∞, from the values
+    ``Gw`` of G on an increasing grid of ω > 0 that resolves every resonance."""
     d = Gw - point
     ph = np.unwrap(np.angle(d))
     total = 2 * (ph[-1] - ph[0])  # conjugate symmetry: (−∞, 0) mirrors (0, ∞)
@@ -257,10 +258,10 @@ def winding_number(G: LoopTransfer, point: complex, w: np.ndarray, Gw: np.ndarra
     return int(round(total / (2 * np.pi)))
 
 
-def nyquist_closed_loop_stable(G: LoopTransfer, gain: float, w, Gw) -> bool:
+def nyquist_closed_loop_stable(G: LoopTransfer, gain: float, Gw: np.ndarray) -> bool:
     """Positive loop with gain: closed-loop poles solve 1 − gain·G = 0; Z = P − N_ccw(1/gain)."""
     P = G.open_loop_rhp_poles
-    Nccw = winding_number(G, 1.0 / gain, w, Gw)
+    Nccw = winding_number(1.0 / gain, Gw)
     return (P - Nccw) == 0
 
 
@@ -347,15 +348,15 @@ def analyze(G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2,
                        A_grid[j + 1], xtol=1e-15, rtol=1e-12)
             stable = _loeb_stable(G, nonlinearity, A, wi)
             P = G.open_loop_rhp_poles
-            n_hi = winding_number(G, 1.0 / float(nonlinearity.N(A * 1.02)), w, Gw)
-            n_lo = winding_number(G, 1.0 / float(nonlinearity.N(A * 0.98)), w, Gw)
+            n_hi = winding_number(1.0 / float(nonlinearity.N(A * 1.02)), Gw)
+            n_lo = winding_number(1.0 / float(nonlinearity.N(A * 0.98)), Gw)
             # Slotine & Li's rule with P open-loop RHP poles: the quasi-linear loop must be
             # stable just above the amplitude (Z = P - N_ccw = 0) and unstable just below
             stable_nyq = (P - n_hi) == 0 and (P - n_lo) != 0
             out.append(Intersection(float(wi), float(A), float(n_star), stable, stable_nyq,
                                     n_hi))
     # the linearized loop itself (N = 1): the model's Jacobian for the physical cases
-    cl = nyquist_closed_loop_stable(G, 1.0, w, Gw)
+    cl = nyquist_closed_loop_stable(G, 1.0, Gw)
     eig_stable = bool(np.all(np.linalg.eigvals(G.A + G.B @ G.C).real < 0))
     stable_lc = [i for i in out if i.stable]
     star = max(stable_lc, key=lambda i: i.amplitude).omega if stable_lc else None

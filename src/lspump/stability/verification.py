@@ -173,10 +173,10 @@ def simulate_loop(analysis: DescribingFunctionAnalysis, x0: np.ndarray, t_end: f
         return t_eval, X @ c
     from scipy.integrate import solve_ivp
 
-    def f(t, x):
+    def f(_t, x):
         return A @ x + b * float(nl(c @ x))
 
-    def jac(t, x):
+    def jac(_t, x):
         return A + np.outer(b, c) * float(nl.derivative(c @ x))
 
     sol = solve_ivp(f, (0.0, t_end), x0, method="BDF", jac=jac, t_eval=t_eval, rtol=1e-7,

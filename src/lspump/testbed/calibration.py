@@ -22,18 +22,20 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..errors import LspumpError, LspumpTypeError
-from ..io import atomic_write, check_output_path, dumps_toml
+from ..errors import LspumpError, LspumpTypeError, LspumpWarning
+from ..io import atomic_write, check_output_path, dumps_toml, text_writer
 from ..model.parameters import Parameters, check_key
 from ..model.sets import ParameterSet
 from ..results import Result
 from ..solve.solver import Solver, as_solver
+from ..units import from_si
 from .data import TestData, resample
 from .simulation import simulate_test
 
@@ -59,7 +61,7 @@ def _bounds(key: str, v0: float, given: Mapping[str, tuple[float, float]] | None
     else:
         lo, hi = v0 / 10.0, v0 * 10.0
     if not lo < hi:
-        raise LspumpError(f"bounds for {key}: low {lo} must be below high {hi}")
+        raise LspumpError(f"bounds for {key}: low {lo:g} must be below high {hi:g}")
     return lo, hi
 
 
@@ -83,6 +85,7 @@ class CalibrationResult(Result):
     message: str
     overrides: dict = dataclasses.field(default_factory=dict)
     at_bound: dict = dataclasses.field(default_factory=dict)
+    notes: list = dataclasses.field(default_factory=list)
 
     def to_dict(self) -> dict:
         return {
@@ -95,6 +98,7 @@ class CalibrationResult(Result):
             "rmse_before_pa": self.rmse_before, "rmse_after_pa": self.rmse_after,
             "n_residuals": self.n_residuals, "nfev": self.nfev, "message": self.message,
             "base": self.base_name, "overrides": dict(self.overrides),
+            "notes": list(self.notes),
         }
 
     def to_frame(self):
@@ -106,7 +110,7 @@ class CalibrationResult(Result):
 
     def summary(self) -> str:
         lines = [f"calibration of {', '.join(self.keys)} against {self.n_residuals} residuals: "
-                 f"RMSE {self.rmse_before / 1e3:.1f} kPa -> {self.rmse_after / 1e3:.1f} kPa"]
+                 f"RMSE {from_si(self.rmse_before, 'kPa'):.1f} kPa -> {from_si(self.rmse_after, 'kPa'):.1f} kPa"]
         for k in self.keys:
             flag = f"  (at its {self.at_bound[k]} bound)" if self.at_bound.get(k) else ""
             lines.append(f"  {k:8s} {self.start[k]:.5g} -> {self.values[k]:.5g}  "
@@ -148,12 +152,17 @@ class CalibrationResult(Result):
         """Write :meth:`toml_text` atomically; :func:`lspump.model.sets.load_set` reads it."""
         path = check_output_path(path, (".toml",), "calibrated set")
         text = self.toml_text(path.stem)
-        return atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+        return atomic_write(path, text_writer(text))
+
+
+#: Volumes that enter the test-bed model, each only through beta / V (Eqs. 4, 8)
+_VOLUMES = ("V_pd", "V_c")
 
 
 def _identifiability(J: np.ndarray, keys: list[str]) -> None:
-    """Raise naming the keys when a column of the scaled Jacobian is (near) zero or the columns
-    are (near) dependent; ``J`` is the residual's derivative in the optimizer's variables."""
+    """Raise naming the keys when a column of the residual's Jacobian (in the optimizer's
+    variables) is zero, or when the keys are structurally dependent: the bulk modulus enters
+    only as beta/V_pd and beta/V_c, so beta with both volumes has a direction of no effect."""
     norms = np.linalg.norm(J, axis=0)
     top = float(norms.max()) if norms.size else 0.0
     dead = [k for k, n in zip(keys, norms) if not n > 1e-9 * max(top, 1e-300) or n == 0.0]
@@ -163,16 +172,26 @@ def _identifiability(J: np.ndarray, keys: list[str]) -> None:
             "discharge pressure of these runs (zero sensitivity; in the test-bed mode the load "
             "dynamics J_m, b_m, V_L, V_m are not part of the model): remove "
             f"{'it' if len(dead) == 1 else 'them'} from --fit")
-    if len(keys) > 1:
-        Jn = J / norms[None, :]
-        _, sv, vt = np.linalg.svd(Jn, full_matrices=False)
-        if sv[-1] < 1e-6 * sv[0]:
-            v = vt[-1]
-            involved = [k for k, c in zip(keys, v) if abs(c) > 0.1]
-            raise LspumpError(
-                f"calibrate: {', '.join(involved)} cannot be told apart by these runs (they act "
-                f"only in combination; smallest/largest singular value {sv[-1] / sv[0]:.1e}; e.g. "
-                "beta enters only as beta/V_pd and beta/V_c, Eqs. 4, 8): fix all but one of them")
+    if "beta" in keys and all(v in keys for v in _VOLUMES):
+        raise LspumpError("calibrate: beta, V_pd and V_c cannot be told apart: the model "
+                          "contains them only as beta/V_pd and beta/V_c (Eqs. 4, 8), so "
+                          "scaling all three together changes nothing; fix one of them")
+
+
+def _weak_directions(J: np.ndarray, keys: list[str], limit: float = 0.05) -> str | None:
+    """A note when the column-normalised Jacobian is nearly rank deficient (smallest over
+    largest singular value below ``limit``): the keys of the weakest direction."""
+    if len(keys) < 2:
+        return None
+    Jn = J / np.linalg.norm(J, axis=0)[None, :]
+    _, sv, vt = np.linalg.svd(Jn, full_matrices=False)
+    ratio = float(sv[-1] / sv[0])
+    if ratio >= limit:
+        return None
+    involved = [k for k, c in zip(keys, vt[-1]) if abs(c) > 0.2]
+    return (f"{', '.join(involved)} are poorly identifiable from these runs together "
+            f"(smallest/largest singular value of the sensitivities {ratio:.3g}): their "
+            "intervals are wide and strongly correlated")
 
 
 def calibrate(params: Parameters | ParameterSet, data: TestData | Sequence[TestData],
@@ -323,9 +342,13 @@ def calibrate(params: Parameters | ParameterSet, data: TestData | Sequence[TestD
         elif abs(sol.x[i] - zhi[i]) < 1e-9 * max(1.0, abs(zhi[i])):
             at_bound[kk] = "upper"
     p_fit = params.replace(**values)
+    weak = _weak_directions(J, keys)
+    if weak:
+        warnings.warn(LspumpWarning(f"calibrate: {weak}"), stacklevel=2)
     return CalibrationResult(
         keys=keys, start=start, values=values, ci_low=lo_z, ci_high=hi_z,
         std={kk: float(abs(dphys[i]) * sd_z[i]) for i, kk in enumerate(keys)}, correlation=corr,
         rmse_before=rmse_before, rmse_after=float(np.sqrt(np.mean(sol.fun ** 2)) * 1e5),
         params=p_fit, base_name=base_name, n_residuals=n, nfev=counter["n"],
-        message=str(sol.message), overrides=overrides, at_bound=at_bound)
+        message=str(sol.message), overrides=overrides, at_bound=at_bound,
+        notes=[weak] if weak else [])

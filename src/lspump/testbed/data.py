@@ -29,7 +29,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import LspumpError, LspumpTypeError
-from ..io import Outputs, dumps_toml
+from ..io import Outputs, dumps_toml, text_writer
+from ..model.inputs import INPUT_LIMITS
 from ..results import Result
 from ..units import canonical_unit, from_si, parse_quantity, to_si
 
@@ -107,7 +108,7 @@ class TestData(Result):
         kind = "SYNTHETIC run" if self.synthetic else "run"
         sp = "-" if self.speed is None else f"{from_si(self.speed, 'rpm'):.6g} rpm"
         return (f"{kind} {self.source}: {self.n} samples over {self.duration:g} s, load "
-                f"{self.load_pressure.min() / 1e6:.3g}..{self.load_pressure.max() / 1e6:.3g} MPa,"
+                f"{from_si(self.load_pressure.min(), 'MPa'):.3g}..{from_si(self.load_pressure.max(), 'MPa'):.3g} MPa,"
                 f" speed {sp}")
 
     def plot(self):
@@ -187,7 +188,9 @@ def read_sidecar(path: str | os.PathLike) -> dict:
         raise LspumpError(f"sidecar file {side}: not valid TOML: {e}") from None
 
 
-def _setting(value, unit_si: str, what: str, default_unit: str) -> float:
+def _setting(value, unit_si: str, what: str, default_unit: str, limit: str) -> float:
+    """A positive test setting in SI from a number (in ``default_unit``) or a text with a
+    unit, at most the model input ``limit``'s physical maximum."""
     if isinstance(value, bool) or not isinstance(value, (str, int, float)):
         raise LspumpError(f"{what}: {value!r} is not a number or a text with a unit")
     if isinstance(value, str):
@@ -200,25 +203,22 @@ def _setting(value, unit_si: str, what: str, default_unit: str) -> float:
         v = to_si(float(value), default_unit, unit_si, what=what)
     if not (math.isfinite(v) and v > 0):
         raise LspumpError(f"{what}: must be a positive number, got {value!r}")
+    hi = INPUT_LIMITS[limit][1]
+    if v > hi:
+        raise LspumpError(f"{what}: {value!r} is {from_si(v, default_unit):.6g} {default_unit}, "
+                          f"above the physical limit {from_si(hi, default_unit):.6g} "
+                          f"{default_unit}; check the unit")
     return v
 
 
 def parse_speed(value) -> float:
     """Pump speed from ``"500rpm"``, ``"52.4 rad/s"`` or a bare number (rpm) -> rad/s."""
-    v = _setting(value, "rad/s", "speed", "rpm")
-    if v > 2000.0:
-        raise LspumpError(f"speed: {value!r} is {from_si(v, 'rpm'):.6g} rpm, above any pump's "
-                          "(limit 19,000 rpm); check the unit")
-    return v
+    return _setting(value, "rad/s", "speed", "rpm", "omega_p")
 
 
 def parse_area(value) -> float:
     """FCV area from ``"6.5e-6"`` (m²), ``"6.5 mm^2"`` -> m²."""
-    v = _setting(value, "m^2", "fcv_area", "m^2")
-    if v > 0.1:
-        raise LspumpError(f"fcv_area: {value!r} is {v:g} m^2, larger than any flow control "
-                          "valve; check the unit (e.g. '6.5 mm^2')")
-    return v
+    return _setting(value, "m^2", "fcv_area", "m^2", "A_o")
 
 
 def _check_magnitude(name: str, values: np.ndarray, unit: str, what: str) -> None:
@@ -369,7 +369,7 @@ def save_test_data(data: TestData, path: str | os.PathLike, *, sidecar: dict | N
     side.update(sidecar or {})
     out = Outputs()
     out.add(path, write)
-    out.add(path.with_suffix(".toml"), lambda tmp: Path(tmp).write_text(dumps_toml(side)))
+    out.add(path.with_suffix(".toml"), text_writer(dumps_toml(side)))
     out.commit()
     return path
 

@@ -131,8 +131,8 @@ class ValidationResult(Result):
                  f"{self.parameter_set or '-'}",
                  "RMSE [kPa]      mean     max     min"]
         for k in ("I", "D"):
-            lines.append(f"  {k}          {s[k]['mean'] / 1e3:7.1f} {s[k]['max'] / 1e3:7.1f} "
-                         f"{s[k]['min'] / 1e3:7.1f}")
+            lines.append(f"  {k}          {from_si(s[k]['mean'], 'kPa'):7.1f} {from_si(s[k]['max'], 'kPa'):7.1f} "
+                         f"{from_si(s[k]['min'], 'kPa'):7.1f}")
         return "\n".join(lines)
 
     def fft(self, set_index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -193,7 +193,7 @@ def table3(results: Sequence[ValidationResult], labels: Sequence[str] | None = N
             row["speed_rpm"] = float(from_si(r.data.speed, "rpm"))
         for stat in ("mean", "max", "min"):
             for ph in ("I", "D"):
-                row[f"{stat}_{ph}_kpa"] = s[ph][stat] / 1e3
+                row[f"{stat}_{ph}_kpa"] = float(from_si(s[ph][stat], "kPa"))
         rows.append(row)
     return pd.DataFrame(rows)
 

@@ -19,6 +19,7 @@ from ..signals import zero_phase_lowpass
 from ..solve.operating_point import trim
 from ..solve.simulation import simulate
 from ..solve.solver import Solver, as_solver
+from ..units import from_si
 from .data import SAMPLE_RATE, TestData, resample
 
 __all__ = ["TestSimulation", "simulate_test", "settings", "TESTBED_SOLVER"]
@@ -73,7 +74,7 @@ class TestSimulation(Result):
 
     def summary(self) -> str:
         return (f"test-bed simulation over {self.t[-1]:g} s ({self.t.size} samples): margin "
-                f"{self.margin.min() / 1e6:.3g}..{self.margin.max() / 1e6:.3g} MPa, "
+                f"{from_si(self.margin.min(), 'MPa'):.3g}..{from_si(self.margin.max(), 'MPa'):.3g} MPa, "
                 f"{self.info.get('steps', 0)} CVODES steps")
 
     def plot(self):

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import LspumpError
-from ..io import Outputs, check_output_path, dumps_toml
+from ..io import Outputs, check_output_path, dumps_toml, text_writer
 from ..model.parameters import Parameters
 from ..model.sets import load
 from ..solve.solver import Solver
@@ -131,6 +131,6 @@ def write_synthetic(path: str | os.PathLike, data: TestData, *, digits: int = 4,
     side["true"] = {k: float(v) for k, v in m.get("true", {}).items()}
     out = Outputs()
     out.add(path, write)
-    out.add(path.with_suffix(".toml"), lambda tmp: Path(tmp).write_text(dumps_toml(side)))
+    out.add(path.with_suffix(".toml"), text_writer(dumps_toml(side)))
     out.commit()
     return path

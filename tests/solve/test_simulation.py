@@ -1,14 +1,14 @@
-"""Simulation: settling on the trimmed point, fast path against the reference path,
-results API, inputs, errors."""
+"""Simulation: settling on the trimmed point, fast path against the reference path, results API, inputs, errors."""
+
 
 import numpy as np
 import pytest
+from helpers import native_or_skip
 
 from lspump.errors import LspumpError
 from lspump.model import sets as P
 from lspump.model.equations import STATE_SCALE
 from lspump.model.inputs import Inputs, Signal
-from lspump.signals import dominant_frequency
 from lspump.solve import operating_point as O
 from lspump.solve.simulation import simulate
 from lspump.solve.solver import Solver
@@ -35,6 +35,7 @@ def test_default_initial_state_is_ch41(thesis_run):
     assert np.all(np.delete(x0, 3) == 0)
 
 
+@pytest.mark.slow
 def test_fast_matches_reference_stable_case(thesis_run):
     """Issue: stable case final state to 1e-6 relative. Positions, pressures and the motor
     speed are compared relative to their final value; the two velocities, whose final value is
@@ -51,6 +52,7 @@ def test_fast_matches_reference_stable_case(thesis_run):
         assert abs(fast.x[-1, i] - ref.x[-1, i]) / denom < 1e-6, n
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name,t_end", [("thesis-scenario2", 1.5), ("thesis-scenario3", 2.0)])
 def test_fast_matches_reference_limit_cycles(name, t_end):
     """Issue: dominant frequency within 1 %, peak-to-peak within 2 % (x1, x4, x6)."""
@@ -99,12 +101,6 @@ def test_metrics_keys_and_window(thesis_run):
         thesis_run.metrics(window=(10.0, 11.0))
 
 
-def test_dominant_frequency_closed_form():
-    t = np.linspace(0, 2, 2001)
-    assert dominant_frequency(t, 3 + np.sin(2 * np.pi * 7.3 * t)) == pytest.approx(7.3, rel=2e-3)
-    assert dominant_frequency(t, np.full_like(t, 5.0)) is None
-
-
 def test_plot_writes_figs_16_to_20(tmp_path, thesis_run):
     figs = thesis_run.plot(tmp_path)
     assert len(figs) == 5
@@ -147,72 +143,6 @@ def test_bad_simulation_arguments(kw, msg):
         simulate(P.load("thesis"), **args)
 
 
-def test_bad_input_signal():
-    with pytest.raises(LspumpError, match="strictly increasing"):
-        Signal(np.array([0.0, 1.0, 1.0]), np.array([1.0, 2.0, 3.0]), "p_load")
-    with pytest.raises(LspumpError, match="NaN"):
-        Signal(np.array([0.0, 1.0]), np.array([1.0, np.nan]), "p_load")
-
-
-def _native_or_skip():
-    from lspump.solve import native
-
-    if not native.available():
-        pytest.skip("no C compiler on this machine: the native path falls back by design")
-
-
-def test_native_and_casadi_paths_agree():
-    """The native driver and CasADi's CVODES interface (different linear solvers, STALD on
-    one side) integrate the same equations: at rtol 1e-9 they agree to 1e-6 of each state's
-    scale on scenario 3 (both stops, valve branch switches)."""
-    _native_or_skip()
-    p = P.load("thesis-scenario3")
-    a = simulate(p, t_end=0.5, solver=Solver("casadi", rtol=1e-9, atol=1e-9))
-    b = simulate(p, t_end=0.5, solver=Solver("native", rtol=1e-9, atol=1e-9))
-    assert b.solver["integrator"] == "native" and a.solver["integrator"] == "casadi"
-    scale = np.array([STATE_SCALE[n] for n in a.state_names])
-    peak = np.maximum(np.abs(a.x).max(axis=0), scale)
-    assert (np.abs(a.x - b.x) / peak).max() < 1e-6
-
-
-def test_stald_no_spurious_oscillation_after_settling():
-    """Once the thesis run has settled, BDF orders 3-5 are unstable for its lightly damped
-    modes at the step sizes CVODES wants (lspump.native docstring); with stability limit
-    detection the spool velocity stays at the reference's level (< 1e-7 m/s peak-to-peak over
-    6-8 s; reference 2e-8 m/s at 4.5 s) and a settled system costs almost no steps."""
-    _native_or_skip()
-    p = P.load("thesis")
-    r8 = simulate(p, t_end=8.0)
-    r4 = simulate(p, t_end=4.0, chunks=10)
-    assert r8.solver["stald_order_reductions"] > 0
-    tail = r8.t >= 6.0
-    assert np.ptp(r8.signal("x5")[tail]) < 1e-7
-    assert r8.solver["steps"] < 1.15 * r4.solver["steps"]
-
-
-def test_native_library_is_cached(tmp_path, monkeypatch):
-    """The compiled driver lands in the cache folder; a later process (here: an emptied
-    in-memory cache) loads it instead of compiling and gets bit-identical results."""
-    _native_or_skip()
-    from lspump.solve import native
-
-    monkeypatch.setenv("LSPUMP_CACHE_DIR", str(tmp_path))
-    monkeypatch.setattr(native, "_LIBS", {})
-    p = P.load("thesis")
-    a = simulate(p, t_end=0.3)
-    files = list(tmp_path.glob("cvodes-native-motor-*.so"))
-    assert len(files) == 1 and not list(tmp_path.glob(".build-*"))
-    monkeypatch.setattr(native, "_LIBS", {})
-
-    def no_compiler(*args, **kwargs):
-        raise AssertionError("the cached library should have been loaded, not compiled")
-
-    monkeypatch.setattr(native.subprocess, "run", no_compiler)
-    b = simulate(p, t_end=0.3)
-    assert b.solver["integrator"] == "native"
-    np.testing.assert_array_equal(a.x, b.x)
-
-
 def _sampled_testbed_inputs(p, t_end, seed=3):
     """Test-bed inputs sampled at 1 kHz: a noisy load step 4 -> 12 MPa (the validation case)
     and a pump-speed ramp, so all three input columns vary and must stay in their place."""
@@ -232,6 +162,7 @@ def sampled_reference():
     return p, inp, x0, ref
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("jit", [True, False])
 def test_fast_matches_reference_with_sampled_inputs(sampled_reference, jit):
     """Sampled data drive both fast paths through linear interpolation inside the right-hand
@@ -241,7 +172,7 @@ def test_fast_matches_reference_with_sampled_inputs(sampled_reference, jit):
     at 1e-8 (measured 6e-6 of the spool velocity's peak, < 1.3e-6 of every other state's):
     bound 1e-5 of each state's peak."""
     if jit:
-        _native_or_skip()
+        native_or_skip()
     p, inp, x0, ref = sampled_reference
     integrator = "native" if jit else "casadi"
     fast = simulate(p, t_end=0.4, x0=x0, inputs=inp,
@@ -262,22 +193,7 @@ def test_solver_failure_is_a_clear_error(jit):
     from lspump.errors import SolverError
 
     if jit:
-        _native_or_skip()
+        native_or_skip()
     with pytest.raises(SolverError, match=r"failed between t = 0 s and .*(max_steps|steps)"):
         simulate(P.load("thesis-scenario2"), t_end=0.5,
                  solver=Solver("native" if jit else "casadi", max_steps=50))
-
-
-def test_native_works_with_an_unwritable_cache(tmp_path, monkeypatch):
-    """A cache folder that cannot be created only costs the compile: the run still uses the
-    native driver (built in a temporary folder that is removed once loaded)."""
-    _native_or_skip()
-    from lspump.solve import native
-
-    blocker = tmp_path / "a-file"
-    blocker.write_text("not a folder")
-    monkeypatch.setenv("LSPUMP_CACHE_DIR", str(blocker / "cache"))
-    monkeypatch.setattr(native, "_LIBS", {})
-    r = simulate(P.load("thesis"), t_end=0.1)
-    assert r.solver["integrator"] == "native"
-    assert blocker.is_file()

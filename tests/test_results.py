@@ -1,0 +1,76 @@
+"""Every result type follows one protocol (lspump.results.Result): to_dict() is JSON-safe and
+goes through the one JSON writer, summary() is text, to_frame() a DataFrame, plot() Figure(s)
+built without pyplot, _repr_html_ for notebooks."""
+
+import json
+
+import pandas as pd
+import pytest
+from matplotlib.figure import Figure
+
+import lspump
+from lspump.io import json_text
+from lspump.results import Result
+from lspump.testbed import data, metrics, simulation, synthetic
+from lspump.testbed.calibration import calibrate
+
+
+@pytest.fixture(scope="module")
+def results():
+    p = lspump.load_set("thesis")
+    op = lspump.trim(p)
+    s2 = lspump.trim(lspump.load("thesis-scenario2"))
+    G = lspump.loop_transfer(s2, "spool")
+    a = lspump.analyze(G, lspump.saturation_for(G))
+    run = data.load_test_data(synthetic.synthetic_path()).slice(28.0, 32.0)
+    t2 = lspump.load_set("table2")
+    return {
+        "SimulationResult": lspump.simulate(p, t_end=0.2),
+        "OperatingPoint": op,
+        "Linearization": lspump.linearize(p, op),
+        "LoopTransfer": G,
+        "DescribingFunctionAnalysis": a,
+        "Verification": lspump.verify(a, t_end=0.5),
+        "LinearComparison": lspump.compare_linear_nonlinear(op, t_end=0.2),
+        "SweepResult": lspump.sweep(p, {"K_AG": [1.0, 5.0]}),
+        "Study": lspump.run_study("scenario1", t_end=0.5),
+        "TestData": run,
+        "TestSimulation": simulation.simulate_test(t2, run),
+        "ValidationResult": metrics.validate(t2, run),
+        "CalibrationResult": calibrate(t2, run, ["ls_droop"], max_nfev=1, thin=8),
+    }
+
+
+NAMES = ["SimulationResult", "OperatingPoint", "Linearization", "LoopTransfer",
+         "DescribingFunctionAnalysis", "Verification", "LinearComparison", "SweepResult",
+         "Study", "TestData", "TestSimulation", "ValidationResult", "CalibrationResult"]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_protocol(results, name):
+    r = results[name]
+    assert type(r).__name__ == name and isinstance(r, Result)
+    text = r.to_json()
+    assert text == json_text(r.to_dict())
+    doc = json.loads(text)  # strict JSON: no NaN/Infinity tokens
+    assert isinstance(doc, dict) and doc
+    assert "NaN" not in text and "Infinity" not in text
+    s = r.summary()
+    assert isinstance(s, str) and s.strip()
+    assert isinstance(r.to_frame(), pd.DataFrame)
+    figs = r.plot()
+    figs = figs.values() if isinstance(figs, dict) else [figs]
+    assert figs and all(isinstance(f, Figure) for f in figs)
+    html = r._repr_html_()
+    assert html.startswith("<pre>") and "</pre>" in html
+
+
+def test_plotting_leaves_pyplot_alone(results):
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    backend = matplotlib.get_backend()
+    before = plt.get_fignums()
+    results["SimulationResult"].plot()
+    results["DescribingFunctionAnalysis"].plot()
+    assert plt.get_fignums() == before and matplotlib.get_backend() == backend
