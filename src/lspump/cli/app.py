@@ -12,7 +12,7 @@ import typer
 from typer.core import TyperGroup
 
 from ..io import install_signal_cleanup
-from . import analysis, params, simulate, testbed
+from . import analysis, orbits, params, simulate, testbed
 
 
 def _usage_errors() -> tuple[type, ...]:
@@ -87,6 +87,8 @@ app.command("study")(analysis.study_cmd)
 app.command("sweep")(analysis.sweep_cmd)
 app.command("validate")(testbed.validate_cmd)
 app.command("calibrate")(testbed.calibrate_cmd)
+app.command("orbit")(orbits.orbit_cmd)
+app.command("continuation")(orbits.continuation_cmd)
 
 
 def main() -> None:  # pragma: no cover - the console script

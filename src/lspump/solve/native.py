@@ -45,7 +45,7 @@ from ..errors import SolverError
 from ..model import equations as model
 
 __all__ = ["available", "unavailable_reason", "cache_dir", "library", "run", "explain",
-           "CV_FLAGS"]
+           "CV_FLAGS", "generate_c", "load_compiled"]
 
 _LIBS: dict = {}
 _LOCK = threading.Lock()
@@ -161,6 +161,22 @@ def _discard(path: Path) -> None:
             pass
 
 
+def generate_c(functions, driver: str, defines: str = "") -> str:
+    """C source of CasADi ``functions`` (one translation unit) followed by ``defines`` and the
+    driver file ``driver`` of this package."""
+    from importlib import resources
+
+    import casadi as ca
+
+    with tempfile.TemporaryDirectory(prefix="lspump-cg-") as tmp:
+        cg = ca.CodeGenerator("lsp_model.c", {"with_header": False, "casadi_int": "long long"})
+        for fn in functions:
+            cg.add(fn)
+        cg.generate(tmp + os.sep)
+        code = Path(tmp, "lsp_model.c").read_text()
+    return code + "\n" + defines + (resources.files("lspump.solve") / driver).read_text()
+
+
 def _source(load_model: str) -> tuple[str, int]:
     """C source: CasADi-generated f(z, u, c) and dense ∂f/∂z on the scaled states, + driver."""
     import casadi as ca
@@ -174,16 +190,8 @@ def _source(load_model: str) -> tuple[str, int]:
     for fn in (f, jac):  # the driver's fixed work arrays
         if fn.sz_w() > 4096 or fn.sz_iw() > 64 or fn.sz_arg() > 8 or fn.sz_res() > 8:
             raise RuntimeError("model too large for the native driver's work arrays")
-    with tempfile.TemporaryDirectory(prefix="lspump-cg-") as tmp:
-        cg = ca.CodeGenerator("lsp_model.c", {"with_header": False, "casadi_int": "long long"})
-        cg.add(f)
-        cg.add(jac)
-        cg.generate(tmp + os.sep)
-        code = Path(tmp, "lsp_model.c").read_text()
-    from importlib import resources
-
-    driver = (resources.files("lspump.solve") / "cvodes_driver.c").read_text()
-    return code + "\n#define LSP_F lsp_f\n#define LSP_JAC lsp_jac\n" + driver, m.n_x
+    return generate_c((f, jac), "cvodes_driver.c", "#define LSP_F lsp_f\n#define LSP_JAC lsp_jac\n"), \
+        m.n_x
 
 
 def _build(src: str, path: Path, libs, cc: str) -> Path:
@@ -216,37 +224,45 @@ def _build(src: str, path: Path, libs, cc: str) -> Path:
     return path
 
 
+def load_compiled(tag: str, src: str):
+    """The shared library of C source ``src``, from the cache folder (:func:`cache_dir`) after
+    checking its SHA-256, or compiled there first. The file name carries ``tag`` and a hash of
+    the source, the CasADi version, the compiler and its flags. Raises RuntimeError when it
+    cannot be built or loaded (callers fall back or report)."""
+    import casadi as ca
+
+    libs = _casadi_libs()
+    cc = _compiler()
+    if libs is None or cc is None:
+        raise RuntimeError("no C compiler or no CasADi SUNDIALS libraries")
+    key = hashlib.sha256((src + repr((ca.__version__, _FLAGS, cc, str(libs[0])))).encode())
+    suffix = ".dylib" if sys.platform == "darwin" else ".so"
+    path = cache_dir() / f"{tag}-{key.hexdigest()[:20]}{suffix}"
+    lib = None
+    for attempt in range(2):
+        if not _verified(path):
+            _discard(path)
+            path = _build(src, path, libs, cc)
+        try:
+            lib = ctypes.CDLL(str(path))
+            break
+        except OSError as e:
+            _discard(path)  # verified bytes that do not load: rebuild once
+            if attempt:
+                raise RuntimeError(f"the native driver {path} does not load: {e}") from None
+    if path.parent.name.startswith("lspump-native-"):  # built for this process only
+        shutil.rmtree(path.parent, ignore_errors=True)
+    return lib
+
+
 def library(load_model: str):
-    """The compiled driver for ``load_model`` (``"motor"``/``"testbed"``): loaded from the
-    cache folder (:func:`cache_dir`) after checking its SHA-256, or compiled there first
-    (~0.6 s). Raises RuntimeError when it cannot be built (the caller falls back)."""
+    """The compiled simulation driver for ``load_model`` (``"motor"``/``"testbed"``), see
+    :func:`load_compiled` (~0.6 s the first time on a machine)."""
     with _LOCK:
         if load_model in _LIBS:
             return _LIBS[load_model]
-        import casadi as ca
-
         src, n_x = _source(load_model)
-        libs = _casadi_libs()
-        cc = _compiler()
-        if libs is None or cc is None:
-            raise RuntimeError("no C compiler or no CasADi SUNDIALS libraries")
-        key = hashlib.sha256((src + repr((ca.__version__, _FLAGS, cc, str(libs[0])))).encode())
-        suffix = ".dylib" if sys.platform == "darwin" else ".so"
-        path = cache_dir() / f"cvodes-native-{load_model}-{key.hexdigest()[:20]}{suffix}"
-        lib = None
-        for attempt in range(2):
-            if not _verified(path):
-                _discard(path)
-                path = _build(src, path, libs, cc)
-            try:
-                lib = ctypes.CDLL(str(path))
-                break
-            except OSError as e:
-                _discard(path)  # verified bytes that do not load: rebuild once
-                if attempt:
-                    raise RuntimeError(f"the native driver {path} does not load: {e}") from None
-        if path.parent.name.startswith("lspump-native-"):  # built for this process only
-            shutil.rmtree(path.parent, ignore_errors=True)
+        lib = load_compiled(f"cvodes-native-{load_model}", src)
         D = ctypes.POINTER(ctypes.c_double)
         lib.lspump_run.restype = ctypes.c_int
         lib.lspump_run.argtypes = [ctypes.c_int, D, D, D, ctypes.c_int, ctypes.c_int,

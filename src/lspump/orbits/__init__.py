@@ -1,0 +1,9 @@
+"""The orbits stage: exact periodic orbits of the full nonlinear model (multiple shooting on
+CVODES sensitivities with saltation at the stops), Floquet multipliers, continuation of
+equilibria and cycles with bifurcation detection, Hopf criticality, harmonic balance."""
+
+from .shooting import OrbitGuess, PeriodicOrbit, find_orbit, guess_from_simulation, shoot
+from .system import OdeSystem, pump_system
+
+__all__ = ["find_orbit", "shoot", "guess_from_simulation", "OrbitGuess", "PeriodicOrbit",
+           "OdeSystem", "pump_system"]

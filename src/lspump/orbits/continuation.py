@@ -1,0 +1,777 @@
+"""Continuation in one parameter: equilibria, Hopf points, periodic orbits, bifurcations.
+
+**Equilibria.** Pseudo-arclength continuation of f(x; c(v)) = 0 in (x, v) (scaled states, the
+parameter scaled by its range): Euler predictor along the tangent (the null vector of
+[f_x f_v]), Newton corrector with the arclength condition, adaptive steps. It passes through both
+PDFCV branches (the equilibrium manifold has a kink where x4 crosses x_null) and onto the stops.
+Along the branch: the eigenvalues of the exact Jacobian, stability, and the special points:
+
+* ``hopf``: a complex pair crosses the imaginary axis; located by Brent's method on the real part
+  of that pair along the branch (each evaluation a Newton solve of the equilibrium at fixed v) to
+  a relative tolerance of 1e-10 in v, with its first Lyapunov coefficient (:mod:`.hopf`):
+  ``criticality`` supercritical | subcritical;
+* ``fold``: the tangent's v-component changes sign (a real eigenvalue through zero);
+* ``branch_change``: x4 − x_null changes sign (regulating ↔ vented), located by Brent.
+
+**Cycles.** From every Hopf point the branch of periodic orbits is followed by pseudo-arclength
+continuation of the multiple-shooting system (:mod:`.shooting`) extended by the parameter:
+unknowns (z_0 .. z_{M−1}, T, v), the parameter derivative of each segment's flow from a CVODES
+parameter sensitivity (saltation included, the stop levels moving with the parameter). Branch
+switching: the predictor leaves the Hopf point along Re(q e^{iωt}) (q the critical eigenvector),
+with M ≥ 2 segments so the arclength condition excludes the equilibrium itself. Where the range
+starts with an unstable equilibrium and no Hopf point leads there, a branch also starts from the
+simulated cycle (:func:`.shooting.guess_from_simulation`). Floquet multipliers at every point;
+``fold_cycle`` (the tangent's v-component changes sign: a multiplier through +1),
+``period_doubling`` (a real multiplier through −1) and ``torus`` (a complex pair through the unit
+circle) are reported; ``contacts`` lists where a cycle first touches or leaves a stop (a grazing
+point: the flow map is not differentiable there, the corrector steps over it).
+
+**Bistability.** Parameter ranges where a stable equilibrium and a stable cycle coexist.
+
+References: Kuznetsov, *Elements of Applied Bifurcation Theory*, 3rd ed. (2004), Ch. 10;
+Doedel et al., AUTO-07p documentation (pseudo-arclength continuation, Floquet multipliers);
+Dhooge, Govaerts, Kuznetsov, MatCont (2003).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..errors import LspumpError, NoCycleError, NoEquilibriumError, SolverError
+from ..model.parameters import Parameters
+from ..model.sets import ParameterSet, as_params
+from ..results import Result
+from ..solve.solver import Solver, as_solver
+from .hopf import HopfPoint, critical_pair, lyapunov_coefficient
+from .shooting import ORBIT_SOLVER, floquet, guess_from_simulation
+from .system import Family, OdeSystem, pump_family, pump_system
+
+__all__ = ["ContinuationResult", "continuation", "continue_system", "continue_equilibria",
+           "continue_cycles", "locate_hopf"]
+
+
+# ---------------------------------------------------------------------- result
+@dataclass
+class ContinuationResult(Result):
+    """Equilibria, cycles and bifurcations along one parameter."""
+
+    key: str
+    unit: str
+    start: float
+    stop: float
+    equilibria: list[dict]
+    bifurcations: list[dict]
+    cycles: list[dict]
+    bistable: list[list[float]]
+    state_names: tuple[str, ...]
+    state_units: dict
+    parameter_set: str = ""
+    notes: list[str] = field(default_factory=list)
+    stats: dict = field(default_factory=dict)
+    contacts: list[dict] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        """The ``lspump continuation --json`` contract."""
+        eq = [{"value": e["value"], "branch": e["branch"], "stable": e["stable"],
+               "max_real": e["max_real"], "on_stop": e["on_stop"], "state": e["state"]}
+              for e in self.equilibria]
+        cyc = [{k: c[k] for k in ("value", "frequency_hz", "period_s", "stable", "amplitude",
+                                   "min", "max", "max_multiplier", "contact_fraction",
+                                   "residual")}
+               | {"floquet_multipliers": c["floquet_multipliers"]} for c in self.cycles]
+        return {"parameter_set": self.parameter_set, "key": self.key, "unit": self.unit,
+                "range": [self.start, self.stop], "equilibria": eq,
+                "bifurcations": self.bifurcations, "cycles": cyc,
+                "bistable_ranges": self.bistable, "contacts": self.contacts,
+                "notes": list(self.notes),
+                "stats": self.stats}
+
+    def summary(self) -> str:
+        lines = [f"continuation of {self.parameter_set or 'the model'} in {self.key} "
+                 f"[{self.unit}] from {self.start:g} to {self.stop:g}: {len(self.equilibria)} "
+                 f"equilibria, {len(self.cycles)} cycles"]
+        for b in self.bifurcations:
+            extra = ""
+            if b["type"] == "hopf":
+                extra = f", {b['frequency_hz']:.5g} Hz, {b['criticality']}"
+            elif b.get("frequency_hz"):
+                extra = f", {b['frequency_hz']:.5g} Hz"
+            lines.append(f"  {b['type']} at {self.key} = {b['value']:.10g}{extra}")
+        for lo, hi in self.bistable:
+            lines.append(f"  bistable (stable equilibrium and stable cycle) for {self.key} in "
+                         f"[{lo:.6g}, {hi:.6g}]")
+        if self.cycles:
+            st = [c for c in self.cycles if c["stable"]]
+            lines.append(f"  cycles: {len(st)} stable, {len(self.cycles) - len(st)} unstable; "
+                         f"frequency {min(c['frequency_hz'] for c in self.cycles):.4g} .. "
+                         f"{max(c['frequency_hz'] for c in self.cycles):.4g} Hz")
+        lines.extend(f"  note: {n}" for n in self.notes)
+        return "\n".join(lines)
+
+    def to_frame(self):
+        """One row per point: ``kind`` (equilibrium | cycle), the parameter, stability, the
+        frequency, x6 (equilibrium value or cycle min/max)."""
+        import pandas as pd
+
+        rows = []
+        for e in self.equilibria:
+            rows.append({"kind": "equilibrium", self.key: e["value"], "stable": e["stable"],
+                         "branch": e["branch"], "max_real": e["max_real"],
+                         "x6_min": e["state"].get("x6"), "x6_max": e["state"].get("x6"),
+                         "frequency_hz": None})
+        for c in self.cycles:
+            rows.append({"kind": "cycle", self.key: c["value"], "stable": c["stable"],
+                         "branch": None, "max_real": None, "x6_min": c["min"].get("x6"),
+                         "x6_max": c["max"].get("x6"), "frequency_hz": c["frequency_hz"]})
+        return pd.DataFrame(rows)
+
+    def plot(self, state: str = "x6", overlays: dict | None = None):
+        """The bifurcation diagram (:func:`lspump.plotting.orbits.plot_bifurcation_diagram`)."""
+        from ..plotting.orbits import plot_bifurcation_diagram
+
+        return plot_bifurcation_diagram(self, state, overlays)
+
+
+# ---------------------------------------------------------------------- equilibria
+class _Eq:
+    """The scaled equilibrium problem F(z, ν) = w ∘ f(S z; c(v0 + ν vs)) = 0."""
+
+    def __init__(self, system: OdeSystem, fam: Family, v0: float, vs: float):
+        self.sys, self.fam, self.v0, self.vs = system, fam, v0, vs
+        self.S = system.scale
+        self.w = None
+
+    def v(self, nu: float) -> float:
+        return self.v0 + nu * self.vs
+
+    def F(self, z, nu):
+        return self.w * self.sys.rhs(z * self.S, self.fam.constants(self.v(nu)))
+
+    def DF(self, z, nu):
+        v = self.v(nu)
+        c = self.fam.constants(v)
+        Jz = self.sys.jacobian(z * self.S, c) * self.S[None, :]
+        Jv = self.sys.jacobian_c(z * self.S, c) @ self.fam.dc(v) * self.vs
+        return self.w[:, None] * Jz, self.w * Jv
+
+    def set_weights(self, z, nu):
+        Jz = self.sys.jacobian(z * self.S, self.fam.constants(self.v(nu))) * self.S[None, :]
+        self.w = 1.0 / np.maximum(np.abs(Jz).sum(axis=1), 1e-300)
+
+    def newton_fixed(self, z, nu, tol=1e-12, max_iter=30):
+        """Equilibrium at fixed ν (damped Newton)."""
+        z = np.array(z, float)
+        for _ in range(max_iter):
+            F = self.F(z, nu)
+            nf = np.linalg.norm(F)
+            if nf < tol:
+                return z, nf
+            Jz, _ = self.DF(z, nu)
+            try:
+                dz = np.linalg.solve(Jz, -F)
+            except np.linalg.LinAlgError:
+                return z, nf
+            lam = 1.0
+            for _ in range(12):
+                zt = z + lam * dz
+                if np.linalg.norm(self.F(zt, nu)) < (1 - 1e-4 * lam) * nf:
+                    break
+                lam *= 0.5
+            z = zt
+        return z, float(np.linalg.norm(self.F(z, nu)))
+
+
+def _tangent(Jz, Jv, prev=None):
+    A = np.column_stack([Jz, Jv])
+    _, _, vt = np.linalg.svd(A)
+    t = vt[-1]
+    if prev is not None and t @ prev < 0:
+        t = -t
+    return t / np.linalg.norm(t)
+
+
+def _eig_info(system, x, c):
+    J = system.jacobian(x, c)
+    S = system.scale
+    ev = np.linalg.eigvals(J * S[None, :] / S[:, None])
+    return ev[np.lexsort((ev.imag, np.abs(ev.imag)))]
+
+
+def _point(system, fam, x, v, ev):
+    p = fam.params(v)
+    names = system.state_names
+    d = dict(zip(names, map(float, x)))
+    branch, on_stop = None, None
+    if p is not None and "x4" in d:
+        branch = "upper" if d["x4"] > p.x_null else "lower"
+        if d["x6"] < 0:
+            on_stop = "actuator-full-stroke"
+        elif d["x6"] > p.y_max:
+            on_stop = "actuator-zero-stroke"
+        elif d["x4"] < p.x4_min:
+            on_stop = "spool-low"
+        elif d["x4"] > p.x4_max:
+            on_stop = "spool-high"
+    return {"value": float(v), "state": d, "branch": branch, "on_stop": on_stop,
+            "stable": bool(np.all(ev.real < 0)), "max_real": float(ev.real.max()),
+            "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
+            "n_unstable": int(np.sum(ev.real > 0))}
+
+
+def continue_equilibria(system: OdeSystem, fam: Family, x0: np.ndarray, start: float,
+                        stop: float, *, max_points: int = 400, h0: float = 0.01,
+                        h_max: float = 0.1, progress: Callable[[float], None] | None = None
+                        ) -> tuple[list[dict], list[tuple[np.ndarray, float]], str]:
+    """Pseudo-arclength from the equilibrium ``x0`` at ``start`` towards ``stop``. Returns the
+    points (dicts), the raw (x, v) pairs and why it stopped."""
+    vs = stop - start  # signed: nu runs from 0 to 1 whichever way the range goes
+    prob = _Eq(system, fam, start, vs)
+    S = system.scale
+    z = np.asarray(x0, float) / S
+    nu = 0.0
+    prob.set_weights(z, nu)
+    z, r = prob.newton_fixed(z, nu)
+    if r > 1e-8:
+        raise SolverError(f"continuation: the start point is not an equilibrium (residual {r:.2e})")
+    direction = 1.0
+    Jz, Jv = prob.DF(z, nu)
+    t = _tangent(Jz, Jv)
+    if t[-1] * direction < 0:
+        t = -t
+    pts, raw = [], []
+    c = fam.constants(start)
+    pts.append(_point(system, fam, z * S, start, _eig_info(system, z * S, c)))
+    raw.append((z * S, start))
+    h = h0
+    reason = "reached the end of the range"
+    nu_end = 1.0
+    while len(pts) < max_points:
+        ok = False
+        for _ in range(12):
+            zp, nup = z + h * t[:-1], nu + h * t[-1]
+            if nup > nu_end:  # land on the end of the range exactly
+                frac = (nu_end - nu) / (nup - nu)
+                zp, nup = z + frac * h * t[:-1], nu_end
+                zz, rr = prob.newton_fixed(zp, nup)
+                if rr < 1e-9:
+                    zn, nun, ok = zz, nup, True
+                break
+            zn, nun = zp.copy(), nup
+            conv = False
+            for _ in range(8):
+                F = prob.F(zn, nun)
+                g = t[:-1] @ (zn - zp) + t[-1] * (nun - nup)
+                if np.linalg.norm(F) < 1e-11 and abs(g) < 1e-12:
+                    conv = True
+                    break
+                Jz, Jv = prob.DF(zn, nun)
+                M = np.block([[Jz, Jv[:, None]], [t[None, :-1], t[-1:][None, :]]])
+                try:
+                    d = np.linalg.solve(M, -np.r_[F, g])
+                except np.linalg.LinAlgError:
+                    break
+                zn, nun = zn + d[:-1], nun + d[-1]
+            if conv and np.all(np.isfinite(zn)):
+                ok = True
+                break
+            h *= 0.5
+            if h < 1e-8:
+                break
+        if not ok:
+            reason = "the corrector failed to converge (step below 1e-8)"
+            break
+        v = prob.v(nun)
+        try:
+            fam.check(v)
+        except LspumpError as e:
+            reason = str(e)
+            break
+        Jz, Jv = prob.DF(zn, nun)
+        t_new = _tangent(Jz, Jv, t)
+        z, nu, t = zn, nun, t_new
+        c = fam.constants(v)
+        pts.append(_point(system, fam, z * S, v, _eig_info(system, z * S, c)))
+        raw.append((z * S, v))
+        if progress is not None:
+            progress(min(1.0, max(0.0, nu)))
+        h = min(h * 1.5, h_max)
+        if nu >= nu_end - 1e-12:
+            break
+        if nu < -0.2:
+            reason = "the branch turned back beyond the start of the range"
+            break
+    else:
+        reason = f"stopped after {max_points} points"
+    return pts, raw, reason
+
+
+def locate_hopf(system: OdeSystem, fam: Family, a: tuple, b: tuple, *, xtol: float = 1e-10
+                ) -> HopfPoint:
+    """The Hopf point between two equilibria ``a = (x, v)`` and ``b`` of a branch (the critical
+    pair's real part changes sign between them): Brent's method on that real part, each
+    evaluation an equilibrium solve at fixed v started from the linear interpolation."""
+    from scipy.optimize import brentq
+
+    (xa, va), (xb, vb) = a, b
+    vs = abs(vb - va)
+    prob = _Eq(system, fam, va, vs)
+    S = system.scale
+    za, zb = xa / S, xb / S
+    prob.set_weights(za, 0.0)
+    sign = 1.0 if vb > va else -1.0
+    cache = {}
+
+    def state_at(nu):
+        s = nu * sign  # fraction of the way from a to b
+        z, r = prob.newton_fixed(za + s * (zb - za), nu)
+        return z, r
+
+    def psi(nu):
+        z, r = state_at(nu)
+        A = system.jacobian(z * S, fam.constants(prob.v(nu))) * S[None, :] / S[:, None]
+        lam, _, _ = critical_pair(A)
+        cache[nu] = (z, lam)
+        return lam.real
+
+    nu_b = (vb - va) / vs
+    fa, fb = psi(0.0), psi(nu_b)
+    if fa * fb > 0:
+        raise SolverError("locate_hopf: the critical pair does not change sign between the points")
+    nu_h = brentq(psi, min(0.0, nu_b), max(0.0, nu_b), xtol=xtol * max(abs(va), 1e-300) / vs,
+                  rtol=4 * np.finfo(float).eps, maxiter=200)
+    z, lam = cache.get(nu_h) or (psi(nu_h), cache[nu_h])[1]
+    v_h = prob.v(nu_h)
+    c = fam.constants(v_h)
+    try:
+        l1, w0 = lyapunov_coefficient(system, z * S, c)
+    except (ValueError, np.linalg.LinAlgError):
+        l1, w0 = None, float(lam.imag)
+    return HopfPoint(float(v_h), z * S, float(abs(w0)), l1, float(abs(lam.real) / abs(lam.imag)))
+
+
+# ---------------------------------------------------------------------- cycles
+class _Cyc:
+    """The extended multiple-shooting system in Y = (z_0..z_{M−1}, τ = T/T_ref,
+    ν = (v − v_ref)/vs) with the phase condition relative to a reference point."""
+
+    def __init__(self, system, fam, M, T_ref, v_ref, vs, solver):
+        self.sys, self.fam, self.M = system, fam, M
+        self.T_ref, self.v_ref, self.vs = T_ref, v_ref, vs
+        self.solver = solver
+        self.S = system.scale
+        self.n = system.n
+        self.z_ref = None
+        self.f_ref = None
+
+    def unpack(self, Y):
+        n, M = self.n, self.M
+        return [Y[i * n:(i + 1) * n] for i in range(M)], Y[n * M] * self.T_ref, \
+            self.v_ref + Y[n * M + 1] * self.vs
+
+    def set_reference(self, Y):
+        z, T, v = self.unpack(Y)
+        self.z_ref = z[0].copy()
+        f = self.sys.rhs(z[0] * self.S, self.fam.constants(v)) / self.S
+        self.f_ref = f / max(np.linalg.norm(f), 1e-300)
+
+    def evaluate(self, Y, jac=True):
+        """Residual (nM + 1) and, with ``jac``, its Jacobian (nM + 1) x (nM + 2), plus the
+        segments' flows."""
+        n, M, S = self.n, self.M, self.S
+        z, T, v = self.unpack(Y)
+        c = self.fam.constants(v)
+        dc = self.fam.dc(v) if jac else None
+        outs = [self.sys.driver.flow(z[i] * S, T / M, c, rtol=self.solver.rtol,
+                                     atol=self.solver.atol, sens=jac, dc=dc, dc_scale=self.vs,
+                                     max_steps=self.solver.max_steps) for i in range(M)]
+        R = np.concatenate([outs[i].x_end / S - z[(i + 1) % M] for i in range(M)])
+        g = float(self.f_ref @ (z[0] - self.z_ref))
+        res = np.r_[R, g]
+        if not jac:
+            return res, None, outs
+        N = n * M
+        J = np.zeros((N + 1, N + 2))
+        for i in range(M):
+            J[i * n:(i + 1) * n, i * n:(i + 1) * n] = outs[i].Sz
+            j = (i + 1) % M
+            J[i * n:(i + 1) * n, j * n:(j + 1) * n] -= np.eye(n)
+            J[i * n:(i + 1) * n, N] = outs[i].f_end / S * self.T_ref / M
+            J[i * n:(i + 1) * n, N + 1] = outs[i].dxdp / S * self.vs
+        J[N, :n] = self.f_ref
+        return res, J, outs
+
+
+def _cycle_record(cyc: _Cyc, Y, outs, res, n_dense=256) -> dict:
+    z, T, v = cyc.unpack(Y)
+    S = cyc.S
+    mu, k = floquet([o.Sz for o in outs], cyc.sys.rhs(z[0] * S, cyc.fam.constants(v)) / S)
+    c = cyc.fam.constants(v)
+    per = max(2, n_dense // cyc.M + 1)
+    dens = [cyc.sys.driver.flow(z[i] * S, T / cyc.M, c, rtol=cyc.solver.rtol,
+                                atol=cyc.solver.atol, sens=False, n_dense=per)
+            for i in range(cyc.M)]
+    X = np.vstack([d.dense[:-1] for d in dens])
+    names = cyc.sys.state_names
+    mn = {nm: float(X[:, i].min()) for i, nm in enumerate(names)}
+    mx = {nm: float(X[:, i].max()) for i, nm in enumerate(names)}
+    contact = {}
+    for name, (surf, side) in cyc.sys.contacts.items():
+        key = "t_below" if side == "below" else "t_above"
+        contact[name] = float(sum(d.stats["surfaces"][surf][key] for d in dens) / T)
+    others = np.delete(mu, k)
+    return {"value": float(v), "period_s": float(T), "frequency_hz": float(1 / T),
+            "stable": bool(np.all(np.abs(others) < 1.0)),
+            "max_multiplier": float(np.max(np.abs(others))) if others.size else 0.0,
+            "floquet_multipliers": [[float(m.real), float(m.imag)] for m in mu],
+            "trivial_multiplier_error": float(abs(mu[k] - 1)),
+            "amplitude": {nm: mx[nm] - mn[nm] for nm in names}, "min": mn, "max": mx,
+            "contact_fraction": contact, "residual": float(np.max(np.abs(res[:-1]))),
+            "x0": dict(zip(names, map(float, z[0] * S))),
+            "_mu": mu, "_k": k, "_Y": Y.copy()}
+
+
+def _cycle_events(prev: dict, cur: dict, t_prev, t_cur, key) -> list[dict]:
+    out = []
+    N = len(t_cur) - 1
+    if t_prev[N] * t_cur[N] < 0:
+        out.append({"type": "fold_cycle", "value": 0.5 * (prev["value"] + cur["value"]),
+                    "frequency_hz": 0.5 * (prev["frequency_hz"] + cur["frequency_hz"])})
+
+    def count(rec, kind):
+        mu = np.delete(rec["_mu"], rec["_k"])
+        out_ = np.abs(mu) > 1.0
+        if kind == "pd":
+            return int(np.sum(out_ & (np.abs(mu.imag) < 1e-9) & (mu.real < 0)))
+        return int(np.sum(out_ & (np.abs(mu.imag) >= 1e-9)))
+
+    for kind, name in (("pd", "period_doubling"), ("torus", "torus")):
+        if count(prev, kind) != count(cur, kind):
+            out.append({"type": name, "value": 0.5 * (prev["value"] + cur["value"]),
+                        "frequency_hz": 0.5 * (prev["frequency_hz"] + cur["frequency_hz"])})
+    for name in cur["contact_fraction"]:
+        a, b = prev["contact_fraction"][name], cur["contact_fraction"][name]
+        if (a > 0) != (b > 0) and name != "vented_branch":
+            out.append({"type": "contact", "value": 0.5 * (prev["value"] + cur["value"]),
+                        "frequency_hz": cur["frequency_hz"],
+                        "stop": name, "change": "touches" if b > 0 else "leaves"})
+    return out
+
+
+def continue_cycles(system: OdeSystem, fam: Family, Y0: np.ndarray, t0: np.ndarray,
+                    cyc: _Cyc, start: float, stop: float, *, max_points: int = 60,
+                    h0: float = 0.05, h_max: float = 50.0, tol: float = 1e-5,
+                    progress: Callable[[float], None] | None = None
+                    ) -> tuple[list[dict], list[dict], str]:
+    """Pseudo-arclength continuation of cycles from the point ``Y0`` along ``t0`` (see
+    :class:`_Cyc`). Returns the cycles, the events and why it stopped."""
+    lo, hi = min(start, stop), max(start, stop)
+    Y, t = Y0.copy(), t0 / np.linalg.norm(t0)
+    recs, events = [], []
+    h = h0
+    reason = f"stopped after {max_points} points"
+    prev_t = None
+    first = True
+    while len(recs) < max_points:
+        ok = False
+        for _ in range(10):
+            Yp = Y.copy() if first else Y + h * t
+            cyc.set_reference(Yp)
+            Yn = Yp.copy()
+            conv = False
+            for it in range(10):
+                iters = it
+                try:
+                    res, J, outs = cyc.evaluate(Yn)
+                except SolverError:
+                    break
+                g = t @ (Yn - Yp)
+                err = float(np.max(np.abs(res[:-1])))
+                if err <= tol and abs(res[-1]) < 1e-8:
+                    conv = True
+                    break
+                M = np.vstack([J, t[None, :]])
+                try:
+                    d = np.linalg.solve(M, -np.r_[res, g])
+                except np.linalg.LinAlgError:
+                    break
+                lam = 1.0
+                if np.max(np.abs(d)) > 2.0:
+                    lam = 2.0 / np.max(np.abs(d))  # trust region on the Newton step
+                Yn = Yn + lam * d
+                if Yn[-2] <= 0:
+                    break
+            if conv:
+                ok = True
+                break
+            if first:
+                return recs, events, "the first cycle point did not converge"
+            h *= 0.5
+            if h < 1e-6:
+                break
+        if not ok:
+            reason = "the cycle corrector failed to converge (step below 1e-6)"
+            break
+        rec = _cycle_record(cyc, Yn, outs, res)
+        v = rec["value"]
+        _, _, vt = np.linalg.svd(J)
+        t_new = vt[-1] / np.linalg.norm(vt[-1])
+        if t_new @ t < 0:
+            t_new = -t_new
+        if recs:
+            events += _cycle_events(recs[-1], rec, prev_t, t_new, fam.key)
+        if not lo - 1e-12 * max(1.0, abs(lo)) <= v <= hi + 1e-12 * max(1.0, abs(hi)):
+            reason = "reached the end of the range"
+            break
+        recs.append(rec)
+        prev_t = t_new
+        Y, t = Yn, t_new
+        first = False
+        if progress is not None:
+            progress(len(recs) / max_points)
+        amp = max(np.max(np.abs(cyc.unpack(Y)[0][i] - cyc.unpack(Y)[0][0])) for i in range(cyc.M))
+        if len(recs) > 3 and amp < 1e-4:
+            reason = "the cycle shrank back onto an equilibrium (a Hopf point)"
+            break
+        if cyc.unpack(Y)[1] > 20 * cyc.T_ref:
+            reason = "the period grew beyond 20 times its start (towards a homoclinic orbit?)"
+            break
+        h = min(h * (1.6 if iters <= 3 else 1.0), h_max)
+        h = min(h, 0.05 / max(abs(t[-1]), 1e-12))  # at most 5 % of the range per step
+    return recs, events, reason
+
+
+def _switch_at_hopf(system, fam, hopf: HopfPoint, start, stop, M, solver, eps=0.02):
+    S = system.scale
+    c = fam.constants(hopf.value)
+    A = system.jacobian(hopf.state, c) * S[None, :] / S[:, None]
+    lam, q, _ = critical_pair(A)
+    T = 2 * math.pi / abs(lam.imag)
+    vs = abs(stop - start)
+    cyc = _Cyc(system, fam, M, T, hopf.value, vs, solver)
+    zH = hopf.state / S
+    ti = np.arange(M) * T / M
+    dz = np.concatenate([np.real(q * np.exp(1j * abs(lam.imag) * t)) for t in ti])
+    Y_H = np.r_[np.tile(zH, M), 1.0, 0.0]
+    t0 = np.r_[dz, 0.0, 0.0]
+    t0 = t0 / np.linalg.norm(t0)
+    return cyc, Y_H + eps * t0, t0
+
+
+def continuation(params: Parameters | ParameterSet, key: str, start: float, stop: float, *,
+                 cycles: bool = True, solver: Solver | None = None, segments: int = 4,
+                 max_points: int = 400, max_cycle_points: int = 60,
+                 progress: Callable[[float, str], None] | None = None) -> ContinuationResult:
+    """Continue the equilibria of ``params`` in ``key`` from ``start`` to ``stop`` [SI], locate
+    the bifurcations and (``cycles``) follow the periodic orbits (module docstring).
+
+    ``solver`` sets the flow-map tolerances of the cycles (default rtol = atol = 1e-9)."""
+    from ..solve.operating_point import trim
+
+    p, name = as_params(params, "continuation: params")
+    _check_span(start, stop, segments)
+    fam = pump_family(p, key)
+    for v in (start, stop):
+        fam.params(v)  # the physical range of both ends, before any work
+    system = pump_system(p)
+    notes: list[str] = []
+    x0, v0 = None, None
+    for v in [start + (stop - start) * k / 20 for k in range(21)]:
+        try:
+            x0, v0 = trim(fam.params(v)).state, v
+            break
+        except (NoEquilibriumError, SolverError):
+            continue
+    if x0 is None:
+        raise NoEquilibriumError(f"continuation: no equilibrium anywhere in {key} = {start:g} .. "
+                                 f"{stop:g}")
+    if v0 != start:
+        notes.append(f"no equilibrium at {key} = {start:g}; the branch starts at {v0:g}")
+    res = continue_system(system, fam, x0, v0, start, stop, cycles=cycles, solver=solver,
+                          segments=segments, max_points=max_points,
+                          max_cycle_points=max_cycle_points, progress=progress,
+                          simulate_start=True)
+    res.parameter_set = name
+    res.notes[:0] = notes
+    return res
+
+
+def _check_span(start, stop, segments):
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+               for v in (start, stop)) or start == stop:
+        raise LspumpError(f"continuation: START and STOP must be two different finite numbers, "
+                          f"got {start!r}, {stop!r}")
+    if not (isinstance(segments, int) and 2 <= segments <= 16):
+        raise LspumpError(f"continuation: segments must be in 2..16, got {segments!r}")
+
+
+def continue_system(system: OdeSystem, fam: Family, x0: np.ndarray, v0: float, start: float,
+                    stop: float, *, cycles: bool = True, solver: Solver | None = None,
+                    segments: int = 4, max_points: int = 400, max_cycle_points: int = 60,
+                    progress: Callable[[float, str], None] | None = None,
+                    simulate_start: bool = False) -> ContinuationResult:
+    """:func:`continuation` for any :class:`OdeSystem` and :class:`Family`, from the
+    equilibrium ``x0`` at ``v0`` (``simulate_start``: also a cycle branch from the simulated
+    cycle at ``v0`` when the equilibrium there is unstable; pump only)."""
+    _check_span(start, stop, segments)
+    solver = as_solver(solver, ORBIT_SOLVER)
+    t_wall = time.perf_counter()
+
+    def step(frac, what):
+        if progress is not None:
+            progress(frac, what)
+
+    step(0.0, "equilibria")
+    notes: list[str] = []
+    pts, raw, why = continue_equilibria(system, fam, x0, v0, stop, max_points=max_points,
+                                        progress=lambda f: step(0.4 * f, "equilibria"))
+    if why != "reached the end of the range":
+        notes.append(f"equilibrium branch: {why}")
+    bifs: list[dict] = []
+    hopfs: list[HopfPoint] = []
+    for i in range(1, len(pts)):
+        a, b = pts[i - 1], pts[i]
+        evb = np.array([complex(*e) for e in b["eigenvalues"]])
+        eva = np.array([complex(*e) for e in a["eigenvalues"]])
+        ca_ = int(np.sum((eva.real > 0) & (np.abs(eva.imag) > 1e-9)))
+        cb_ = int(np.sum((evb.real > 0) & (np.abs(evb.imag) > 1e-9)))
+        if ca_ != cb_ and a["branch"] == b["branch"]:
+            try:
+                h = locate_hopf(system, fam, raw[i - 1], raw[i])
+                hopfs.append(h)
+                bifs.append({"type": "hopf", "value": h.value, "frequency_hz": h.frequency_hz,
+                             "criticality": h.criticality, "l1": h.l1,
+                             "state": dict(zip(system.state_names, map(float, h.state))),
+                             "relative_residual": h.residual})
+            except SolverError as e:
+                notes.append(f"a Hopf crossing between {fam.key} = {a['value']:g} and "
+                             f"{b['value']:g} could not be located: {e}")
+        ra = int(np.sum((eva.real > 0) & (np.abs(eva.imag) <= 1e-9)))
+        rb = int(np.sum((evb.real > 0) & (np.abs(evb.imag) <= 1e-9)))
+        if ra != rb and a["branch"] == b["branch"]:
+            bifs.append({"type": "fold", "value": 0.5 * (a["value"] + b["value"]),
+                         "frequency_hz": None,
+                         "state": {k: 0.5 * (a["state"][k] + b["state"][k]) for k in a["state"]}})
+        if a["branch"] != b["branch"] and a["branch"] is not None:
+            bifs.append({"type": "branch_change", "value": _locate_branch_change(
+                system, fam, raw[i - 1], raw[i]), "frequency_hz": None,
+                "from": a["branch"], "to": b["branch"],
+                "state": {k: 0.5 * (a["state"][k] + b["state"][k]) for k in a["state"]}})
+    cyc_all: list[dict] = []
+    contacts: list[dict] = []
+    if cycles:
+        branches = [("hopf", h) for h in hopfs]
+        if simulate_start and pts and not pts[0]["stable"] and not any(
+                abs(h.value - v0) < 1e-9 * max(1.0, abs(v0)) for h in hopfs):
+            branches.append(("simulation", v0))
+        for j, (kind, what) in enumerate(branches):
+            step(0.4 + 0.6 * j / max(1, len(branches)), f"cycles from {kind}")
+            try:
+                if kind == "hopf":
+                    cyc, Y0, t0 = _switch_at_hopf(system, fam, what, start, stop, segments,
+                                                  solver)
+                else:
+                    cyc, Y0, t0 = _start_from_simulation(system, fam, what, start, stop,
+                                                         segments, solver)
+                recs, evs, why = continue_cycles(
+                    system, fam, Y0, t0, cyc, start, stop, max_points=max_cycle_points,
+                    progress=lambda f, j=j: step(0.4 + 0.6 * (j + f) / max(1, len(branches)),
+                                                 "cycles"))
+            except (SolverError, NoCycleError) as e:
+                notes.append(f"cycle branch from {kind}: {e}")
+                continue
+            notes.append(f"cycle branch from {kind} ({len(recs)} points): {why}")
+            for r in recs:
+                r["origin"] = kind
+            cyc_all += recs
+            bifs += [e for e in evs if e["type"] != "contact"]
+            contacts += [e for e in evs if e["type"] == "contact"]
+    bifs.sort(key=lambda b: b["value"])
+    contacts.sort(key=lambda b: b["value"])
+    for r in cyc_all:
+        for k in ("_mu", "_k", "_Y"):
+            r.pop(k, None)
+    bistable = _bistable(pts, cyc_all)
+    step(1.0, "done")
+    return ContinuationResult(fam.key, fam.unit, float(start), float(stop), pts, bifs, cyc_all,
+                              bistable, system.state_names, dict(system.state_units), "",
+                              notes, {"wall_seconds": time.perf_counter() - t_wall,
+                                      "segments": segments, "rtol": solver.rtol}, contacts)
+
+
+def _start_from_simulation(system, fam, v, start, stop, M, solver):
+    """A cycle branch start from the simulated cycle at ``v``, the tangent towards ``stop``."""
+    g = guess_from_simulation(fam.params(v))
+    from .shooting import shoot
+
+    orb = shoot(system.with_constants(fam.constants(v)), g, segments=M, solver=solver)
+    if not orb.converged:
+        raise NoCycleError(f"the simulated cycle at {fam.key} = {v:g} did not converge "
+                           f"(residual {orb.residual:.2e})")
+    vs = abs(stop - start)
+    cyc = _Cyc(system, fam, M, orb.period, v, vs, solver)
+    S = system.scale
+    idx = [int(round(i * (orb.x.shape[0] - 1) / M)) for i in range(M)]
+    Y0 = np.r_[np.concatenate([orb.x[i] / S for i in idx]), 1.0, 0.0]
+    cyc.set_reference(Y0)
+    _, J, _ = cyc.evaluate(Y0)
+    _, _, vt = np.linalg.svd(J)
+    t0 = vt[-1]
+    if t0[-1] * np.sign(stop - v) < 0:
+        t0 = -t0
+    return cyc, Y0, t0
+
+
+def _locate_branch_change(system, fam, a, b) -> float:
+    """The parameter where x4 = x_null between two equilibria on either side (Brent)."""
+    from scipy.optimize import brentq
+
+    (xa, va), (xb, vb) = a, b
+    i4 = system.state_names.index("x4")
+    prob = _Eq(system, fam, va, abs(vb - va) or 1.0)
+    S = system.scale
+    prob.set_weights(xa / S, 0.0)
+    sgn = 1.0 if vb > va else -1.0
+
+    def h(nu):
+        z, _ = prob.newton_fixed(xa / S + nu * sgn * (xb - xa) / S, nu)
+        return z[i4] * S[i4] - fam.params(prob.v(nu)).x_null
+
+    nb = (vb - va) / prob.vs
+    try:
+        nu = brentq(h, min(0.0, nb), max(0.0, nb), xtol=1e-12)
+        return float(prob.v(nu))
+    except ValueError:
+        return 0.5 * (va + vb)
+
+
+def _bistable(eqs: list[dict], cycles: list[dict]) -> list[list[float]]:
+    """Ranges of the parameter where a stable equilibrium and a stable cycle coexist."""
+    if not eqs or not cycles:
+        return []
+    vals = np.array([e["value"] for e in eqs])
+    order = np.argsort(vals)
+    vals = vals[order]
+    stab = np.array([eqs[i]["stable"] for i in order])
+    both = []
+    for c in sorted(cycles, key=lambda c: c["value"]):
+        if not c["stable"]:
+            continue
+        j = int(np.clip(np.searchsorted(vals, c["value"]), 1, vals.size - 1))
+        if stab[j - 1] and stab[j]:
+            both.append(c["value"])
+    if not both:
+        return []
+    out = [[both[0], both[0]]]
+    allv = sorted(c["value"] for c in cycles if c["stable"])
+    for v in both[1:]:
+        prev_i = allv.index(out[-1][1])
+        if allv.index(v) == prev_i + 1:
+            out[-1][1] = v
+        else:
+            out.append([v, v])
+    return out

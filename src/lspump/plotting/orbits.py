@@ -1,0 +1,106 @@
+"""Figures of periodic orbits: states over one period, phase portraits; bifurcation diagrams."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .common import axis_label, display, new_figure
+
+__all__ = ["plot_orbit", "plot_bifurcation_diagram"]
+
+_PORTRAITS = [("x6", "x7"), ("x4", "x5"), ("x6", "x1"), ("x4", "x2")]
+
+
+def plot_orbit(orbit) -> dict:
+    """``{"states": Figure, "phase_portraits": Figure}`` of a PeriodicOrbit."""
+    names = orbit.state_names
+    units = orbit.system.state_units
+    n = len(names)
+    rows = (n + 1) // 2
+    fig, axes = new_figure(rows, 2, figsize=(10, 1.9 * rows), sharex=True, squeeze=False)
+    t_ms = orbit.t * 1e3
+    for ax, i in zip(axes.ravel(), range(n)):
+        y, u = display(orbit.x[:, i], units.get(names[i], ""))
+        ax.plot(t_ms, y, lw=1.0)
+        ax.set_ylabel(axis_label(names[i], u), fontsize=8)
+        ax.grid(True, alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [ms]")
+    fig.suptitle(f"periodic orbit, T = {orbit.period * 1e3:.4g} ms ({orbit.frequency_hz:.5g} Hz), "
+                 f"{'stable' if orbit.stable else 'unstable'}", fontsize=10)
+    figs = {"states": fig}
+    pairs = [(a, b) for a, b in _PORTRAITS if a in names and b in names] or [
+        (names[0], names[1 % n])]
+    fig2, axes2 = new_figure(1, len(pairs), figsize=(3.6 * len(pairs), 3.4), squeeze=False)
+    for ax, (a, b) in zip(axes2[0], pairs):
+        xa, ua = display(orbit.x[:, names.index(a)], units.get(a, ""))
+        xb, ub = display(orbit.x[:, names.index(b)], units.get(b, ""))
+        ax.plot(xa, xb, lw=1.0)
+        ax.plot(xa[:1], xb[:1], "ko", ms=3)
+        ax.set_xlabel(axis_label(a, ua))
+        ax.set_ylabel(axis_label(b, ub))
+        ax.grid(True, alpha=0.3)
+    fig2.suptitle("phase portraits (dot: t = 0)", fontsize=10)
+    figs["phase_portraits"] = fig2
+    return figs
+
+
+def plot_bifurcation_diagram(result, state: str = "x6", overlays: dict | None = None):
+    """Parameter against ``state`` (equilibrium value, cycles' min and max) and against the
+    frequency; stable solid, unstable dashed, special points marked; optional overlays
+    ``{label: (values, state values, frequencies [Hz])}`` (e.g. DF predictions, long
+    simulations)."""
+    fig, (a1, a2) = new_figure(2, 1, figsize=(7.5, 7), sharex=True)
+    unit_p = result.unit
+    eq = result.equilibria
+    if eq:
+        v = np.array([e["value"] for e in eq])
+        y = np.array([e["state"].get(state, np.nan) for e in eq])
+        st = np.array([e["stable"] for e in eq])
+        yd, u = display(y, result.state_units.get(state, ""))
+        for mask, ls in ((st, "-"), (~st, "--")):
+            yy = np.where(mask, yd, np.nan)
+            a1.plot(v, yy, ls, color="k", lw=1.2)
+        a1.plot([], [], "k-", label="equilibrium (solid stable, dashed unstable)")
+    else:
+        u = result.state_units.get(state, "")
+    cyc = result.cycles
+    if cyc:
+        v = np.array([c["value"] for c in cyc])
+        lo = np.array([c["min"][state] for c in cyc])
+        hi = np.array([c["max"][state] for c in cyc])
+        fr = np.array([c["frequency_hz"] for c in cyc])
+        st = np.array([c["stable"] for c in cyc])
+        lod, _ = display(lo, result.state_units.get(state, ""))
+        hid, _ = display(hi, result.state_units.get(state, ""))
+        for mask, ls in ((st, "-"), (~st, "--")):
+            for yy in (lod, hid):
+                a1.plot(v, np.where(mask, yy, np.nan), ls, color="C0", lw=1.2)
+            a2.plot(v, np.where(mask, fr, np.nan), ls, color="C0", lw=1.2)
+        a1.plot([], [], "-", color="C0", label="cycle max/min")
+        a2.plot([], [], "-", color="C0", label="cycle frequency")
+    marks = {"hopf": "o", "fold": "s", "fold_cycle": "D", "period_doubling": "v", "torus": "^",
+             "branch_change": "x"}
+    for b in result.bifurcations:
+        m = marks.get(b["type"], "*")
+        a1.axvline(b["value"], color="0.7", lw=0.6, ls=":")
+        if b.get("frequency_hz"):
+            a2.plot([b["value"]], [b["frequency_hz"]], m, color="C3", ms=6)
+        a1.plot([b["value"]], [display(b.get("state", {}).get(state, np.nan),
+                                        result.state_units.get(state, ""))[0]], m, color="C3",
+                ms=6, label=b["type"])
+    for k, (vals, ys, fs) in (overlays or {}).items():
+        ysd, _ = display(np.asarray(ys, float), result.state_units.get(state, ""))
+        a1.plot(vals, ysd, "+", ms=7, label=k)
+        a2.plot(vals, fs, "+", ms=7, label=k)
+    a1.set_ylabel(axis_label(state, u))
+    a2.set_ylabel("frequency [Hz]")
+    a2.set_xlabel(axis_label(result.key, unit_p))
+    for ax in (a1, a2):
+        ax.grid(True, alpha=0.3)
+        handles, labels = ax.get_legend_handles_labels()
+        uniq = dict(zip(labels, handles))
+        if uniq:
+            ax.legend(uniq.values(), uniq.keys(), fontsize=7)
+    a1.set_title(f"bifurcation diagram in {result.key}", fontsize=10)
+    return fig

@@ -1,0 +1,142 @@
+"""Continuation: the Hopf normal form (exact Hopf point, criticality, radius and period of the
+cycle branch), the pump's Hopf point against a bisection on the eigenvalues of independent
+trims, the first Lyapunov coefficient in closed form, Floquet multipliers of an unstable cycle
+against a perturbed flow, the bifurcation diagram."""
+
+import math
+
+import numpy as np
+import pytest
+from orbit_systems import hopf_normal_form
+
+import lspump
+from lspump.errors import LspumpError
+from lspump.orbits import OrbitGuess, shoot
+from lspump.orbits.continuation import continuation, continue_system
+from lspump.orbits.hopf import lyapunov_coefficient
+from lspump.orbits.system import entry_family, pump_system
+
+
+@pytest.mark.parametrize("a,kind", [(-1.0, "supercritical"), (1.0, "subcritical")])
+def test_hopf_normal_form_branch(a, kind):
+    """z' = (mu + 2i) z + (a + 0.5i) z|z|^2: Hopf at mu = 0; cycles of radius sqrt(-mu/a) and
+    period 2 pi / (2 + 0.5 r^2) on the side mu/a < 0, stable iff a < 0."""
+    s = hopf_normal_form(mu=-0.3 * math.copysign(1, -a), a=a)
+    fam = entry_family(s, 0, "mu")
+    lo, hi = (-0.3, 0.3) if a < 0 else (0.3, -0.3)
+    r = continue_system(s, fam, np.zeros(2), lo, lo, hi, max_cycle_points=60)
+    (h,) = [b for b in r.bifurcations if b["type"] == "hopf"]
+    assert abs(h["value"]) < 1e-10 and h["criticality"] == kind
+    assert h["frequency_hz"] == pytest.approx(2 / (2 * math.pi), rel=1e-10)
+    assert h["l1"] == pytest.approx(2 * a / 2.0, rel=1e-8)  # 2 Re c1 / omega (module docs)
+    assert len(r.cycles) >= 8
+    assert max(abs(c["value"]) for c in r.cycles) > 0.28  # followed to the end of the range
+    for c in r.cycles[1:]:
+        rad = math.sqrt(-c["value"] / a)
+        assert (c["max"]["x"] - c["min"]["x"]) / 2 == pytest.approx(rad, rel=1e-3)
+        assert c["period_s"] == pytest.approx(2 * math.pi / (2 + 0.5 * rad * rad), rel=2e-5)
+        assert c["stable"] is (a < 0)
+    assert all(e["stable"] is ((e["value"] < 0)) for e in r.equilibria if abs(e["value"]) > 1e-9)
+
+
+def test_lyapunov_coefficient_closed_form():
+    """l1 = 2 a / omega for the planar normal form (q normalised to |q| = 1), any b."""
+    for a, b, w in ((-1.0, 0.5, 2.0), (0.3, -2.0, 5.0)):
+        s = hopf_normal_form(mu=0.0, omega=w, a=a, b=b)
+        l1, w0 = lyapunov_coefficient(s, np.zeros(2))
+        assert w0 == pytest.approx(w) and l1 == pytest.approx(2 * a / w, rel=1e-10)
+
+
+@pytest.fixture(scope="module")
+def s2_equilibria():
+    return continuation(lspump.load_set("thesis-scenario2"), "K_AG", 1.0, 20.0, cycles=False)
+
+
+def test_pump_hopf_point_matches_bisection_on_the_eigenvalues(s2_equilibria):
+    """The continuation's Hopf point in K_AG (scenario 2) against an independent bisection of
+    trim's stability verdict (each a fresh Newton solve and eigenvalues) to 1e-8 relative."""
+    (h,) = [b for b in s2_equilibria.bifurcations if b["type"] == "hopf"]
+    p = lspump.load("thesis-scenario2")
+    lo, hi = 1.0, 20.0
+    assert not lspump.trim(p.replace(K_AG=lo)).stable and lspump.trim(p.replace(K_AG=hi)).stable
+    while hi - lo > 1e-9 * hi:
+        mid = 0.5 * (lo + hi)
+        if lspump.trim(p.replace(K_AG=mid)).stable:
+            hi = mid
+        else:
+            lo = mid
+    assert h["value"] == pytest.approx(0.5 * (lo + hi), rel=1e-8)
+    assert h["value"] == pytest.approx(11.7769, abs=1e-3)  # pinned (docs/stability.md)
+    assert h["criticality"] == "supercritical" and h["l1"] < 0
+    assert h["frequency_hz"] == pytest.approx(42.215, rel=1e-3)
+
+
+def test_equilibria_branch_and_stability(s2_equilibria):
+    eq = s2_equilibria.equilibria
+    assert eq[0]["value"] == 1.0 and eq[-1]["value"] == pytest.approx(20.0)
+    assert all(e["branch"] == "upper" for e in eq)
+    assert [e["stable"] for e in eq] == [e["value"] > 11.7769 for e in eq]
+    d = s2_equilibria.to_dict()
+    assert {"equilibria", "bifurcations", "cycles"} <= set(d)
+    assert {"value", "branch", "stable", "max_real"} <= set(d["equilibria"][0])
+
+
+def test_branch_change_in_the_bias_area():
+    """Shrinking the bias piston moves the equilibrium from the regulating to the vented branch
+    (scenario 3 lies in the vented one): a branch_change is located between."""
+    r = continuation(lspump.load_set("thesis"), "area_factor_bias", 1.0, 0.5, cycles=False)
+    (b,) = [x for x in r.bifurcations if x["type"] == "branch_change"]
+    assert 0.5 < b["value"] < 1.0 and b["from"] == "upper" and b["to"] == "lower"
+    p = lspump.load("thesis")
+    assert lspump.trim(p.replace(area_factor_bias=b["value"] + 0.01)).branch == "upper"
+    assert lspump.trim(p.replace(area_factor_bias=b["value"] - 0.01)).branch == "lower"
+
+
+@pytest.mark.slow
+def test_pump_cycles_period_doubling_and_unstable_multiplier():
+    """Scenario 2 in K_AG: the stable 47.5 Hz cycle at K_AG = 1 loses stability through a
+    real multiplier below -1 (period doubling) before the supercritical Hopf point; the unstable
+    cycle's multiplier predicts the growth of a perturbation along its eigenvector (central
+    differences of the flow map)."""
+    r = continuation(lspump.load_set("thesis-scenario2"), "K_AG", 1.0, 20.0,
+                     max_cycle_points=40)
+    kinds = [b["type"] for b in r.bifurcations]
+    assert "hopf" in kinds and "period_doubling" in kinds
+    pd = min(b["value"] for b in r.bifurcations if b["type"] == "period_doubling")
+    assert 8.0 < pd < 11.0
+    c1 = min(r.cycles, key=lambda c: c["value"])
+    assert c1["value"] == 1.0 and c1["frequency_hz"] == pytest.approx(47.51, rel=1e-3)
+    assert c1["stable"]
+    bad = [c for c in r.cycles if not c["stable"] and c["origin"] == "simulation"]
+    c = min(bad, key=lambda c: abs(c["value"] - 10.3))
+    mu = [complex(*m) for m in c["floquet_multipliers"]]
+    crit = max(mu, key=abs)
+    assert abs(crit.imag) < 1e-9 and crit.real < -1  # the period-doubling multiplier
+    assert c["trivial_multiplier_error"] < 1e-4
+    # independent check: the same orbit by shooting at fixed K_AG, then the flow map
+    p = lspump.load("thesis-scenario2", {"K_AG": c["value"]})
+    s = pump_system(p)
+    x0 = np.array([c["x0"][n] for n in s.state_names])
+    o = shoot(s, OrbitGuess(x0, c["period_s"]), segments=4)
+    assert o.converged and o.period == pytest.approx(c["period_s"], rel=1e-6)
+    mu_o = max(o.nontrivial_multipliers, key=abs)
+    assert mu_o.real == pytest.approx(crit.real, rel=1e-3)
+    r = s.driver.flow(o.x0, o.period, s.constants, rtol=1e-10, atol=1e-10)
+    w, V = np.linalg.eig(r.Sz)
+    v = np.real(V[:, int(np.argmin(np.abs(w - mu_o)))]) * s.scale
+    d0 = 1e-4 * v / np.max(np.abs(v / s.scale))
+    xp, xm = (s.driver.flow(o.x0 + sg * d0, o.period, s.constants, rtol=1e-11, atol=1e-11,
+                            sens=False).x_end for sg in (1, -1))
+    dz0, dz1 = d0 / s.scale, (xp - xm) / 2 / s.scale
+    assert dz1 @ dz0 / (dz0 @ dz0) == pytest.approx(mu_o.real, rel=1e-2)
+
+
+def test_bad_continuation_inputs():
+    with pytest.raises(LspumpError, match="START and STOP must be two different"):
+        continuation(lspump.load_set("thesis"), "K_AG", 1.0, 1.0)
+    with pytest.raises(LspumpError, match="unknown parameter 'K_A'"):
+        continuation(lspump.load_set("thesis"), "K_A", 1.0, 2.0)
+    with pytest.raises(LspumpError, match="outside the physical range"):
+        continuation(lspump.load_set("thesis"), "beta", 1e9, 1e300)
+    with pytest.raises(LspumpError, match="segments must be in 2..16"):
+        continuation(lspump.load_set("thesis"), "K_AG", 1.0, 2.0, segments=1)
