@@ -51,30 +51,47 @@ def main():
     steps = warm.sim.info["steps"]
     print(f"120 s at 1 kHz ({data.n} samples), {steps} CVODES steps:")
     print(f"  CasADi CVODES (baseline) {t_base:6.2f} s  ({base.sim.info['steps']} steps)")
-    print(f"  native, cold cache     {t_cold:6.2f} s  ({t_base / t_cold:.2f}x, compile "
-          f"{cold.sim.info.get('build_seconds', 0):.2f} s)  "
-          f"target < 5 s: {'met' if t_cold < 5 else 'NOT met'}")
-    print(f"  native, warm cache     {t_warm:6.2f} s  ({t_base / t_warm:.2f}x)  "
-          f"target < 5 s: {'met' if t_warm < 5 else 'NOT met'}")
+    print(
+        f"  native, cold cache     {t_cold:6.2f} s  ({t_base / t_cold:.2f}x, compile "
+        f"{cold.sim.info.get('build_seconds', 0):.2f} s)  "
+        f"target < 5 s: {'met' if t_cold < 5 else 'NOT met'}"
+    )
+    print(
+        f"  native, warm cache     {t_warm:6.2f} s  ({t_base / t_warm:.2f}x)  "
+        f"target < 5 s: {'met' if t_warm < 5 else 'NOT met'}"
+    )
     for label, fresh in (("cold", True), ("warm", False)):
         env = dict(os.environ, LSPUMP_CACHE_DIR=str(tmp / ("cli-cache" if fresh else "cache")))
-        cmd = [sys.executable, "-c", "from lspump.cli import main; main()", "validate", str(csv),
-               "--params", "table2", "--json"]
-        t_cli, r = _timed(lambda c=cmd, e=env: subprocess.run(c, env=e, capture_output=True,
-                                                               text=True))
+        cmd = [
+            sys.executable,
+            "-c",
+            "from lspump.cli import main; main()",
+            "validate",
+            str(csv),
+            "--params",
+            "table2",
+            "--json",
+        ]
+        t_cli, r = _timed(
+            lambda c=cmd, e=env: subprocess.run(c, env=e, capture_output=True, text=True)
+        )
         ok = "ok" if r.returncode == 0 else f"FAILED rc={r.returncode}: {r.stderr[-300:]}"
         print(f"  CLI end to end, {label:4s}  {t_cli:6.2f} s  ({ok})")
     # accuracy of the default tolerance (1e-4): the same validation at 1e-7
     t_tight, tight = _timed(lambda: validate(p, data, solver=Solver(rtol=1e-7, atol=1e-7)))
     d_set = abs(warm.rmse_sets - tight.rmse_sets).max()
     d_x1 = abs(warm.sim.discharge_pressure - tight.sim.discharge_pressure).max()
-    print(f"  accuracy vs rtol 1e-7 ({t_tight:.1f} s, {tight.sim.info['steps']} steps): per-set "
-          f"RMSE within {d_set:.1f} Pa, discharge pressure within {d_x1:.0f} Pa")
+    print(
+        f"  accuracy vs rtol 1e-7 ({t_tight:.1f} s, {tight.sim.info['steps']} steps): per-set "
+        f"RMSE within {d_set:.1f} Pa, discharge pressure within {d_x1:.0f} Pa"
+    )
     s = warm.rmse_summary()
     b = base.rmse_summary()
-    print(f"RMSE I/D mean {s['I']['mean'] / 1e3:.2f}/{s['D']['mean'] / 1e3:.2f} kPa "
-          f"(CasADi path {b['I']['mean'] / 1e3:.2f}/{b['D']['mean'] / 1e3:.2f}, "
-          f"cold {cold.rmse_summary()['I']['mean'] / 1e3:.2f}/{cold.rmse_summary()['D']['mean'] / 1e3:.2f})")
+    print(
+        f"RMSE I/D mean {s['I']['mean'] / 1e3:.2f}/{s['D']['mean'] / 1e3:.2f} kPa "
+        f"(CasADi path {b['I']['mean'] / 1e3:.2f}/{b['D']['mean'] / 1e3:.2f}, "
+        f"cold {cold.rmse_summary()['I']['mean'] / 1e3:.2f}/{cold.rmse_summary()['D']['mean'] / 1e3:.2f})"
+    )
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Why does the thesis's scenario 2 (control piston area x 0.34) hunt, and what fixes it?
 
-    python examples/diagnose_scenario2.py
+python examples/diagnose_scenario2.py
 """
 
 from lspump import analyze, load, loop_transfer, saturation_for, simulate, sweep, trim, verify

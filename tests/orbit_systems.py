@@ -15,10 +15,13 @@ def hopf_normal_form(mu=0.25, omega=2.0, a=-1.0, b=0.5, scale=(1.0, 1.0)):
     c = ca.SX.sym("c", 4)
     m, w, A, B = c[0], c[1], c[2], c[3]
     r2 = x[0] ** 2 + x[1] ** 2
-    f = ca.vertcat(m * x[0] - w * x[1] + (A * x[0] - B * x[1]) * r2,
-                   w * x[0] + m * x[1] + (B * x[0] + A * x[1]) * r2)
-    return OdeSystem.from_expressions(f"test-hopf-{scale}", x, c, f, [mu, omega, a, b],
-                                      scale=scale, state_names=("x", "y"))
+    f = ca.vertcat(
+        m * x[0] - w * x[1] + (A * x[0] - B * x[1]) * r2,
+        w * x[0] + m * x[1] + (B * x[0] + A * x[1]) * r2,
+    )
+    return OdeSystem.from_expressions(
+        f"test-hopf-{scale}", x, c, f, [mu, omega, a, b], scale=scale, state_names=("x", "y")
+    )
 
 
 def van_der_pol(mu=1.0):
@@ -38,5 +41,12 @@ def stop_oscillator(mu=1.0, level=1.5, k=1e5, zeta=1.0):
     pen = ca.if_else(x[0] > lev, ca.fmax(0, kk * (x[0] - lev) + cc * x[1]), 0)
     f = ca.vertcat(x[1], m * (1 - x[0] ** 2) * x[1] - x[0] - pen)
     return OdeSystem.from_expressions(
-        "test-stop-vdp", x, c, f, [mu, level, k, 2 * zeta * np.sqrt(k)], state_names=("x", "v"),
-        surfaces=(Surface(0, "x=level", level_constant=1),), contacts={"stop": ("x=level", "above")})
+        "test-stop-vdp",
+        x,
+        c,
+        f,
+        [mu, level, k, 2 * zeta * np.sqrt(k)],
+        state_names=("x", "v"),
+        surfaces=(Surface(0, "x=level", level_constant=1),),
+        contacts={"stop": ("x=level", "above")},
+    )

@@ -39,8 +39,19 @@ def test_every_module_declares_its_public_api(name):
 def test_top_level_exports_the_pipeline():
     for n in lspump.__all__:
         assert getattr(lspump, n) is not None, n
-    assert {"load", "simulate", "trim", "loop_transfer", "analyze", "verify", "sweep",
-            "validate", "calibrate", "run_study", "Solver"} <= set(lspump.__all__)
+    assert {
+        "load",
+        "simulate",
+        "trim",
+        "loop_transfer",
+        "analyze",
+        "verify",
+        "sweep",
+        "validate",
+        "calibrate",
+        "run_study",
+        "Solver",
+    } <= set(lspump.__all__)
     with pytest.raises(AttributeError, match="no attribute 'bogus'"):
         lspump.bogus  # noqa: B018
 

@@ -24,7 +24,23 @@ def results():
     a = lspump.analyze(G, lspump.saturation_for(G))
     run = data.load_test_data(synthetic.synthetic_path()).slice(28.0, 32.0)
     t2 = lspump.load_set("table2")
+    s2p = lspump.load_set("thesis-scenario2")
+    orbit = lspump.find_orbit(s2p)
+    bif = lspump.bifurcation_study(
+        s2p, "K_AG", 11.7, 12.2, n_overlay=2, t_sim=0.5, max_cycle_points=3
+    )
     return {
+        "PeriodicOrbit": orbit,
+        "ContinuationResult": bif.continuation,
+        "BifurcationStudy": bif,
+        "Scoreboard": lspump.scoreboard(
+            [
+                ("thesis", {"base": "thesis"}),
+                ("area 0.4", {"base": "thesis", "area_factor_control": 0.4}),
+            ],
+            workers=1,
+        ),
+        "HarmonicBalanceResult": lspump.harmonic_balance(s2p, 1, guess=orbit),
         "SimulationResult": lspump.simulate(p, t_end=0.2),
         "OperatingPoint": op,
         "Linearization": lspump.linearize(p, op),
@@ -41,9 +57,26 @@ def results():
     }
 
 
-NAMES = ["SimulationResult", "OperatingPoint", "Linearization", "LoopTransfer",
-         "DescribingFunctionAnalysis", "Verification", "LinearComparison", "SweepResult",
-         "Study", "TestData", "TestSimulation", "ValidationResult", "CalibrationResult"]
+NAMES = [
+    "PeriodicOrbit",
+    "ContinuationResult",
+    "BifurcationStudy",
+    "Scoreboard",
+    "HarmonicBalanceResult",
+    "SimulationResult",
+    "OperatingPoint",
+    "Linearization",
+    "LoopTransfer",
+    "DescribingFunctionAnalysis",
+    "Verification",
+    "LinearComparison",
+    "SweepResult",
+    "Study",
+    "TestData",
+    "TestSimulation",
+    "ValidationResult",
+    "CalibrationResult",
+]
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -74,3 +107,41 @@ def test_plotting_leaves_pyplot_alone(results):
     results["SimulationResult"].plot()
     results["DescribingFunctionAnalysis"].plot()
     assert plt.get_fignums() == before and matplotlib.get_backend() == backend
+
+
+def _numeric(text: str) -> bool:
+    t = text.replace("−", "-").replace("$", "").replace("\\mathdefault{", "").replace("}", "")
+    t = t.replace("^", "e").replace("{", "").replace("\\times", "").strip()
+    try:
+        float(t.replace(" ", ""))
+        return True
+    except ValueError:
+        return bool(t) and t[0].isdigit()
+
+
+def _axis_problems(fig) -> list[str]:
+    """Axes of ``fig`` showing numbers without a unit in brackets in their label (colour bars
+    included: their label is on their long axis)."""
+    fig.draw_without_rendering()  # fills the tick labels
+    bad = []
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        for which, label, ticks in (
+            ("x", ax.get_xlabel(), ax.get_xticklabels()),
+            ("y", ax.get_ylabel(), ax.get_yticklabels()),
+        ):
+            shown = [t.get_text() for t in ticks if t.get_visible() and t.get_text()]
+            if not any(_numeric(s) for s in shown):
+                continue  # no numbers on this axis (hidden by a shared axis, or categories)
+            if not ("[" in label and "]" in label):
+                title = ax.get_title() or fig.get_suptitle()
+                bad.append(f"{which} axis of {title!r}: label {label!r}")
+    return bad
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_every_axis_and_colour_bar_has_a_unit(results, name):
+    figs = results[name].plot()
+    for f in figs.values() if isinstance(figs, dict) else [figs]:
+        assert _axis_problems(f) == []

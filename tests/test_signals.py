@@ -1,6 +1,5 @@
 """Signal metrics: the dominant frequency (FFT) and the zero-phase low-pass."""
 
-
 import numpy as np
 import pytest
 

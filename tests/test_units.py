@@ -1,7 +1,5 @@
 """Units: conversion to SI."""
 
-
-
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st

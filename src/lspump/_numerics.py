@@ -9,10 +9,16 @@ import numpy as np
 from .errors import SolverError
 
 
-def damped_newton(residual: Callable[[np.ndarray], np.ndarray],
-                  jacobian: Callable[[np.ndarray], np.ndarray], x0: np.ndarray,
-                  scale: np.ndarray, *, tol: float, max_iter: int,
-                  what: str) -> tuple[np.ndarray, float, int]:
+def damped_newton(
+    residual: Callable[[np.ndarray], np.ndarray],
+    jacobian: Callable[[np.ndarray], np.ndarray],
+    x0: np.ndarray,
+    scale: np.ndarray,
+    *,
+    tol: float,
+    max_iter: int,
+    what: str,
+) -> tuple[np.ndarray, float, int]:
     """Newton with step halving on a square system, in variables scaled by ``scale``.
 
     ``residual(x)`` (already row-scaled) and its exact ``jacobian(x)``; a step is halved up to

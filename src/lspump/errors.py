@@ -41,7 +41,18 @@ class NoEquilibriumError(LspumpError):
 
 
 class NoCycleError(LspumpError):
-    """No periodic orbit exists or none could be found; the message says why."""
+    """No periodic orbit exists or none could be found; the message says why.
+
+    ``kind``: ``"settles"`` (the simulation reaches the equilibrium), ``"irregular"`` (a
+    sustained oscillation that is not periodic: quasi-periodic, chaotic or still growing) or
+    ``"unresolved"`` (too few periods in the window to decide)."""
+
+    def __init__(self, message: str, kind: str = "settles"):
+        super().__init__(message)
+        self.kind = kind
+
+    def __reduce__(self):
+        return (type(self), (str(self), self.kind))
 
 
 class LspumpWarning(UserWarning):

@@ -30,8 +30,15 @@ from typing import Any, Callable, Sequence
 from .errors import LspumpError, LspumpTypeError
 
 __all__ = [
-    "check_output_path", "check_output_dir", "atomic_write", "Outputs", "json_text",
-    "json_safe", "dumps_toml", "install_signal_cleanup", "text_writer",
+    "check_output_path",
+    "check_output_dir",
+    "atomic_write",
+    "Outputs",
+    "json_text",
+    "json_safe",
+    "dumps_toml",
+    "install_signal_cleanup",
+    "text_writer",
 ]
 
 _TEMPS: set[str] = set()
@@ -56,8 +63,9 @@ def _writable_parent(path: Path, what: str, create: bool) -> None:
         raise LspumpError(f"{what} {path}: folder {parent} is not writable")
 
 
-def check_output_path(path: str | os.PathLike, suffixes: Sequence[str], what: str, *,
-                      create: bool = False) -> Path:
+def check_output_path(
+    path: str | os.PathLike, suffixes: Sequence[str], what: str, *, create: bool = False
+) -> Path:
     """Fail early, naming ``what`` (e.g. ``--out``): a wrong suffix, a missing folder, an
     unwritable folder, or an existing folder at the path. ``create``: a missing last folder
     level is allowed (an :class:`Outputs` commit creates it, and removes it on failure)."""
@@ -127,6 +135,7 @@ def _write_temp(path: Path, writer: Callable[[str], None]) -> str:
 
 def text_writer(text: str) -> Callable[[str], None]:
     """``writer(tmp)`` that writes ``text`` (UTF-8) to the temporary file."""
+
     def write(tmp: str) -> None:
         Path(tmp).write_text(text, encoding="utf-8")
 

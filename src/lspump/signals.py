@@ -32,7 +32,7 @@ def dominant_frequency(t: np.ndarray, y: np.ndarray, *, rel_floor: float = 1e-9)
     k0 = max(1, int(np.ceil(nfft / y.size)))  # skip the DC lobe of the window
     k = k0 + int(np.argmax(mag[k0:]))
     if 1 <= k < mag.size - 1:
-        a, b, c = np.log(mag[k - 1:k + 2] + 1e-300)
+        a, b, c = np.log(mag[k - 1 : k + 2] + 1e-300)
         denom = a - 2 * b + c
         shift = 0.5 * (a - c) / denom if denom != 0 else 0.0
         return float((k + shift) * (freqs[1] - freqs[0]))
@@ -78,11 +78,13 @@ def zero_phase_lowpass(y, fc: float, rate: float, order: int = 4) -> np.ndarray:
     if n < 3:
         return y.copy()
     pad = min(n - 1, int(np.ceil(12.0 * rate / fc)))
-    ext = np.concatenate([2 * y[0] - y[pad:0:-1], y, 2 * y[-1] - y[-2:-pad - 2:-1]])
+    ext = np.concatenate([2 * y[0] - y[pad:0:-1], y, 2 * y[-1] - y[-2 : -pad - 2 : -1]])
     trend = np.linspace(ext[0], ext[-1], ext.size)
     m = 1 << int(np.ceil(np.log2(ext.size)))
     f = np.fft.rfftfreq(m, 1.0 / rate)
-    ratio = np.tan(np.pi * np.minimum(f, 0.5 * rate * (1 - 1e-12)) / rate) / np.tan(np.pi * fc / rate)
+    ratio = np.tan(np.pi * np.minimum(f, 0.5 * rate * (1 - 1e-12)) / rate) / np.tan(
+        np.pi * fc / rate
+    )
     gain = 1.0 / (1.0 + ratio ** (2 * order))
-    out = np.fft.irfft(np.fft.rfft(ext - trend, m) * gain, m)[:ext.size] + trend
-    return out[pad:pad + n]
+    out = np.fft.irfft(np.fft.rfft(ext - trend, m) * gain, m)[: ext.size] + trend
+    return out[pad : pad + n]

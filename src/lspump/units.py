@@ -15,8 +15,15 @@ import re
 from .errors import LspumpError
 
 __all__ = [
-    "PA_PER_BAR", "PA_PER_MPA", "M3S_PER_LPM", "RADS_PER_RPM", "canonical_unit", "to_si",
-    "from_si", "parse_quantity", "si_unit",
+    "PA_PER_BAR",
+    "PA_PER_MPA",
+    "M3S_PER_LPM",
+    "RADS_PER_RPM",
+    "canonical_unit",
+    "to_si",
+    "from_si",
+    "parse_quantity",
+    "si_unit",
 ]
 
 #: Named conversion factors (value in the unit times the factor gives SI).
@@ -59,6 +66,13 @@ _UNITS: dict[str, tuple[float, str]] = {
     "l/min": (M3S_PER_LPM, "m^3/s"),
     "lpm": (M3S_PER_LPM, "m^3/s"),
     "L/s": (1e-3, "m^3/s"),
+    # laminar (leakage) conductance: flow per pressure
+    "m^3/s/Pa": (1.0, "m^3/s/Pa"),
+    "L/min/bar": (M3S_PER_LPM / PA_PER_BAR, "m^3/s/Pa"),
+    # kinematic viscosity
+    "m^2/s": (1.0, "m^2/s"),
+    "cSt": (1e-6, "m^2/s"),
+    "mm^2/s": (1e-6, "m^2/s"),
     # displacement per shaft angle
     "m^3/rad": (1.0, "m^3/rad"),
     "cc/rev": (1e-6 / (2 * math.pi), "m^3/rad"),
@@ -166,9 +180,7 @@ def to_si(value: float, unit: str, expected_si: str | None = None, *, what: str 
         raise LspumpError(f"{what}: {e}") from None
     factor, si = _UNITS[u]
     if expected_si is not None and si != _UNITS[canonical_unit(expected_si)][1]:
-        raise LspumpError(
-            f"{what}: unit {unit!r} is a {si} unit, but {what} is in {expected_si}"
-        )
+        raise LspumpError(f"{what}: unit {unit!r} is a {si} unit, but {what} is in {expected_si}")
     return float(value) * factor
 
 

@@ -16,32 +16,114 @@ def rows(n=50, dt=1e-3, pl=20.0, pd=5.0, q=20.0):
 GOOD = HEAD + rows()
 
 CASES = {
-    "MPa-labelled-Pa": (HEAD.replace("[MPa]", "[Pa]") + rows(), "peak at 5.49 Pa", "is it bar or MPa"),
+    "MPa-labelled-Pa": (
+        HEAD.replace("[MPa]", "[Pa]") + rows(),
+        "peak at 5.49 Pa",
+        "is it bar or MPa",
+    ),
     "bar-labelled-Pa": (HEAD.replace("[bar]", "[Pa]") + rows(), "peak at 24.9 Pa", "load_pressure"),
-    "Pa-labelled-MPa": (HEAD.replace("[MPa]", "[MPa]") + rows(pd=5e6), "above what a test bed records", "discharge_pressure"),
+    "Pa-labelled-MPa": (
+        HEAD.replace("[MPa]", "[MPa]") + rows(pd=5e6),
+        "above what a test bed records",
+        "discharge_pressure",
+    ),
     "ms-labelled-s": (HEAD + rows(dt=1.0), "samples are 1 s apart", "is it ms?"),
-    "s-labelled-ms": (HEAD.replace("[s]", "[ms]") + rows(dt=1e-3), "samples are 1e-06 s apart", "time"),
-    "Lpm-labelled-m3s": (HEAD.replace("[L/min]", "[m^3/s]") + rows(), "values peak at 20 m^3/s", "L/min"),
-    "no-unit-pressure": (HEAD.replace("discharge_pressure [MPa]", "discharge_pressure") + rows(), "no unit in the header", "discharge_pressure [Pa]"),
-    "no-unit-time": (HEAD.replace("time [s]", "time") + rows(), "no unit in the header", "'time [s]'"),
-    "no-unit-flow": (HEAD.replace("flow [L/min]", "flow") + rows(), "no unit in the header", "flow [m^3/s]"),
-    "duplicated-column": (HEAD.rstrip() + ",load_pressure [MPa]\n" + "".join(f"{i / 1000},20,5,20,2\n" for i in range(5)), "column 'load_pressure' appears twice", "keep one"),
-    "duplicated-identical-name": ("time [s],time [s],load_pressure [bar],discharge_pressure [MPa]\n0,0,20,5\n0.001,0.001,20,5\n", "column 'time' appears twice", "time"),
-    "semicolon-separated": (HEAD.replace(",", ";") + rows().replace(",", ";"), "separated by ';'", "comma-separated"),
-    "tab-separated": (HEAD.replace(",", "\t") + rows().replace(",", "\t"), "separated by tab", "comma"),
+    "s-labelled-ms": (
+        HEAD.replace("[s]", "[ms]") + rows(dt=1e-3),
+        "samples are 1e-06 s apart",
+        "time",
+    ),
+    "Lpm-labelled-m3s": (
+        HEAD.replace("[L/min]", "[m^3/s]") + rows(),
+        "values peak at 20 m^3/s",
+        "L/min",
+    ),
+    "no-unit-pressure": (
+        HEAD.replace("discharge_pressure [MPa]", "discharge_pressure") + rows(),
+        "no unit in the header",
+        "discharge_pressure [Pa]",
+    ),
+    "no-unit-time": (
+        HEAD.replace("time [s]", "time") + rows(),
+        "no unit in the header",
+        "'time [s]'",
+    ),
+    "no-unit-flow": (
+        HEAD.replace("flow [L/min]", "flow") + rows(),
+        "no unit in the header",
+        "flow [m^3/s]",
+    ),
+    "duplicated-column": (
+        HEAD.rstrip()
+        + ",load_pressure [MPa]\n"
+        + "".join(f"{i / 1000},20,5,20,2\n" for i in range(5)),
+        "column 'load_pressure' appears twice",
+        "keep one",
+    ),
+    "duplicated-identical-name": (
+        "time [s],time [s],load_pressure [bar],discharge_pressure [MPa]\n0,0,20,5\n0.001,0.001,20,5\n",
+        "column 'time' appears twice",
+        "time",
+    ),
+    "semicolon-separated": (
+        HEAD.replace(",", ";") + rows().replace(",", ";"),
+        "separated by ';'",
+        "comma-separated",
+    ),
+    "tab-separated": (
+        HEAD.replace(",", "\t") + rows().replace(",", "\t"),
+        "separated by tab",
+        "comma",
+    ),
     "header-only": (HEAD, "needs at least 2 rows of data, has 0", "run.csv"),
     "one-row": (HEAD + rows(1), "needs at least 2 rows of data, has 1", "run.csv"),
     "empty-file": ("", "cannot read", "run.csv"),
-    "non-numeric": (HEAD + rows(5) + "0.005,abc,5,20\n", "non-numeric value 'abc' at data row 6", "load_pressure"),
-    "nan-value": (HEAD + rows(5).replace(",20.2,", ",,"), "missing/NaN value(s), first at data row 3", "load_pressure"),
-    "decreasing-time": (HEAD + rows(5).replace("0.003,", "0.0005,"), "decreasing time", "not strictly increasing"),
+    "non-numeric": (
+        HEAD + rows(5) + "0.005,abc,5,20\n",
+        "non-numeric value 'abc' at data row 6",
+        "load_pressure",
+    ),
+    "nan-value": (
+        HEAD + rows(5).replace(",20.2,", ",,"),
+        "missing/NaN value(s), first at data row 3",
+        "load_pressure",
+    ),
+    "decreasing-time": (
+        HEAD + rows(5).replace("0.003,", "0.0005,"),
+        "decreasing time",
+        "not strictly increasing",
+    ),
     "duplicated-time": (HEAD + rows(5).replace("0.002,", "0.001,"), "duplicated time", "row"),
-    "below-minus-one-bar": (HEAD + rows(5).replace(",20.3,", ",-3,"), "below -1 bar", "load_pressure"),
-    "unknown-unit": (HEAD.replace("[bar]", "[furlong]") + rows(), "unknown unit 'furlong'", "load_pressure"),
-    "wrong-dimension": (HEAD.replace("[bar]", "[L/min]") + rows(), "is a m^3/s unit", "load_pressure"),
-    "missing-column": (HEAD.replace("discharge_pressure [MPa]", "pd [MPa]") + rows(), "missing column 'discharge_pressure'", "columns are"),
-    "misnamed-column": (HEAD.replace("load_pressure", "load_presure") + rows(), "did you mean 'load_presure [bar]'", "missing column 'load_pressure'"),
-    "unknown-column": (HEAD.replace("flow", "flwo") + rows(), "unknown column 'flwo [L/min]'; did you mean 'flow'", "run.csv"),
+    "below-minus-one-bar": (
+        HEAD + rows(5).replace(",20.3,", ",-3,"),
+        "below -1 bar",
+        "load_pressure",
+    ),
+    "unknown-unit": (
+        HEAD.replace("[bar]", "[furlong]") + rows(),
+        "unknown unit 'furlong'",
+        "load_pressure",
+    ),
+    "wrong-dimension": (
+        HEAD.replace("[bar]", "[L/min]") + rows(),
+        "is a m^3/s unit",
+        "load_pressure",
+    ),
+    "missing-column": (
+        HEAD.replace("discharge_pressure [MPa]", "pd [MPa]") + rows(),
+        "missing column 'discharge_pressure'",
+        "columns are",
+    ),
+    "misnamed-column": (
+        HEAD.replace("load_pressure", "load_presure") + rows(),
+        "did you mean 'load_presure [bar]'",
+        "missing column 'load_pressure'",
+    ),
+    "unknown-column": (
+        HEAD.replace("flow", "flwo") + rows(),
+        "unknown column 'flwo [L/min]'; did you mean 'flow'",
+        "run.csv",
+    ),
 }
 
 
@@ -69,13 +151,16 @@ def test_cli_validate(tmp_path, cli, cli_error, case):
 
 SIDECAR = {
     "speed-pressure-unit": ('speed = "500 bar"\n', "speed: unit 'bar' is a Pa unit"),
-    "speed-absurd": ('speed = "1e9 rpm"\n', "speed: '1e9 rpm' is 1e+09 rpm, above the physical limit 19098.6 rpm"),
+    "speed-absurd": (
+        'speed = "1e9 rpm"\n',
+        "speed: '1e9 rpm' is 1e+09 rpm, above the physical limit 19098.6 rpm",
+    ),
     "speed-negative": ("speed = -500\n", "speed: must be a positive number"),
     "speed-bool": ("speed = true\n", "speed: True is not a number"),
     "area-absurd": ('fcv_area = "2 m^2"\n', "above the physical limit 0.1 m^2"),
     "area-length-unit": ('fcv_area = "5 mm"\n', "fcv_area: unit 'mm' is a m unit"),
     "bad-toml": ("speed = = 500\n", "sidecar file"),
-    "not-utf8": (b"speed = \"500\xff\"\n", "not UTF-8"),
+    "not-utf8": (b'speed = "500\xff"\n', "not UTF-8"),
 }
 
 
@@ -90,11 +175,16 @@ def test_bad_sidecar(tmp_path, case):
     assert needle in str(e.value), str(e.value)
 
 
-@pytest.mark.parametrize("opt,value,needle", [
-    ("--speed", "1e9rpm", "above the physical limit"), ("--speed", "-5", "must be a positive number"),
-    ("--speed", "fast", "cannot parse 'fast'"), ("--fcv-area", "-1e-6", "must be a positive number"),
-    ("--fcv-area", "3 m^2", "above the physical limit 0.1 m^2"),
-])
+@pytest.mark.parametrize(
+    "opt,value,needle",
+    [
+        ("--speed", "1e9rpm", "above the physical limit"),
+        ("--speed", "-5", "must be a positive number"),
+        ("--speed", "fast", "cannot parse 'fast'"),
+        ("--fcv-area", "-1e-6", "must be a positive number"),
+        ("--fcv-area", "3 m^2", "above the physical limit 0.1 m^2"),
+    ],
+)
 def test_cli_settings(tmp_path, cli, cli_error, opt, value, needle):
     f = _write(tmp_path, GOOD)
     cli_error(cli("validate", f, opt, value), needle, tmp_path, ["run.csv"])
@@ -120,9 +210,10 @@ def test_duplicated_parquet_columns(tmp_path):
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    t = pa.table([np.arange(5) / 1e3, np.full(5, 2e6), np.full(5, 5e6), np.full(5, 3e6)],
-                 names=["time [s]", "load_pressure [Pa]", "discharge_pressure [Pa]",
-                        "load_pressure [Pa]"])
+    t = pa.table(
+        [np.arange(5) / 1e3, np.full(5, 2e6), np.full(5, 5e6), np.full(5, 3e6)],
+        names=["time [s]", "load_pressure [Pa]", "discharge_pressure [Pa]", "load_pressure [Pa]"],
+    )
     pq.write_table(t, tmp_path / "dup.parquet")
     with pytest.raises(LspumpError, match="column 'load_pressure' appears twice"):
         load_test_data(tmp_path / "dup.parquet")

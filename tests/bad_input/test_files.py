@@ -16,15 +16,25 @@ from lspump.errors import LspumpError
 def _child(tmp_path, body):
     script = tmp_path / "child.py"
     script.write_text(textwrap.dedent(body))
-    return subprocess.Popen([sys.executable, str(script)], cwd=tmp_path, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, str(script)],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_interrupted_atomic_write_leaves_no_temp_file(tmp_path, sig):
-    p = _child(tmp_path, """
-        import time
+    p = _child(
+        tmp_path,
+        """
+        import signal, time
         from lspump.io import atomic_write, install_signal_cleanup
+        # a test runner started in the background hands its children SIGINT ignored; the case
+        # under test is an interactive Ctrl+C, so restore Python's default handler
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         install_signal_cleanup()
         def writer(tmp):
             with open(tmp, "w") as fh:
@@ -32,7 +42,8 @@ def test_interrupted_atomic_write_leaves_no_temp_file(tmp_path, sig):
             print("writing", flush=True)
             time.sleep(60)
         atomic_write("out.csv", writer)
-    """)
+    """,
+    )
     assert p.stdout.readline().strip() == "writing"
     p.send_signal(sig)
     p.wait(timeout=30)
@@ -42,10 +53,28 @@ def test_interrupted_atomic_write_leaves_no_temp_file(tmp_path, sig):
 
 def test_cli_killed_while_computing_writes_nothing(tmp_path):
     env = dict(os.environ)
-    p = subprocess.Popen([sys.executable, "-c", "from lspump.cli import main; main()",
-                          "simulate", "--params", "thesis-scenario2", "--t-end", "60",
-                          "--out", "run.parquet", "--plot", "figs", "--summary", "figs/s.json"],
-                         cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    p = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "from lspump.cli import main; main()",
+            "simulate",
+            "--params",
+            "thesis-scenario2",
+            "--t-end",
+            "60",
+            "--out",
+            "run.parquet",
+            "--plot",
+            "figs",
+            "--summary",
+            "figs/s.json",
+        ],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+    )
     time.sleep(3.0)  # imports done, integrating
     p.send_signal(signal.SIGTERM)
     p.wait(timeout=60)
@@ -59,9 +88,10 @@ def test_failed_output_removes_the_others(tmp_path, cli, monkeypatch):
     (and the figure folder the command created is removed)."""
     from lspump.plotting import common
 
-    def broken(fig, suffix):
+    def broken(fig, suffix, provenance=None):
         def write(tmp):
             raise OSError("disk full")
+
         return write
 
     monkeypatch.setattr(common, "figure_writer", broken)
@@ -89,8 +119,10 @@ def test_figure_written_atomically(tmp_path, monkeypatch):
     assert sorted(f.name for f in tmp_path.iterdir()) == ["a.svg"]
 
 
-_RUN = ("import lspump, json; r = lspump.simulate(lspump.load('thesis'), t_end=0.2); "
-        "print(json.dumps([r.solver['integrator'], r.solver['fallback'], float(r.x[-1, 0])]))")
+_RUN = (
+    "import lspump, json; r = lspump.simulate(lspump.load('thesis'), t_end=0.2); "
+    "print(json.dumps([r.solver['integrator'], r.solver['fallback'], float(r.x[-1, 0])]))"
+)
 
 
 @pytest.mark.parametrize("damage", ["truncate", "corrupt", "no-digest"])
@@ -106,8 +138,9 @@ def test_damaged_native_cache_is_rebuilt(tmp_path, damage):
     env = dict(os.environ, LSPUMP_CACHE_DIR=str(tmp_path))
 
     def run():
-        r = subprocess.run([sys.executable, "-c", _RUN], env=env, capture_output=True, text=True,
-                           timeout=120)
+        r = subprocess.run(
+            [sys.executable, "-c", _RUN], env=env, capture_output=True, text=True, timeout=120
+        )
         assert r.returncode == 0, r.stderr
         return json.loads(r.stdout)
 
@@ -126,9 +159,12 @@ def test_damaged_native_cache_is_rebuilt(tmp_path, damage):
 
 
 def test_closed_stdout_pipe_is_not_an_error(tmp_path):
-    p = subprocess.Popen([sys.executable, "-c", "from lspump.cli import main; main()", "params",
-                          "show", "thesis"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         cwd=tmp_path)
+    p = subprocess.Popen(
+        [sys.executable, "-c", "from lspump.cli import main; main()", "params", "show", "thesis"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        cwd=tmp_path,
+    )
     p.stdout.close()  # like '| head' exiting at once
     err = p.stderr.read().decode()
     p.wait(timeout=60)

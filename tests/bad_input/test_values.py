@@ -54,11 +54,13 @@ def test_cli_rejects(cli, cli_error, tmp_path, key, value, needle):
     cli_error(cli("trim", "--set", f"{key}={value}"), needle, tmp_path, [])
 
 
-ATYPICAL = [("beta", "5e9", "typical range 1e+08 .. 3e+09 Pa"),
-            ("omega_p", "5000rpm", "typical range 10 .. 400 rad/s"),
-            ("K_AG", "2e4", "typical range 0 .. 10000 N s/m"),
-            ("N", "21", "typical range 5 .. 13"),
-            ("V_pd", "0.2", "typical range 1e-05 .. 0.05 m^3")]
+ATYPICAL = [
+    ("beta", "5e9", "typical range 1e+08 .. 3e+09 Pa"),
+    ("omega_p", "5000rpm", "typical range 10 .. 400 rad/s"),
+    ("K_AG", "2e4", "typical range 0 .. 10000 N s/m"),
+    ("N", "21", "typical range 5 .. 13"),
+    ("V_pd", "0.2", "typical range 1e-05 .. 0.05 m^3"),
+]
 
 
 @pytest.mark.parametrize("key,value,needle", ATYPICAL, ids=[k for k, _, _ in ATYPICAL])

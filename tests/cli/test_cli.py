@@ -28,16 +28,32 @@ def test_params_list_and_show_json():
 
 def test_simulate_json_contract(tmp_path):
     out = tmp_path / "run.csv"
-    r = run("simulate", "--params", "thesis", "--t-end", "0.5", "--out", str(out), "--json",
-            "--set", "margin=21bar")
+    r = run(
+        "simulate",
+        "--params",
+        "thesis",
+        "--t-end",
+        "0.5",
+        "--out",
+        str(out),
+        "--json",
+        "--set",
+        "margin=21bar",
+    )
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
-    assert set(d) >= {"parameter_set", "t_end", "wall_seconds", "final_state", "window",
-                      "signals", "solver"}
+    assert set(d) >= {
+        "parameter_set",
+        "t_end",
+        "wall_seconds",
+        "final_state",
+        "window",
+        "signals",
+        "solver",
+    }
     assert set(d["final_state"]) == {f"x{i}" for i in range(1, 9)}
     assert d["window"] == [0.25, 0.5]
-    assert set(d["signals"]) == {f"x{i}" for i in range(1, 9)} | {"swash_angle",
-                                                                  "margin_pressure"}
+    assert set(d["signals"]) == {f"x{i}" for i in range(1, 9)} | {"swash_angle", "margin_pressure"}
     for m in d["signals"].values():
         assert set(m) == {"min", "max", "mean", "peak_to_peak", "dominant_frequency_hz"}
     assert out.exists()
@@ -50,14 +66,17 @@ def test_trim_json_contract():
     assert len(d["eigenvalues"]) == 8
 
 
-@pytest.mark.parametrize("args,needle", [
-    (("trim", "--params", "nope"), "unknown parameter set 'nope'"),
-    (("trim", "--set", "bogus=1"), "unknown parameter 'bogus'"),
-    (("trim", "--set", "m_spool=-1"), "m_spool"),
-    (("trim", "--set", "margin=21barr"), "unknown unit"),
-    (("simulate", "--t-end", "-1"), "--t-end"),
-    (("params", "show", "thesis", "--set", "V_L"), "KEY=VALUE"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (("trim", "--params", "nope"), "unknown parameter set 'nope'"),
+        (("trim", "--set", "bogus=1"), "unknown parameter 'bogus'"),
+        (("trim", "--set", "m_spool=-1"), "m_spool"),
+        (("trim", "--set", "margin=21barr"), "unknown unit"),
+        (("simulate", "--t-end", "-1"), "--t-end"),
+        (("params", "show", "thesis", "--set", "V_L"), "KEY=VALUE"),
+    ],
+)
 def test_errors_exit_2_with_one_line(args, needle):
     r = run(*args)
     assert r.exit_code == 2
@@ -78,8 +97,14 @@ def test_df_json_contract():
     r = run("df", "--params", "thesis-scenario2", "--case", "spool", "--json")
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
-    assert set(d) >= {"case", "G", "open_loop_rhp_poles", "closed_loop_stable",
-                      "intersections", "filtering"}
+    assert set(d) >= {
+        "case",
+        "G",
+        "open_loop_rhp_poles",
+        "closed_loop_stable",
+        "intersections",
+        "filtering",
+    }
     assert set(d["G"]) == {"gain", "zeros", "poles"}
     assert all(len(z) == 2 for z in d["G"]["poles"])
     assert {"omega", "frequency_hz", "amplitude", "stable"} <= set(d["intersections"][0])
@@ -112,8 +137,18 @@ def test_study_json_and_report(tmp_path):
 
 def test_sweep_cli(tmp_path):
     out, png = tmp_path / "s.csv", tmp_path / "map.png"
-    r = run("sweep", "--vary", "area_factor_control=0.4:1.0:3", "--vary", "margin=20bar:22bar:2",
-            "--out", str(out), "--plot", str(png), "--json")
+    r = run(
+        "sweep",
+        "--vary",
+        "area_factor_control=0.4:1.0:3",
+        "--vary",
+        "margin=20bar:22bar:2",
+        "--out",
+        str(out),
+        "--plot",
+        str(png),
+        "--json",
+    )
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
     assert d["keys"] == ["area_factor_control", "margin"] and len(d["rows"]) == 6

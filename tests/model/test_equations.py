@@ -23,8 +23,10 @@ def fd_jacobian(p, x, u, h_rel=1e-6):
         h = h_rel * scale_of(p)[j]
         e = np.zeros(n)
         e[j] = h
-        J[:, j] = (np.array(M.rhs_float(x + e, u, c, p.load_model))
-                   - np.array(M.rhs_float(x - e, u, c, p.load_model))) / (2 * h)
+        J[:, j] = (
+            np.array(M.rhs_float(x + e, u, c, p.load_model))
+            - np.array(M.rhs_float(x - e, u, c, p.load_model))
+        ) / (2 * h)
     return J
 
 
@@ -34,7 +36,9 @@ def assert_jac_close(J, Jfd, scale, tol=1e-6):
     A, B = J * scale[None, :], Jfd * scale[None, :]
     row = np.maximum(np.abs(A).max(axis=1), 1e-300)[:, None]
     err = np.abs(A - B) / row
-    assert err.max() < tol, f"max scaled difference {err.max():.2e} at {np.unravel_index(err.argmax(), err.shape)}"
+    assert err.max() < tol, (
+        f"max scaled difference {err.max():.2e} at {np.unravel_index(err.argmax(), err.shape)}"
+    )
 
 
 def scale_of(p):
@@ -55,12 +59,26 @@ def test_both_branches_covered():
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.floats(-0.9e-3, 0.9e-3).filter(lambda v: abs(v) > 2e-5),
-       st.floats(0.5, 1.5), st.floats(0.2, 0.8), st.floats(0.05, 0.95))
+@given(
+    st.floats(-0.9e-3, 0.9e-3).filter(lambda v: abs(v) > 2e-5),
+    st.floats(0.5, 1.5),
+    st.floats(0.2, 0.8),
+    st.floats(0.05, 0.95),
+)
 def test_exact_jacobian_random_states_both_branches(dx4, f1, f2, f6):
     p = P.load("thesis")
-    x = np.array([1.2e7 * f1, 1.2e7 * f1 * f2, 1.0e7 * f1 * 0.8, p.x_null + dx4, 1e-3,
-                  p.y_max * f6, -2e-3, 30.0])
+    x = np.array(
+        [
+            1.2e7 * f1,
+            1.2e7 * f1 * f2,
+            1.0e7 * f1 * 0.8,
+            p.x_null + dx4,
+            1e-3,
+            p.y_max * f6,
+            -2e-3,
+            30.0,
+        ]
+    )
     u = M.default_inputs(p)
     assert_jac_close(M.jacobian(p, x, u), fd_jacobian(p, x, u), SCALE)
 
@@ -71,7 +89,9 @@ def test_compiled_rhs_equals_plain_python():
     u = M.default_inputs(p)
     c = list(M.constants(p))
     for _ in range(20):
-        x = np.array([1.2e7, 3e6, 1e7, p.x_null, 0, 0.012, 0, 33]) * (1 + 0.3 * rng.standard_normal(8))
+        x = np.array([1.2e7, 3e6, 1e7, p.x_null, 0, 0.012, 0, 33]) * (
+            1 + 0.3 * rng.standard_normal(8)
+        )
         np.testing.assert_allclose(M.rhs(p, x, u), M.rhs_float(x, u, c), rtol=1e-12, atol=1e-9)
 
 
@@ -84,7 +104,9 @@ def test_orifice_regularisation_is_sqrt_away_from_zero_and_linear_near_it():
         assert M._orifice(dp, ns, M.FLOAT) == pytest.approx(s2r * math.sqrt(dp), rel=1e-5)
         assert M._orifice(-dp, ns, M.FLOAT) == pytest.approx(-s2r * math.sqrt(dp), rel=1e-5)
     small = 1.0
-    assert M._orifice(small, ns, M.FLOAT) == pytest.approx(s2r * small / math.sqrt(p.dp_laminar), rel=1e-6)
+    assert M._orifice(small, ns, M.FLOAT) == pytest.approx(
+        s2r * small / math.sqrt(p.dp_laminar), rel=1e-6
+    )
 
 
 def test_operating_point_flow_and_force_balance_closed_form():

@@ -1,6 +1,5 @@
 """Model inputs: signals and schedules."""
 
-
 import numpy as np
 import pytest
 

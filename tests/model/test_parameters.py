@@ -1,6 +1,5 @@
 """The Parameters dataclass: derived quantities, overrides, validation, records."""
 
-
 import math
 
 import pytest
@@ -39,8 +38,24 @@ def test_unknown_key_suggests_closest():
         P.load("thesis").replace(k_spoool=1.0)
 
 
-@pytest.mark.parametrize("key", ["m_spool", "m_1", "m_2", "V_pd", "V_c", "V_L", "d", "d_bias", "A_p",
-                                 "beta", "rho", "y_max", "J_m"])
+@pytest.mark.parametrize(
+    "key",
+    [
+        "m_spool",
+        "m_1",
+        "m_2",
+        "V_pd",
+        "V_c",
+        "V_L",
+        "d",
+        "d_bias",
+        "A_p",
+        "beta",
+        "rho",
+        "y_max",
+        "J_m",
+    ],
+)
 @pytest.mark.parametrize("bad", [0.0, -1.0])
 def test_nonpositive_rejected(key, bad):
     with pytest.raises(LspumpError, match=f"parameter {key} .*must be > 0"):

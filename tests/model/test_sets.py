@@ -1,6 +1,5 @@
 """Parameter sets: the built-in cited files, inheritance, user files, assignments."""
 
-
 import math
 
 import pytest
@@ -51,8 +50,10 @@ def test_unknown_set_and_assignment_errors():
 
 def test_user_toml_file(tmp_path):
     f = tmp_path / "mine.toml"
-    f.write_text('[meta]\nname = "mine"\nbase = "thesis"\nsource = "test"\n'
-                 '[parameters]\nmargin = { value = 25, unit = "bar" }\n')
+    f.write_text(
+        '[meta]\nname = "mine"\nbase = "thesis"\nsource = "test"\n'
+        '[parameters]\nmargin = { value = 25, unit = "bar" }\n'
+    )
     ps = P.load_set(f)
     assert ps.name == "mine" and ps.params.margin == pytest.approx(2.5e6)
     f.write_text('[meta]\nbase = "thesis"\n[parameters]\nmargn = 1\n')

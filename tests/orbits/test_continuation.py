@@ -3,6 +3,7 @@ cycle branch), the pump's Hopf point against a bisection on the eigenvalues of i
 trims, the first Lyapunov coefficient in closed form, Floquet multipliers of an unstable cycle
 against a perturbed flow, the bifurcation diagram."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -36,7 +37,7 @@ def test_hopf_normal_form_branch(a, kind):
         assert (c["max"]["x"] - c["min"]["x"]) / 2 == pytest.approx(rad, rel=1e-3)
         assert c["period_s"] == pytest.approx(2 * math.pi / (2 + 0.5 * rad * rad), rel=2e-5)
         assert c["stable"] is (a < 0)
-    assert all(e["stable"] is ((e["value"] < 0)) for e in r.equilibria if abs(e["value"]) > 1e-9)
+    assert all(e["stable"] is (e["value"] < 0) for e in r.equilibria if abs(e["value"]) > 1e-9)
 
 
 def test_lyapunov_coefficient_closed_form():
@@ -98,8 +99,7 @@ def test_pump_cycles_period_doubling_and_unstable_multiplier():
     real multiplier below -1 (period doubling) before the supercritical Hopf point; the unstable
     cycle's multiplier predicts the growth of a perturbation along its eigenvector (central
     differences of the flow map)."""
-    r = continuation(lspump.load_set("thesis-scenario2"), "K_AG", 1.0, 20.0,
-                     max_cycle_points=40)
+    r = continuation(lspump.load_set("thesis-scenario2"), "K_AG", 1.0, 20.0, max_cycle_points=40)
     kinds = [b["type"] for b in r.bifurcations]
     assert "hopf" in kinds and "period_doubling" in kinds
     pd = min(b["value"] for b in r.bifurcations if b["type"] == "period_doubling")
@@ -125,8 +125,12 @@ def test_pump_cycles_period_doubling_and_unstable_multiplier():
     w, V = np.linalg.eig(r.Sz)
     v = np.real(V[:, int(np.argmin(np.abs(w - mu_o)))]) * s.scale
     d0 = 1e-4 * v / np.max(np.abs(v / s.scale))
-    xp, xm = (s.driver.flow(o.x0 + sg * d0, o.period, s.constants, rtol=1e-11, atol=1e-11,
-                            sens=False).x_end for sg in (1, -1))
+    xp, xm = (
+        s.driver.flow(
+            o.x0 + sg * d0, o.period, s.constants, rtol=1e-11, atol=1e-11, sens=False
+        ).x_end
+        for sg in (1, -1)
+    )
     dz0, dz1 = d0 / s.scale, (xp - xm) / 2 / s.scale
     assert dz1 @ dz0 / (dz0 @ dz0) == pytest.approx(mu_o.real, rel=1e-2)
 
@@ -140,3 +144,74 @@ def test_bad_continuation_inputs():
         continuation(lspump.load_set("thesis"), "beta", 1e9, 1e300)
     with pytest.raises(LspumpError, match="segments must be in 2..16"):
         continuation(lspump.load_set("thesis"), "K_AG", 1.0, 2.0, segments=1)
+
+
+def test_cycle_branch_through_a_grazing_contact_with_a_penalty_stop():
+    """Van der Pol (mu = 1) on a penalty stop at x = level, continued in the level from 2.3
+    down to 1.6: above the free cycle's maximum (2.008620, an independent shooting of the
+    free oscillator) nothing depends on the level; the branch touches the stop exactly there,
+    and below it the period shortens as the stop cuts the cycle."""
+    from orbit_systems import stop_oscillator, van_der_pol
+
+    from lspump.orbits.continuation import continue_orbit
+
+    free = shoot(van_der_pol(1.0), OrbitGuess(np.array([2.0, 0.0]), 6.66), segments=3, tol=1e-9)
+    xmax = free.maximum["x"]
+    assert xmax == pytest.approx(2.00862, abs=1e-5)
+    s = stop_oscillator(level=2.3)
+    o = shoot(s, OrbitGuess(np.array([2.0, 0.0]), 6.66), segments=3, tol=1e-6)
+    assert o.converged
+    r = continue_orbit(s, entry_family(s, 1, "level"), o, 2.3, 2.3, 1.6, max_cycle_points=40)
+    (touch,) = [e for e in r.contacts if e["change"] == "touches"]
+    free_side = [c for c in r.cycles if c["contact_fraction"]["stop"] == 0]
+    cut = [c for c in r.cycles if c["contact_fraction"]["stop"] > 0]
+    assert free_side and cut
+    lo, hi = cut[0]["value"], free_side[-1]["value"]
+    assert lo < xmax < hi and hi - lo < 0.01  # the event brackets the grazing point
+    assert touch["value"] == pytest.approx(0.5 * (lo + hi))
+    for c in free_side:
+        assert c["period_s"] == pytest.approx(free.period, rel=1e-7)
+    periods = [c["period_s"] for c in cut]
+    assert all(a > b for a, b in zip(periods, periods[1:]))  # shorter as the stop moves in
+    assert all(c["max"]["x"] < c["value"] + 0.01 for c in cut)  # the stop holds it
+    with pytest.raises(LspumpError, match="converged PeriodicOrbit"):
+        continue_orbit(
+            s, entry_family(s, 1, "level"), dataclasses.replace(o, converged=False), 2.3, 2.3, 1.6
+        )
+
+
+def test_pump_cycle_branches_end_at_the_grazing_of_the_full_stroke_stop():
+    """Scenario 2 in K_AG: the branch born at the supercritical Hopf point (11.7769) grows as
+    K_AG falls, folds at 11.570 and ends where its lowest x6 reaches the full-stroke stop
+    x6 = 0 (grazing, near 11.628): reported with the stop and the closest approach."""
+    r = continuation(lspump.load_set("thesis-scenario2"), "K_AG", 11.45, 11.9, max_cycle_points=60)
+    types = [b["type"] for b in r.bifurcations]
+    assert "hopf" in types and "fold_cycle" in types
+    (g,) = [b for b in r.bifurcations if b["type"] == "grazing"]
+    assert g["stop"] == "actuator_full_stroke" and g["clearance"] < 2e-3
+    assert 11.60 < g["value"] < 11.65
+    (f,) = [b for b in r.bifurcations if b["type"] == "fold_cycle"]
+    assert 11.54 < f["value"] < 11.59
+    last = [c for c in r.cycles if c["origin"] == "hopf"][-1]
+    assert last["min"]["x6"] < 1e-3 * last["amplitude"]["x6"] + 1e-12
+    assert any("grazes the actuator_full_stroke stop" in n for n in r.notes)
+
+
+@pytest.mark.parametrize(
+    "name,lo,hi,value,hz",
+    [
+        ("thesis", 1e-7, 1e-6, 4.071573782e-07, 139.46),
+        ("thesis-scenario2", 5e-6, 8e-6, 6.448420585e-06, 42.338),
+    ],
+)
+def test_leakage_k_sva_is_stabilising(name, lo, hi, value, hz):
+    """Ch. 8 asks whether the constant-orifice leakage K_SVA stabilises: one supercritical Hopf
+    point in K_SVA, the equilibrium stable above it (more leakage), checked against the
+    stability of independent trims on either side."""
+    r = continuation(lspump.load_set(name), "K_SVA", lo, hi, cycles=False)
+    (h,) = [b for b in r.bifurcations if b["type"] == "hopf"]
+    assert h["value"] == pytest.approx(value, rel=1e-7)
+    assert h["frequency_hz"] == pytest.approx(hz, abs=0.01)
+    assert h["criticality"] == "supercritical"
+    for f, stable in ((0.99, False), (1.01, True)):
+        assert lspump.trim(lspump.load(name, {"K_SVA": h["value"] * f})).stable is stable

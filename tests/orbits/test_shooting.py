@@ -39,8 +39,13 @@ def test_van_der_pol_published_period(mu, period):
     """Published periods of the Van der Pol cycle (mu = 1: 6.66328686, mu = 5: 11.6122307),
     from a guess 1 % off in period (the relaxation oscillation at mu = 5 needs a guess that close:
     from 5 % off Newton does not reach the tolerance, and says so)."""
-    o = shoot(van_der_pol(mu), OrbitGuess(np.array([2.0, 0.0]), period * 1.01), segments=4,
-              tol=1e-8, solver=Solver(rtol=1e-11, atol=1e-11))
+    o = shoot(
+        van_der_pol(mu),
+        OrbitGuess(np.array([2.0, 0.0]), period * 1.01),
+        segments=4,
+        tol=1e-9,
+        solver=Solver(rtol=1e-11, atol=1e-11),
+    )
     assert o.converged
     assert o.period == pytest.approx(period, rel=1e-9)
     assert o.maximum["x"] == pytest.approx(2.0, abs=0.03)  # amplitude ~2 (2.0086 at mu = 1)
@@ -56,8 +61,17 @@ def _stop_reference(sysm, t_end=200.0):
         return [y[1], mu * (1 - y[0] ** 2) * y[1] - y[0] - pen]
 
     ev = lambda t, y: y[0]  # noqa: E731  (upward crossings of x = 0: far from the stop)
-    sol = solve_ivp(f, (0, t_end), [1.0, 0.0], method="Radau", rtol=1e-11, atol=1e-12,
-                    events=ev, dense_output=True, max_step=0.05)
+    sol = solve_ivp(
+        f,
+        (0, t_end),
+        [1.0, 0.0],
+        method="Radau",
+        rtol=1e-11,
+        atol=1e-12,
+        events=ev,
+        dense_output=True,
+        max_step=0.05,
+    )
     te = sol.t_events[0][sol.y_events[0][:, 1] > 0]
     T = float(np.median(np.diff(te[-6:])))
     tt = np.linspace(te[-2], te[-1], 20001)
@@ -71,8 +85,14 @@ def test_orbit_on_a_penalty_stop_matches_a_tight_simulation():
     1e-11, the trivial multiplier against 1 (without saltation it is far off)."""
     s = stop_oscillator()
     T_ref, y_ref, x_on = _stop_reference(s)
-    o = shoot(s, OrbitGuess(x_on + [0.01, 0.0], T_ref * 1.01), segments=3, tol=1e-7,
-              solver=Solver(rtol=1e-11, atol=1e-11), n_dense=40000)
+    o = shoot(
+        s,
+        OrbitGuess(x_on + [0.01, 0.0], T_ref * 1.01),
+        segments=3,
+        tol=1e-7,
+        solver=Solver(rtol=1e-11, atol=1e-11),
+        n_dense=40000,
+    )
     assert o.converged
     assert o.period == pytest.approx(T_ref, rel=1e-7)
     assert o.maximum["x"] == pytest.approx(y_ref[0].max(), abs=1e-6)
@@ -90,8 +110,9 @@ def test_floquet_multiplier_against_a_perturbed_simulation():
     period; measured with the flow map itself (no sensitivities) at tight tolerance."""
     s = stop_oscillator(zeta=0.2)  # a less inelastic stop: a multiplier of order 0.1
     T_ref, _, x_on = _stop_reference(s)
-    o = shoot(s, OrbitGuess(x_on, T_ref), segments=2, tol=1e-8,
-              solver=Solver(rtol=1e-11, atol=1e-11))
+    o = shoot(
+        s, OrbitGuess(x_on, T_ref), segments=2, tol=1e-8, solver=Solver(rtol=1e-11, atol=1e-11)
+    )
     assert o.converged
     mu = o.nontrivial_multipliers[0]
     r = s.driver.flow(o.x0, o.period, s.constants, rtol=1e-11, atol=1e-11)
@@ -100,8 +121,12 @@ def test_floquet_multiplier_against_a_perturbed_simulation():
     d0 = 1e-4 * v / np.linalg.norm(v)
     # after one period a perturbation along the eigenvector is mu times itself (the orbit
     # returns to x0): central differences of the flow map, which knows nothing of saltation
-    xp, xm = (s.driver.flow(o.x0 + sgn * d0, o.period, s.constants, rtol=1e-13, atol=1e-13,
-                            sens=False).x_end for sgn in (1, -1))
+    xp, xm = (
+        s.driver.flow(
+            o.x0 + sgn * d0, o.period, s.constants, rtol=1e-13, atol=1e-13, sens=False
+        ).x_end
+        for sgn in (1, -1)
+    )
     ratio = (xp - xm) / 2 @ d0 / (d0 @ d0)
     assert ratio == pytest.approx(mu.real, rel=1e-3)
 
@@ -111,8 +136,9 @@ def tight_tail():
     """Long simulations at rtol 1e-9 (8 s), last 2 s, for the thesis scenarios."""
     out = {}
     for name in ("thesis-scenario2", "thesis-scenario3"):
-        r = lspump.simulate(lspump.load(name), t_end=8.0, dt_save=5e-5,
-                            solver=Solver(rtol=1e-9, atol=1e-9))
+        r = lspump.simulate(
+            lspump.load(name), t_end=8.0, dt_save=5e-5, solver=Solver(rtol=1e-9, atol=1e-9)
+        )
         out[name] = (r.t[r.t >= 6.0], r.x[r.t >= 6.0], r.state_names)
     return out
 
@@ -165,12 +191,97 @@ def test_unconverged_is_never_called_converged():
 def test_orbit_result_protocol():
     o = find_orbit(lspump.load_set("thesis-scenario2"))
     d = o.to_dict()
-    assert {"converged", "residual", "period_s", "frequency_hz", "floquet_multipliers",
-            "trivial_multiplier_error", "stable", "amplitude", "min", "max",
-            "contact_fraction"} <= set(d)
+    assert {
+        "converged",
+        "residual",
+        "period_s",
+        "frequency_hz",
+        "floquet_multipliers",
+        "trivial_multiplier_error",
+        "stable",
+        "amplitude",
+        "min",
+        "max",
+        "contact_fraction",
+    } <= set(d)
     assert set(d["amplitude"]) == {f"x{i}" for i in range(1, 9)}
     h = o.harmonics(3)["x6"]
     assert h[0]["amplitude"] > h[1]["amplitude"] > 0
     df = o.to_frame()
     assert "x6 [m]" in df and df.shape[0] == o.x.shape[0]
     assert set(o.plot()) == {"states", "phase_portraits"}
+
+
+# A design whose cycle (3.70 Hz) hits both actuator stops: with two uniform segments the second
+# segment started on a stop impact and Newton stalled at a residual of 1.5.
+_BOTH_STOPS = {
+    "area_factor_control": 0.752005,
+    "area_factor_bias": 1.357525,
+    "K_AG": 1.814282,
+    "margin": 2632832.0,
+    "K_SVA": 8.628194e-07,
+    "V_L": 0.000879744,
+}
+
+
+@pytest.mark.parametrize("segments", [1, 2, 3, 4])
+def test_segment_starts_avoid_the_stop_impacts(segments):
+    from lspump.orbits.shooting import _segment_boundaries
+
+    p = lspump.load_set("thesis", _BOTH_STOPS)
+    s = pump_system(p)
+    g = lspump.orbits.guess_from_simulation(p, solver=Solver(rtol=1e-6, atol=1e-6))
+    o = shoot(s, g, segments=segments)
+    assert o.converged and o.iterations <= 6
+    assert o.frequency_hz == pytest.approx(3.7004, abs=1e-3)
+    assert sum(o.stats["segment_fractions"]) == pytest.approx(1.0)
+    if segments > 1:  # every start at least 3 % of the period from any stop crossing
+        b = _segment_boundaries(s, o.x, segments, s.constants)
+        i6 = s.state_names.index("x6")
+        G = o.x.shape[0] - 1
+        for lvl in (0.0, p.params.y_max):
+            d = o.x[:, i6] - lvl
+            cross = np.nonzero(np.sign(d[:-1]) != np.sign(d[1:]))[0]
+            assert cross.size  # the cycle does cross both stops
+            for j in b[1:-1]:
+                gap = np.abs(cross + 0.5 - j)
+                assert np.min(np.minimum(gap, G - gap)) > 0.03 * G
+
+
+def test_slow_cycle_behind_a_fast_mode_is_found():
+    """The equilibrium's least stable mode is at 82 Hz but the cycle it grows into has a period
+    of 0.286 s: the simulation window grows until it holds several periods."""
+    p = lspump.load_set(
+        "thesis",
+        {
+            "area_factor_control": 0.600625,
+            "area_factor_bias": 1.148163,
+            "K_AG": 0.890116,
+            "margin": 2078487.0,
+            "K_SVA": 7.768821e-07,
+            "V_L": 0.000724451,
+        },
+    )
+    o = find_orbit(p)
+    assert o.frequency_hz == pytest.approx(3.4995, abs=1e-3) and o.stable
+
+
+def test_lightly_damped_stable_design_settles():
+    """area_factor_control = 0.5 on thesis: linearly stable (-1.65 +- 424.6j rad/s, close to
+    the Hopf point at 0.462); the velocities keep a ripple at the integration noise, which
+    must not be taken for a cycle (it was reported 'irregular' before the settle tests were
+    restricted to positions and pressures)."""
+    with pytest.raises(NoCycleError) as e:
+        find_orbit(lspump.load_set("thesis", {"area_factor_control": 0.5}))
+    assert e.value.kind == "settles" and "linearly stable" in str(e.value)
+
+
+def test_irregular_motion_is_not_called_a_cycle():
+    """area_factor_control = 0.3 on thesis: the hunting never repeats (crossing intervals
+    0.020-0.026 s, peaks 11.7-26.4 mm over 30 s)."""
+    with pytest.raises(NoCycleError) as e:
+        find_orbit(lspump.load_set("thesis", {"area_factor_control": 0.3}))
+    assert e.value.kind == "irregular"
+    import pickle
+
+    assert pickle.loads(pickle.dumps(e.value)).kind == "irregular"  # crosses processes

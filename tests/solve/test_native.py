@@ -1,6 +1,5 @@
 """The native CVODES driver: agreement with CasADi's interface, stability limit detection, the compiled cache."""
 
-
 import numpy as np
 from helpers import native_or_skip
 

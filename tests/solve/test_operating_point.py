@@ -8,11 +8,21 @@ from lspump.model import sets as P
 from lspump.solve import operating_point as O
 
 # App. B table (x_{1o}..x_{8o})
-APP_B = {"x1": 1.2307e7, "x2": 1.1879e6, "x3": 1.0086e7, "x4": -5.3267e-4, "x6": 1.1866e-2,
-         "x8": 33.619}
+APP_B = {
+    "x1": 1.2307e7,
+    "x2": 1.1879e6,
+    "x3": 1.0086e7,
+    "x4": -5.3267e-4,
+    "x6": 1.1866e-2,
+    "x8": 33.619,
+}
 # Poles implied by closing Eq. 30 or Eq. 31 in positive feedback (docs/reconciliations.md R5) [rad/s]
-THESIS_POLES = [complex(-2.91, 20.18), complex(-52.76, 50.21), complex(-17.19, 876.4),
-                complex(-46.28, 5042.8)]
+THESIS_POLES = [
+    complex(-2.91, 20.18),
+    complex(-52.76, 50.21),
+    complex(-17.19, 876.4),
+    complex(-46.28, 5042.8),
+]
 
 
 @pytest.mark.parametrize("name", ["thesis", "appendix-c"])

@@ -1,6 +1,5 @@
 """Simulation: settling on the trimmed point, fast path against the reference path, results API, inputs, errors."""
 
-
 import numpy as np
 import pytest
 from helpers import native_or_skip
@@ -134,9 +133,16 @@ def test_testbed_mode_follows_load_pressure():
     assert res.signal("margin_pressure")[late].mean() == pytest.approx(2.95e6, rel=0.05)
 
 
-@pytest.mark.parametrize("kw,msg", [({"t_end": -1}, "t_end"), ({"t_end": float("nan")}, "t_end"),
-                                    ({"dt_save": 0}, "dt_save"), ({"solver": "rk4"}, "solver"),
-                                    ({"x0": [1, 2]}, "x0")])
+@pytest.mark.parametrize(
+    "kw,msg",
+    [
+        ({"t_end": -1}, "t_end"),
+        ({"t_end": float("nan")}, "t_end"),
+        ({"dt_save": 0}, "dt_save"),
+        ({"solver": "rk4"}, "solver"),
+        ({"x0": [1, 2]}, "x0"),
+    ],
+)
 def test_bad_simulation_arguments(kw, msg):
     args = {"t_end": 0.1, **kw}
     with pytest.raises(LspumpError, match=msg):
@@ -175,8 +181,9 @@ def test_fast_matches_reference_with_sampled_inputs(sampled_reference, jit):
         native_or_skip()
     p, inp, x0, ref = sampled_reference
     integrator = "native" if jit else "casadi"
-    fast = simulate(p, t_end=0.4, x0=x0, inputs=inp,
-                    solver=Solver(integrator, rtol=1e-10, atol=1e-10))
+    fast = simulate(
+        p, t_end=0.4, x0=x0, inputs=inp, solver=Solver(integrator, rtol=1e-10, atol=1e-10)
+    )
     assert fast.solver["integrator"] == integrator
     np.testing.assert_array_equal(fast.u, inp.at(fast.t))
     scale = np.array([STATE_SCALE[n] for n in fast.state_names])
@@ -195,5 +202,8 @@ def test_solver_failure_is_a_clear_error(jit):
     if jit:
         native_or_skip()
     with pytest.raises(SolverError, match=r"failed between t = 0 s and .*(max_steps|steps)"):
-        simulate(P.load("thesis-scenario2"), t_end=0.5,
-                 solver=Solver("native" if jit else "casadi", max_steps=50))
+        simulate(
+            P.load("thesis-scenario2"),
+            t_end=0.5,
+            solver=Solver("native" if jit else "casadi", max_steps=50),
+        )

@@ -1,6 +1,5 @@
 """Describing functions (Eq. 29, App. A), intersections, Nyquist vs eigenvalues, filtering, python-control cross-check."""
 
-
 import math
 
 import control
@@ -64,8 +63,9 @@ def test_intersections_agree_with_python_control():
     H = -G.tf
     amps = np.geomspace(a * 1.001, a * 50, 400)
     omega = np.geomspace(1, 5000, 4000)
-    resp = control.describing_function_response(H, control.saturation_nonlinearity(a), amps,
-                                                omega, refine=True)
+    resp = control.describing_function_response(
+        H, control.saturation_nonlinearity(a), amps, omega, refine=True
+    )
     ws = [w for _, w in resp.intersections]
     assert any(abs(w - stable[0].omega) / stable[0].omega < 0.01 for w in ws), ws
     As = [A for A, w in resp.intersections if abs(w - stable[0].omega) / stable[0].omega < 0.01]
@@ -75,8 +75,9 @@ def test_intersections_agree_with_python_control():
 def test_scenario_verdicts():
     s1a = D.analyze(G := L.loop_transfer(O.trim(P.load("thesis")), "actuator"), D.saturation_for(G))
     assert s1a.intersections == []  # thesis Fig. 42: no intersection
-    s2a = D.analyze(G := L.loop_transfer(O.trim(P.load("thesis-scenario2")), "actuator"),
-                    D.saturation_for(G))
+    s2a = D.analyze(
+        G := L.loop_transfer(O.trim(P.load("thesis-scenario2")), "actuator"), D.saturation_for(G)
+    )
     assert s2a.intersections == []  # thesis: 278 rad/s; not reproduced (docs/stability.md)
     with pytest.raises(LspumpError, match="no linear range"):
         D.saturation_for(L.loop_transfer(O.trim(P.load("thesis-scenario3")), "spool"))
@@ -105,12 +106,28 @@ class _Zpk:
 
 def test_filtering_verdict_on_the_printed_eqs_30_31():
     """Ch. 6.2: Eq. 30 (PDFCV) violates the hypothesis, Eq. 31 (actuator) satisfies it."""
-    eq30 = _Zpk(-2.655e9, [-311.3, *np.roots([1, 19.87, 578.8]), *np.roots([1, -223.4, 1.112e5])],
-                [-85.52, 15.85, *np.roots([1, 35.65, 379.9]), *np.roots([1, -67.05, 7.721e5]),
-                 *np.roots([1, 200, 2.545e7])])
-    eq31 = _Zpk(3.883e5, [4471, *np.roots([1, 14.72, 500.1]), *np.roots([1, 5377, 4.968e7])],
-                [-91.71, 0.172, *np.roots([1, 19.95, 113.5]), *np.roots([1, 34.25, 7.729e5]),
-                 *np.roots([1, 92.54, 2.543e7])])
+    eq30 = _Zpk(
+        -2.655e9,
+        [-311.3, *np.roots([1, 19.87, 578.8]), *np.roots([1, -223.4, 1.112e5])],
+        [
+            -85.52,
+            15.85,
+            *np.roots([1, 35.65, 379.9]),
+            *np.roots([1, -67.05, 7.721e5]),
+            *np.roots([1, 200, 2.545e7]),
+        ],
+    )
+    eq31 = _Zpk(
+        3.883e5,
+        [4471, *np.roots([1, 14.72, 500.1]), *np.roots([1, 5377, 4.968e7])],
+        [
+            -91.71,
+            0.172,
+            *np.roots([1, 19.95, 113.5]),
+            *np.roots([1, 34.25, 7.729e5]),
+            *np.roots([1, 92.54, 2.543e7]),
+        ],
+    )
     f30 = D.filtering_metrics(eq30, None)
     f31 = D.filtering_metrics(eq31, None)
     assert f30["peak_to_dc"] == pytest.approx(0.287, rel=0.02) and not f30["holds"]
@@ -120,8 +137,9 @@ def test_filtering_verdict_on_the_printed_eqs_30_31():
 def _third_order_loop(K):
     """Positive loop G(s) = -K/(s+1)^3: G(j√3) = K/8 (real), the classic closed-form case."""
     sys = control.ss(control.tf([-K], [1, 3, 3, 1]))
-    return L.LoopTransfer("test", "y", (), np.asarray(sys.A), np.asarray(sys.B),
-                          np.asarray(sys.C), None)
+    return L.LoopTransfer(
+        "test", "y", (), np.asarray(sys.A), np.asarray(sys.B), np.asarray(sys.C), None
+    )
 
 
 def test_closed_form_intersection_saturation_stable_deadzone_unstable():

@@ -1,6 +1,5 @@
 """Loop breaking (Eq. 32): G(s) against Eqs. 30-31, positive-loop closure, the printed App. B Jacobian."""
 
-
 import math
 
 import numpy as np
@@ -52,15 +51,17 @@ def test_eq30_spool_case_pinned(op1):
     assert G.gain == pytest.approx(1.289e8, rel=1e-3)
 
 
-@pytest.mark.parametrize("name", ["thesis", "thesis-scenario2", "thesis-scenario3",
-                                  "appendix-c"])
+@pytest.mark.parametrize("name", ["thesis", "thesis-scenario2", "thesis-scenario3", "appendix-c"])
 @pytest.mark.parametrize("case", ["actuator", "spool"])
 def test_positive_loop_closure_gives_jacobian_eigenvalues(name, case):
     op = O.trim(P.load(name))
     G = L.loop_transfer(op, case)
-    np.testing.assert_allclose(np.sort_complex(G.closed_loop_poles(1.0)),
-                               np.sort_complex(np.linalg.eigvals(op.jacobian())),
-                               rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(
+        np.sort_complex(G.closed_loop_poles(1.0)),
+        np.sort_complex(np.linalg.eigvals(op.jacobian())),
+        rtol=1e-6,
+        atol=1e-6,
+    )
 
 
 def test_eq30_comes_from_the_printed_appendix_b_jacobian(op1):

@@ -1,7 +1,5 @@
 """Verification of DF predictions by simulation (Ch. 6) and linear against nonlinear (Ch. 4.2)."""
 
-
-
 import pytest
 
 from lspump.model import sets as P

@@ -1,8 +1,6 @@
 """The Ch. 6 study chain and its report."""
 
-
-
-
+import pytest
 
 
 def test_study_and_report(tmp_path):
@@ -17,3 +15,63 @@ def test_study_and_report(tmp_path):
     text = out.read_text()
     assert text.count("data:image/png;base64,") >= 8 and "http" not in text.split("<body>")[1]
     assert "no intersection" in text or "(none)" in text
+    # a table of contents whose links resolve, units in the column heads, the provenance
+    import re
+
+    from lspump import __version__
+    from lspump.provenance import read_provenance
+
+    ids = set(re.findall(r'<h[23] id="([^"]+)"', text))
+    nav = re.search(r"<nav class=toc>(.*?)</nav>", text, re.S).group(1)
+    links = re.findall(r'href="#([^"]+)"', nav)
+    assert set(links) == ids and {"operating-point", "provenance", "parameter-set"} <= ids
+    assert "<th>re [rad/s]</th>" in text and "<th>f [Hz]</th>" in text
+    rec = read_provenance(out)
+    assert rec["lspump_version"] == __version__
+    assert rec["solver"]["rtol"] == st.simulation.solver["rtol"]
+    assert rec["parameter_set"]["name"] == "thesis" and rec["synthetic_data"] is False
+
+
+def test_study_sets_the_exact_orbit_beside_each_df_case():
+    """Scenario 2: the exact orbit (47.51 Hz, the actuator on its full-stroke stop) beside the
+    spool case's DF cycle (43.85 Hz): the error is computed against the orbit, and the
+    actuator case's missing prediction is marked wrong."""
+    from lspump.study.scenarios import run_study
+
+    st = run_study("scenario2", t_end=0.5)
+    o = st.orbit
+    assert o is not None and o.converged and o.stable
+    assert abs(o.frequency_hz - 47.5103) < 1e-3
+    rows = {r["case"]: r for r in st.exact_rows()}
+    assert rows["actuator"]["existence"] == "wrong"
+    assert rows["actuator"]["frequency_error"] is None
+    spool = rows["spool"]
+    assert spool["existence"] == "right"
+    df_hz = next(i.frequency_hz for i in st.cases[1].analysis.intersections if i.stable)
+    assert spool["frequency_error"] == (df_hz - o.frequency_hz) / o.frequency_hz
+    assert -0.08 < spool["frequency_error"] < -0.07
+    assert spool["amplitude_error"] == pytest.approx(
+        next(i.amplitude for i in st.cases[1].analysis.intersections if i.stable)
+        / (o.amplitude["x4"] / 2)
+        - 1,
+        rel=1e-12,
+    )
+    assert spool["saturation_engaged"] == "actuator"  # only the actuator stop is touched
+    assert o.contact_fraction["actuator_full_stroke"] > 0.01
+    d = st.to_dict()
+    assert d["exact_orbit"]["converged"] and len(d["exact_comparison"]) == 2
+    assert "exact_existence" in st.to_frame().columns
+
+
+def test_study_says_why_there_is_no_orbit():
+    from lspump.study.scenarios import run_study
+
+    st = run_study("scenario1", t_end=0.5)
+    assert st.orbit is None and st.orbit_kind == "settles"
+    assert "linearly stable" in st.orbit_reason
+    assert [r["existence"] for r in st.exact_rows()] == ["right", "right"]
+    d = st.to_dict()["exact_orbit"]
+    assert d == {"converged": False, "kind": "settles", "reason": st.orbit_reason}
+    st2 = run_study("scenario1", t_end=0.5, orbit=False)
+    assert st2.orbit is None and st2.orbit_reason is None
+    assert all(r["existence"] is None for r in st2.exact_rows())

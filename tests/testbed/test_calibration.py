@@ -70,20 +70,37 @@ def test_bad_fit_keys():
 
 
 def test_cli_calibrate_errors_and_json(tmp_path):
-    r = CliRunner().invoke(app, ["calibrate", str(tmp_path / "none.csv"), "--params", "table2",
-                                 "--fit", "beta"])
+    r = CliRunner().invoke(
+        app, ["calibrate", str(tmp_path / "none.csv"), "--params", "table2", "--fit", "beta"]
+    )
     assert r.exit_code == 2 and "error: data file" in r.output and "not found" in r.output
     d = data.load_test_data(synthetic.synthetic_path()).slice(28.0, 32.0)
     path = data.save_test_data(d, tmp_path / "s.csv")
-    r = CliRunner().invoke(app, ["calibrate", str(path), "--params", "table2", "--fit", "ls_droop",
-                                 "--max-evals", "4", "--json", "--out", str(tmp_path / "o.toml")])
+    r = CliRunner().invoke(
+        app,
+        [
+            "calibrate",
+            str(path),
+            "--params",
+            "table2",
+            "--fit",
+            "ls_droop",
+            "--max-evals",
+            "4",
+            "--json",
+            "--out",
+            str(tmp_path / "o.toml"),
+        ],
+    )
     assert r.exit_code == 0, r.output
     js = json.loads(r.stdout)
     assert js["rmse_after_pa"] <= js["rmse_before_pa"]
     assert load_set(tmp_path / "o.toml").params.ls_droop == pytest.approx(
-        js["estimates"]["ls_droop"]["value"])
-    bad = CliRunner().invoke(app, ["calibrate", str(path), "--params", "table2", "--fit",
-                                   "droop"])  # the old validation-layer key is gone
+        js["estimates"]["ls_droop"]["value"]
+    )
+    bad = CliRunner().invoke(
+        app, ["calibrate", str(path), "--params", "table2", "--fit", "droop"]
+    )  # the old validation-layer key is gone
     assert bad.exit_code == 2 and "unknown parameter 'droop'" in bad.output
 
 
@@ -93,9 +110,26 @@ def test_written_set_keeps_the_set_overrides(tmp_path):
     d = data.load_test_data(synthetic.synthetic_path()).slice(28.0, 32.0)
     path = data.save_test_data(d, tmp_path / "s.csv")
     out = tmp_path / "o.toml"
-    r = CliRunner().invoke(app, ["calibrate", str(path), "--params", "table2", "--fit", "ls_droop",
-                                 "--set", "V_pd=8L", "--set", "K_AG=5", "--max-evals", "2",
-                                 "--json", "--out", str(out)])
+    r = CliRunner().invoke(
+        app,
+        [
+            "calibrate",
+            str(path),
+            "--params",
+            "table2",
+            "--fit",
+            "ls_droop",
+            "--set",
+            "V_pd=8L",
+            "--set",
+            "K_AG=5",
+            "--max-evals",
+            "2",
+            "--json",
+            "--out",
+            str(out),
+        ],
+    )
     assert r.exit_code == 0, r.output
     back = load_set(out).params
     assert back.V_pd == pytest.approx(0.008) and back.K_AG == 5.0
@@ -107,8 +141,15 @@ def test_intervals_stay_inside_bounds():
     computed in log space, stays positive)."""
     d = data.load_test_data(synthetic.synthetic_path()).slice(28.0, 30.0)
     start = load_set("table2", {"V_pd": 0.008, "V_c": 0.0004, "beta": 2e9, "ls_droop": 0.1})
-    res = calibrate(start, d, ["ls_droop"], bounds={"ls_droop": (0.0698, 0.2)}, thin=4,
-                    max_nfev=8, solver=Solver(rtol=1e-5, atol=1e-5))
+    res = calibrate(
+        start,
+        d,
+        ["ls_droop"],
+        bounds={"ls_droop": (0.0698, 0.2)},
+        thin=4,
+        max_nfev=8,
+        solver=Solver(rtol=1e-5, atol=1e-5),
+    )
     lo, hi = 0.0698, 0.2
     assert lo <= res.ci_low["ls_droop"] <= res.values["ls_droop"] <= res.ci_high["ls_droop"] <= hi
 
@@ -118,6 +159,12 @@ def test_weakly_identifiable_pair_is_reported():
 
     d = data.load_test_data(synthetic.synthetic_path()).slice(28.0, 30.0)
     with pytest.warns(LspumpWarning, match="beta, V_pd are poorly identifiable"):
-        res = calibrate(load_set("table2"), d, ["beta", "V_pd"], thin=8, max_nfev=2,
-                        solver=Solver(rtol=1e-5, atol=1e-5))
+        res = calibrate(
+            load_set("table2"),
+            d,
+            ["beta", "V_pd"],
+            thin=8,
+            max_nfev=2,
+            solver=Solver(rtol=1e-5, atol=1e-5),
+        )
     assert res.notes and "poorly identifiable" in res.notes[0]

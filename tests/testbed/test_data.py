@@ -1,6 +1,5 @@
 """Test-bed data files: units, sidecar, checks, CSV and Parquet round trip."""
 
-
 from __future__ import annotations
 
 import numpy as np
@@ -19,7 +18,8 @@ def _write(tmp_path, text, name="run.csv"):
 
 
 GOOD = "time [s],load_pressure [bar],discharge_pressure [MPa],flow [L/min]\n" + "".join(
-    f"{i / 1000},{20 + i},{5.0 + i / 10},{20}\n" for i in range(5))
+    f"{i / 1000},{20 + i},{5.0 + i / 10},{20}\n" for i in range(5)
+)
 
 
 def test_units_converted_and_sidecar(tmp_path):
@@ -34,16 +34,22 @@ def test_units_converted_and_sidecar(tmp_path):
     assert data.load_test_data(p, speed="500").speed == pytest.approx(500 * 2 * np.pi / 60)
 
 
-@pytest.mark.parametrize("text,needle", [
-    (GOOD.replace("load_pressure", "load_presure"), "did you mean 'load_presure [bar]'"),
-    (GOOD.replace("discharge_pressure [MPa]", "pd [MPa]"), "missing column 'discharge_pressure'"),
-    (GOOD.replace("0.002,", "0.001,"), "duplicated time"),
-    (GOOD.replace("0.003,", "0.0005,"), "not strictly increasing"),
-    (GOOD.replace(",22,", ",,"), "missing/NaN"),
-    (GOOD.replace(",23,", ",-3,"), "below -1 bar"),
-    (GOOD.replace("[bar]", "[furlong]"), "unknown unit 'furlong'"),
-    (GOOD.replace("[bar]", "[L/min]"), "is a m^3/s unit"),
-])
+@pytest.mark.parametrize(
+    "text,needle",
+    [
+        (GOOD.replace("load_pressure", "load_presure"), "did you mean 'load_presure [bar]'"),
+        (
+            GOOD.replace("discharge_pressure [MPa]", "pd [MPa]"),
+            "missing column 'discharge_pressure'",
+        ),
+        (GOOD.replace("0.002,", "0.001,"), "duplicated time"),
+        (GOOD.replace("0.003,", "0.0005,"), "not strictly increasing"),
+        (GOOD.replace(",22,", ",,"), "missing/NaN"),
+        (GOOD.replace(",23,", ",-3,"), "below -1 bar"),
+        (GOOD.replace("[bar]", "[furlong]"), "unknown unit 'furlong'"),
+        (GOOD.replace("[bar]", "[L/min]"), "is a m^3/s unit"),
+    ],
+)
 def test_bad_inputs_name_the_problem(tmp_path, text, needle):
     p = _write(tmp_path, text)
     with pytest.raises(LspumpError) as e:

@@ -1,6 +1,5 @@
 """Eq. 25 RMSE per 2001-point set, the I/D split, Table 3, validation against the synthetic run."""
 
-
 from __future__ import annotations
 
 import json
@@ -32,8 +31,11 @@ def test_sets_of_2001_points_and_phases():
     r = metrics.set_rmse(w, w_hat, set_points=3)  # sets [0:3], [2:5], [4:7]
     np.testing.assert_allclose(r, [np.sqrt(3), np.sqrt(3), 3.0])
     s = metrics.summarize(r, metrics.phases(3))  # odd: middle set counts as I
-    assert s["I"] == {"mean": pytest.approx(np.sqrt(3)), "max": pytest.approx(np.sqrt(3)),
-                      "min": pytest.approx(np.sqrt(3))}
+    assert s["I"] == {
+        "mean": pytest.approx(np.sqrt(3)),
+        "max": pytest.approx(np.sqrt(3)),
+        "min": pytest.approx(np.sqrt(3)),
+    }
     assert s["D"]["mean"] == 3.0
 
 

@@ -1,6 +1,5 @@
 """Test inputs of Ch. 4.1."""
 
-
 from __future__ import annotations
 
 import numpy as np

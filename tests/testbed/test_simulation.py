@@ -1,6 +1,5 @@
 """The test-bed simulation driven by the measured load pressure; the margin droop."""
 
-
 from __future__ import annotations
 
 import pytest

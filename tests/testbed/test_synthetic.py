@@ -1,6 +1,5 @@
 """The shipped synthetic run: flagged synthetic, reproducible."""
 
-
 from __future__ import annotations
 
 import numpy as np
@@ -22,8 +21,10 @@ def test_shipped_file_is_synthetic_and_reproducible():
     regen = synthetic.make_synthetic(duration=60)  # same defaults, same seed
     # the file stores 4 significant digits: a regeneration may flip the last stored digit of a
     # value that lies on a rounding boundary (integrator round-off), never more
-    for a, b in ((regen.discharge_pressure, d.discharge_pressure),
-                 (regen.load_pressure, d.load_pressure)):
+    for a, b in (
+        (regen.discharge_pressure, d.discharge_pressure),
+        (regen.load_pressure, d.load_pressure),
+    ):
         ulp = 10.0 ** (np.floor(np.log10(np.abs(b))) - 3)
         assert np.all(np.abs(a - b) <= ulp * 1.0001)
         assert np.mean(np.abs(a - b) > 0.5 * ulp) < 1e-3  # flipped digits are rare

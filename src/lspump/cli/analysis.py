@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, List, Optional
+from typing import Annotated, Optional
 
 import typer
 
@@ -17,6 +17,7 @@ from .common import (
     QuietOpt,
     RtolOpt,
     SetOpt,
+    cli_provenance,
     emit_json,
     load_params,
     make_solver,
@@ -24,8 +25,10 @@ from .common import (
     user_errors,
 )
 
-JacobianOpt = Annotated[str, typer.Option(
-    "--jacobian", help="exact | appendix-b (the printed partials, for comparison)")]
+JacobianOpt = Annotated[
+    str,
+    typer.Option("--jacobian", help="exact | appendix-b (the printed partials, for comparison)"),
+]
 
 
 def df_cmd(
@@ -54,7 +57,10 @@ def df_cmd(
         G = loop_transfer(op, case, routing=routing, A=A)
         res = analyze(G, saturation_for(G, form=form))
         if json_out:
-            emit_json({"parameter_set": ps.name, "jacobian": jacobian, **res.to_dict()})
+            emit_json(
+                {"parameter_set": ps.name, "jacobian": jacobian, **res.to_dict()},
+                cli_provenance(ps),
+            )
             return
         typer.echo(f"{ps.name}: operating point branch {op.branch}")
         typer.echo(res.summary())
@@ -83,56 +89,23 @@ def study_cmd(
         solver = make_solver(integrator, rtol, atol)
         overrides = parse_assignments(set_)
         with progress_bar(f"study {scenario}", enabled=not (json_out or quiet)) as cb:
-            st = run_study(scenario, overrides=overrides, t_end=t_end, jacobian=jacobian,
-                           solver=solver, progress=(lambda f, what: cb(f, description=what))
-                           if cb else None)
+            st = run_study(
+                scenario,
+                overrides=overrides,
+                t_end=t_end,
+                jacobian=jacobian,
+                solver=solver,
+                progress=(lambda f, what: cb(f, description=what)) if cb else None,
+            )
+        prov = cli_provenance(st.param_set, st.simulation.solver)
         outputs = Outputs()
         if report is not None:
-            text = render(st)
+            text = render(st, prov)
             outputs.add(report, text_writer(text))
         outputs.commit()
         if json_out:
-            emit_json(st.to_dict())
+            emit_json(st.to_dict(), prov)
             return
         typer.echo(st.summary())
         if report is not None:
             typer.echo(f"wrote {report}")
-
-
-def sweep_cmd(
-    params: ParamsOpt = "thesis",
-    set_: SetOpt = None,
-    vary: Annotated[List[str], typer.Option(
-        "--vary", help="KEY=START:STOP:N[:log], once (root locus) or twice (map)")] = ...,
-    out: Annotated[Optional[Path], typer.Option(
-        "--out", help="write the table (.csv or .parquet)")] = None,
-    plot: Annotated[Optional[Path], typer.Option(
-        "--plot", help="stability map / root locus (.png, .svg or .pdf)")] = None,
-    json_out: JsonOpt = False,
-    quiet: QuietOpt = False,
-):
-    """Stability and DF verdicts over a grid of designs (a root locus for one key)."""
-    from ..plotting.common import FIGURE_FORMATS, figure_writer
-    from ..stability.sweeps import parse_ranges, sweep
-
-    with user_errors():
-        grid = parse_ranges(vary, max_keys=2)
-        if out is not None:
-            check_output_path(out, (".csv", ".parquet"), "--out")
-        if plot is not None:
-            check_output_path(plot, FIGURE_FORMATS, "--plot")
-        ps = load_params(params, set_)
-        with progress_bar("sweep", enabled=not (json_out or quiet)) as cb:
-            res = sweep(ps, grid, progress=cb)
-        df = res.to_frame()
-        outputs = Outputs()
-        if out is not None:
-            write = df.to_csv if out.suffix.lower() == ".csv" else df.to_parquet
-            outputs.add(out, lambda tmp: write(tmp, index=False))
-        if plot is not None:
-            outputs.add(plot, figure_writer(res.plot(), plot.suffix))
-        outputs.commit()
-        if json_out:
-            emit_json(res.to_dict())
-            return
-        typer.echo(df.to_string(index=False, max_rows=60))

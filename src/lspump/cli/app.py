@@ -12,7 +12,9 @@ import typer
 from typer.core import TyperGroup
 
 from ..io import install_signal_cleanup
-from . import analysis, orbits, params, simulate, testbed
+from . import analysis, app_cmd, campaign, orbits, params, simulate, testbed
+from . import efficiency as efficiency_cli
+from . import export as export_cli
 
 
 def _usage_errors() -> tuple[type, ...]:
@@ -31,25 +33,29 @@ def _usage_errors() -> tuple[type, ...]:
 _USAGE = _usage_errors()
 
 
-
 class _Group(TyperGroup):
     """Click group whose usage errors are one line, and that survives a closed stdout pipe
     (``lspump params show thesis | head``)."""
 
-    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
-             **extra):
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         install_signal_cleanup()
         try:
-            rv = super().main(args=args, prog_name="lspump",
-                              complete_var=complete_var, standalone_mode=False, **extra)
+            rv = super().main(
+                args=args,
+                prog_name="lspump",
+                complete_var=complete_var,
+                standalone_mode=False,
+                **extra,
+            )
         except _USAGE as e:
             if type(e).__name__ == "NoArgsIsHelpError":  # bare 'lspump' or 'lspump params'
                 typer.echo(e.ctx.get_help() if e.ctx else str(e))
                 rv = 0
             else:
                 cmd = e.ctx.command_path if e.ctx else "lspump"
-                typer.echo(f"error: {' '.join(e.format_message().split())} (see '{cmd} "
-                           "--help')", err=True)
+                typer.echo(
+                    f"error: {' '.join(e.format_message().split())} (see '{cmd} --help')", err=True
+                )
                 rv = 2
         except typer.Abort:
             typer.echo("error: interrupted", err=True)
@@ -59,9 +65,14 @@ class _Group(TyperGroup):
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
-app = typer.Typer(cls=_Group, add_completion=False, no_args_is_help=True,
-                  pretty_exceptions_enable=False, rich_markup_mode=None,
-                  help="Modeling, simulation and stability analysis of load-sensing pumps.")
+app = typer.Typer(
+    cls=_Group,
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+    help="Modeling, simulation and stability analysis of load-sensing pumps.",
+)
 
 
 def _version(value: bool) -> None:
@@ -73,8 +84,14 @@ def _version(value: bool) -> None:
 
 
 @app.callback()
-def _root(version: Annotated[Optional[bool], typer.Option(
-        "--version", callback=_version, is_eager=True, help="print the version and exit")] = None):
+def _root(
+    version: Annotated[
+        Optional[bool],
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="print the version and exit"
+        ),
+    ] = None,
+):
     """Modeling, simulation and stability analysis of load-sensing pumps."""
 
 
@@ -84,11 +101,17 @@ app.command("trim")(simulate.trim_cmd)
 app.command("linearize")(simulate.linearize_cmd)
 app.command("df")(analysis.df_cmd)
 app.command("study")(analysis.study_cmd)
-app.command("sweep")(analysis.sweep_cmd)
+app.command("sweep")(campaign.sweep_cmd)  # the campaign engine (--workers)
+app.add_typer(campaign.app, name="campaign")
+app.command("sensitivity")(campaign.sensitivity_cmd)
 app.command("validate")(testbed.validate_cmd)
 app.command("calibrate")(testbed.calibrate_cmd)
+app.command("export-fmu")(export_cli.export_fmu_cmd)
+app.command("app")(app_cmd.app_cmd)
 app.command("orbit")(orbits.orbit_cmd)
 app.command("continuation")(orbits.continuation_cmd)
+app.command("scoreboard")(orbits.scoreboard_cmd)
+app.command("efficiency")(efficiency_cli.efficiency_cmd)
 
 
 def main() -> None:  # pragma: no cover - the console script

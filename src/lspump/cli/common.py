@@ -7,30 +7,64 @@ import sys
 import time
 import warnings
 from contextlib import contextmanager
-from typing import Annotated, List, Optional
+from typing import Annotated, Any, List, Optional
 
 import typer
 
 from ..errors import LspumpError, LspumpWarning
 from ..io import json_text
 
-__all__ = ["ParamsOpt", "SetOpt", "JsonOpt", "QuietOpt", "RtolOpt", "AtolOpt", "IntegratorOpt",
-           "MaxStepsOpt", "fail", "user_errors", "progress_bar", "emit_json", "load_params",
-           "make_solver"]
+__all__ = [
+    "ParamsOpt",
+    "SetOpt",
+    "JsonOpt",
+    "QuietOpt",
+    "RtolOpt",
+    "AtolOpt",
+    "IntegratorOpt",
+    "MaxStepsOpt",
+    "PlotFormatOpt",
+    "fail",
+    "user_errors",
+    "progress_bar",
+    "emit_json",
+    "load_params",
+    "make_solver",
+    "cli_provenance",
+    "json_writer",
+    "table_writer",
+    "figure_outputs",
+]
 
 ParamsOpt = Annotated[str, typer.Option("--params", help="parameter set name or .toml file")]
-SetOpt = Annotated[Optional[List[str]], typer.Option(
-    "--set", help="KEY=VALUE override (SI, or with a unit: margin=21bar)")]
+SetOpt = Annotated[
+    Optional[List[str]],
+    typer.Option("--set", help="KEY=VALUE override (SI, or with a unit: margin=21bar)"),
+]
 JsonOpt = Annotated[bool, typer.Option("--json", help="JSON on stdout")]
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="no progress output")]
-RtolOpt = Annotated[Optional[float], typer.Option(
-    "--rtol", help="integrator relative tolerance on the scaled states")]
-AtolOpt = Annotated[Optional[float], typer.Option(
-    "--atol", help="integrator absolute tolerance on the scaled states")]
-IntegratorOpt = Annotated[str, typer.Option(
-    "--integrator", help="auto | native | casadi | reference")]
-MaxStepsOpt = Annotated[Optional[int], typer.Option(
-    "--max-steps", help="integrator step budget of one integration")]
+RtolOpt = Annotated[
+    Optional[float],
+    typer.Option("--rtol", help="integrator relative tolerance on the scaled states"),
+]
+AtolOpt = Annotated[
+    Optional[float],
+    typer.Option("--atol", help="integrator absolute tolerance on the scaled states"),
+]
+IntegratorOpt = Annotated[
+    str, typer.Option("--integrator", help="auto | native | casadi | reference")
+]
+MaxStepsOpt = Annotated[
+    Optional[int], typer.Option("--max-steps", help="integrator step budget of one integration")
+]
+PlotFormatOpt = Annotated[
+    Optional[str],
+    typer.Option(
+        "--plot-format",
+        help="format of the --plot figures: png | svg | pdf, several separated by "
+        "commas, or all (default png)",
+    ),
+]
 
 
 def fail(msg: str, code: int = 2) -> None:
@@ -77,38 +111,100 @@ def _quiet_stdout() -> None:
         pass
 
 
-class _Plain:
-    """Progress as a line on stderr every ``every`` seconds (no terminal: logs, CI, pipes)."""
+#: seconds between two progress lines when stderr is not a terminal
+PLAIN_EVERY = 5.0
 
-    def __init__(self, description: str, every: float = 5.0):
-        self.description, self.every = description, every
+
+def _amount(x: float, unit: str) -> str:
+    if unit == "s":
+        return f"{x:.3g}"
+    return f"{x:.0f}" if abs(x - round(x)) < 1e-9 or abs(x) >= 10 else f"{x:.3g}"
+
+
+class _Plain:
+    """Progress as a line on stderr every ``every`` seconds (no terminal: logs, CI, pipes):
+    what is done of the total (``amount`` in ``unit``, or percent), the time elapsed and the
+    ETA; a closing line when the work took longer than one interval."""
+
+    def __init__(
+        self,
+        description: str,
+        every: float | None = None,
+        amount: float | None = None,
+        unit: str = "",
+        known_end: bool = True,
+    ):
+        self.label = self.description = description
+        self.every = PLAIN_EVERY if every is None else every
+        self.amount, self.unit, self.known_end = amount, unit, known_end
         self.t0 = self.last = time.monotonic()
+        self.fraction: float | None = None
+        self.lines = 0
+
+    def _done(self) -> str:
+        f = self.fraction
+        if f is None or not self.known_end:
+            return ""
+        if self.amount is not None:
+            u = f" {self.unit}" if self.unit else ""
+            return (
+                f"{_amount(f * self.amount, self.unit)}/{_amount(self.amount, self.unit)}"
+                f"{u} done ({100 * f:.0f}%), "
+            )
+        return f"{100 * f:.0f}/100% done, "
 
     def __call__(self, fraction=None, t=None, description=None):
         now = time.monotonic()
         if description:
             self.description = description
+        if fraction is not None:
+            self.fraction = min(max(float(fraction), 0.0), 1.0)
         if now - self.last < self.every:
             return
         self.last = now
         el = now - self.t0
-        if fraction:
-            eta = el * (1 - fraction) / max(fraction, 1e-9)
-            typer.echo(f"{self.description}: {100 * fraction:.0f}% done, {el:.0f} s elapsed, "
-                       f"ETA {eta:.0f} s", err=True)
+        f = self.fraction
+        if f and self.known_end:
+            eta = el * (1 - f) / max(f, 1e-9)
+            eta_text = f"ETA {eta:.0f} s"
         else:
-            typer.echo(f"{self.description}: {el:.0f} s elapsed", err=True)
+            eta_text = "ETA unknown" if self.known_end else "no known end"
+        typer.echo(f"{self.description}: {self._done()}{el:.0f} s elapsed, {eta_text}", err=True)
+        self.lines += 1
+
+    def close(self) -> None:
+        """The closing line (only when progress lines were written)."""
+        if self.lines:
+            el = time.monotonic() - self.t0
+            total = (
+                f" ({_amount(self.amount, self.unit)}{' ' + self.unit if self.unit else ''})"
+                if self.amount is not None and self.known_end
+                else ""
+            )
+            typer.echo(f"{self.label}: finished{total} in {el:.0f} s", err=True)
 
 
 @contextmanager
-def progress_bar(description: str, enabled: bool = True, total: float | None = 1.0):
-    """Progress on stderr: a rich bar on a terminal, a line every few seconds otherwise; yields
-    ``cb(fraction=None, t=None, description=None)`` (``total=None``: no known end)."""
+def progress_bar(
+    description: str,
+    enabled: bool = True,
+    total: float | None = 1.0,
+    *,
+    amount: float | None = None,
+    unit: str = "",
+):
+    """Progress on stderr: a rich bar on a terminal, otherwise a line every
+    :data:`PLAIN_EVERY` seconds with what is done of the total and the ETA; yields
+    ``cb(fraction=None, t=None, description=None)``, or ``None`` when not ``enabled``
+    (``--quiet``, ``--json``). ``total=None``: no known end. ``amount``, ``unit``: the total
+    work in its own unit (``5.0, "s"`` simulated; ``400, "designs"``), shown as done/total."""
     if not enabled:
         yield None
         return
     if not sys.stderr.isatty():
-        yield _Plain(description)
+        plain = _Plain(description, amount=amount, unit=unit, known_end=total is not None)
+        yield plain
+        plain.close()
         return
     from rich.console import Console
     from rich.progress import (
@@ -122,19 +218,79 @@ def progress_bar(description: str, enabled: bool = True, total: float | None = 1
     cols = [TextColumn("{task.description}"), BarColumn()]
     if total is not None:
         cols += [TextColumn("{task.percentage:>3.0f}%"), TimeRemainingColumn()]
-    with Progress(*cols, TimeElapsedColumn(), console=Console(stderr=True),
-                  transient=True) as prog:
+    with Progress(*cols, TimeElapsedColumn(), console=Console(stderr=True), transient=True) as prog:
         task = prog.add_task(description, total=total)
 
-        def cb(fraction: float | None = None, t: float | None = None,
-               description: str | None = None) -> None:
+        def cb(
+            fraction: float | None = None, t: float | None = None, description: str | None = None
+        ) -> None:
             prog.update(task, completed=fraction, description=description)
 
         yield cb
 
 
-def emit_json(obj) -> None:
+def _click_context():
+    """The running command's click context (Typer may vendor its own click), or ``None``."""
+    import importlib
+
+    for mod in ("typer._click.globals", "click.globals"):
+        try:
+            ctx = importlib.import_module(mod).get_current_context(silent=True)
+        except ImportError:
+            continue
+        if ctx is not None:
+            return ctx
+    return None
+
+
+def cli_provenance(parameters=None, solver=None, data=None) -> dict:
+    """The :func:`lspump.provenance.provenance` record of the running command: lspump version,
+    date, the command and its options, parameter set (with sources), solver, input data."""
+    from ..provenance import provenance
+
+    ctx = _click_context()
+    command = ctx.command_path if ctx is not None else None
+    options = dict(ctx.params) if ctx is not None else None
+    if command and not command.startswith("lspump"):
+        command = "lspump " + command.split(" ", 1)[-1]
+    return provenance(parameters, solver, data, command=command, options=options)
+
+
+def emit_json(obj, provenance: dict | None = None) -> None:
+    """``obj`` as JSON on stdout; with ``provenance`` (:func:`cli_provenance`) a dict document
+    gets it under the key ``"provenance"``."""
+    from ..provenance import with_provenance
+
+    if provenance is not None:
+        obj = with_provenance(obj, provenance)
     typer.echo(json_text(obj))
+
+
+def json_writer(doc, provenance: dict | None = None):
+    """A writer for :meth:`lspump.io.Outputs.add`: ``doc`` with its provenance as a JSON file
+    (``--summary``)."""
+    from ..io import text_writer
+    from ..provenance import with_provenance
+
+    prov = provenance if provenance is not None else cli_provenance()
+    return text_writer(json_text(with_provenance(doc, prov)) + "\n")
+
+
+def figure_outputs(
+    outputs, figs: dict, directory, formats, provenance: dict | None = None, prefix: str = ""
+) -> None:
+    """Add ``{name: Figure}`` to ``outputs`` as ``directory/<prefix><name>.<format>`` for every
+    format of ``formats`` (suffixes from :func:`lspump.plotting.common.parse_plot_formats`),
+    each file with the provenance in its metadata."""
+    from pathlib import Path
+
+    from ..plotting.common import figure_writer
+
+    for name, fig in figs.items():
+        for suf in formats:
+            outputs.add(
+                Path(directory) / f"{prefix}{name}{suf}", figure_writer(fig, suf, provenance)
+            )
 
 
 def load_params(name: str, sets: Optional[List[str]]):
@@ -145,14 +301,19 @@ def load_params(name: str, sets: Optional[List[str]]):
     return load_set(name, parse_assignments(sets))
 
 
-def make_solver(integrator: str = "auto", rtol: float | None = None,
-                atol: float | None = None, max_steps: int | None = None, default=None):
+def make_solver(
+    integrator: str = "auto",
+    rtol: float | None = None,
+    atol: float | None = None,
+    max_steps: int | None = None,
+    default=None,
+):
     """The :class:`~lspump.solve.solver.Solver` of the ``--integrator/--rtol/--atol/
     --max-steps`` options (unset ones keep the command's default)."""
     from ..solve.solver import Solver
 
     base = default or Solver()
-    ch = {"integrator": integrator}
+    ch: dict[str, Any] = {"integrator": integrator}
     if integrator == "reference" and default is None:
         base = Solver.reference()
     if rtol is not None:
@@ -164,7 +325,25 @@ def make_solver(integrator: str = "auto", rtol: float | None = None,
     try:
         return base.replace(**ch)
     except LspumpError as e:
-        msg = str(e).replace("solver rtol", "--rtol").replace("solver atol", "--atol") \
-            .replace("solver max_steps", "--max-steps").replace("solver integrator",
-                                                                 "--integrator")
+        msg = (
+            str(e)
+            .replace("solver rtol", "--rtol")
+            .replace("solver atol", "--atol")
+            .replace("solver max_steps", "--max-steps")
+            .replace("solver integrator", "--integrator")
+        )
         raise LspumpError(msg) from None
+
+
+def table_writer(frame, path, provenance: dict | None = None):
+    """A writer for :meth:`lspump.io.Outputs.add`: ``frame`` as CSV or Parquet by the suffix of
+    ``path`` (checked beforehand with ``check_output_path(path, (".csv", ".parquet"), ...)``).
+    A Parquet file carries the provenance (default: the command's :func:`cli_provenance`) in
+    its schema metadata; a CSV file is the plain table."""
+    from pathlib import Path
+
+    from ..provenance import parquet_writer
+
+    if Path(path).suffix.lower() == ".csv":
+        return lambda tmp: frame.to_csv(tmp, index=False)
+    return parquet_writer(frame, provenance if provenance is not None else cli_provenance())

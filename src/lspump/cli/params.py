@@ -10,8 +10,15 @@ from .common import JsonOpt, SetOpt, emit_json, load_params, user_errors
 
 app = typer.Typer(no_args_is_help=True, help="Built-in parameter sets.")
 
-_DERIVED = [("x_null", "m"), ("A_A", "m^2"), ("A_bias", "m^2"), ("A_control", "m^2"),
-            ("C_i", "N m/rad"), ("C_p", "m^3"), ("K_ff", "m")]
+_DERIVED = [
+    ("x_null", "m"),
+    ("A_A", "m^2"),
+    ("A_bias", "m^2"),
+    ("A_control", "m^2"),
+    ("C_i", "N m/rad"),
+    ("C_p", "m^3"),
+    ("K_ff", "m"),
+]
 
 
 @app.command("list")
@@ -23,8 +30,14 @@ def list_cmd(json_out: JsonOpt = False):
         rows = []
         for n in list_sets():
             ps = load_set(n)
-            rows.append({"name": n, "title": ps.meta.get("title", ""),
-                         "source": ps.meta.get("source", ""), "base": ps.meta.get("base")})
+            rows.append(
+                {
+                    "name": n,
+                    "title": ps.meta.get("title", ""),
+                    "source": ps.meta.get("source", ""),
+                    "base": ps.meta.get("base"),
+                }
+            )
         if json_out:
             emit_json(rows)
             return
@@ -33,8 +46,11 @@ def list_cmd(json_out: JsonOpt = False):
 
 
 @app.command("show")
-def show_cmd(name: Annotated[str, typer.Argument(help="set name or a .toml file")],
-             set_: SetOpt = None, json_out: JsonOpt = False):
+def show_cmd(
+    name: Annotated[str, typer.Argument(help="set name or a .toml file")],
+    set_: SetOpt = None,
+    json_out: JsonOpt = False,
+):
     """Show every value of a set (SI), with unit, thesis symbol and description."""
     with user_errors():
         ps = load_params(name, set_)
@@ -46,8 +62,9 @@ def show_cmd(name: Annotated[str, typer.Argument(help="set name or a .toml file"
         for r in recs:
             v = r["value"]
             vs = f"{v:.6g}" if isinstance(v, float) else str(v)
-            typer.echo(f"  {r['key']:20s} {vs:>14s} {r['unit']:8s} {r['symbol']:18s} "
-                       f"{r['description']}")
+            typer.echo(
+                f"  {r['key']:20s} {vs:>14s} {r['unit']:8s} {r['symbol']:18s} {r['description']}"
+            )
         typer.echo("derived:")
         for k, u in _DERIVED:
             typer.echo(f"  {k:20s} {getattr(ps.params, k):>14.6g} {u}")

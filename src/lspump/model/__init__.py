@@ -18,10 +18,28 @@ from .sets import ParameterSet, list_sets, load, load_set, parse_assignments, th
 from .statics import derive_y_p
 
 __all__ = [
-    "Parameters", "ParameterSet", "load", "load_set", "list_sets", "thesis",
-    "parse_assignments", "check_key", "parameter_info", "derive_y_p", "Inputs", "Signal",
-    "rhs", "jacobian", "initial_state", "state_names", "STATE_NAMES", "STATE_UNITS",
-    "STATE_LABELS", "STATE_SCALE", "OUTPUT_NAMES", "INPUT_NAMES",
+    "Parameters",
+    "ParameterSet",
+    "load",
+    "load_set",
+    "list_sets",
+    "thesis",
+    "parse_assignments",
+    "check_key",
+    "parameter_info",
+    "derive_y_p",
+    "Inputs",
+    "Signal",
+    "rhs",
+    "jacobian",
+    "initial_state",
+    "state_names",
+    "STATE_NAMES",
+    "STATE_UNITS",
+    "STATE_LABELS",
+    "STATE_SCALE",
+    "OUTPUT_NAMES",
+    "INPUT_NAMES",
 ]
 
 STATE_NAMES = ("x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8")

@@ -46,8 +46,10 @@ class Signal:
             lo, hi = INPUT_LIMITS[self.name]
             if v.min() < lo or v.max() > hi:
                 bad = v.min() if v.min() < lo else v.max()
-                raise LspumpError(f"input {self.name}: value {bad:g} {INPUT_UNITS[self.name]} is "
-                                  f"outside {lo:g} .. {hi:g} {INPUT_UNITS[self.name]}")
+                raise LspumpError(
+                    f"input {self.name}: value {bad:g} {INPUT_UNITS[self.name]} is "
+                    f"outside {lo:g} .. {hi:g} {INPUT_UNITS[self.name]}"
+                )
         object.__setattr__(self, "times", t)
         object.__setattr__(self, "values", v)
 
@@ -63,8 +65,9 @@ class Signal:
         try:
             arr = np.asarray(points, dtype=float)
         except (TypeError, ValueError):
-            raise LspumpTypeError(f"input {name}: a schedule is a list of (time, value) pairs, "
-                                  f"got {points!r}") from None
+            raise LspumpTypeError(
+                f"input {name}: a schedule is a list of (time, value) pairs, got {points!r}"
+            ) from None
         if arr.ndim != 2 or arr.shape[1] != 2:
             raise LspumpError(f"input {name}: a schedule is a list of (time, value) pairs")
         return cls(arr[:, 0], arr[:, 1], name)
@@ -115,8 +118,9 @@ def as_signal(v, name: str) -> Signal:
     if isinstance(v, Signal):
         return Signal(v.times, v.values, name)  # re-checked against this input's limits
     if isinstance(v, bool) or isinstance(v, (str, bytes)):
-        raise LspumpTypeError(f"input {name}: {v!r} is not a number, a (times, values) pair "
-                              "or a schedule")
+        raise LspumpTypeError(
+            f"input {name}: {v!r} is not a number, a (times, values) pair or a schedule"
+        )
     if isinstance(v, tuple) and len(v) == 2:
         return Signal(np.asarray(v[0]), np.asarray(v[1]), name)
     if np.ndim(v) == 0:

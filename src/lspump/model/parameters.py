@@ -13,6 +13,12 @@ Every field carries its thesis symbol, SI unit, description and two ranges:
 Integer quantities (the number of pistons) must be whole numbers. The parameter-set files are
 read by :mod:`lspump.model.sets`.
 
+Optional model extensions (the thesis's Ch. 8 future work; docs/future-work.md), each off by
+default so that the thesis's model is unchanged: pump leakage ``leak_discharge`` and
+``leak_control`` [m³/(s Pa)], transient flow-force damping lengths ``damping_length_supply`` and
+``damping_length_tank`` [m], the orifice laminar-turbulent transition ``Re_critical`` [-] with the
+oil's kinematic viscosity ``nu`` [m²/s], and the PDFCV overlap ``spool_overlap`` [m].
+
 Actuator areas follow docs/reconciliations.md R1: the area multiplying x1 (discharge pressure)
 in Eqs. 4, 16 and 21 is the *bias* actuator (``d_bias`` = 0.01398 m), the one multiplying x2
 (control pressure) in Eqs. 8, 16 and 21 is the *control* actuator (``d_control``). The thesis's
@@ -26,7 +32,7 @@ import difflib
 import math
 import numbers
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Mapping, cast
 
 from ..errors import LspumpError, LspumpTypeError
 from ..units import parse_quantity
@@ -53,13 +59,27 @@ class _Range:
         return f"{self.lo:g} .. {self.hi:g}{u}"
 
 
-def _p(symbol: str, unit: str, description: str, physical: tuple, typical: tuple,
-       default: float | None = None, integer: bool = False, lo_open: bool = True):
+def _p(
+    symbol: str,
+    unit: str,
+    description: str,
+    physical: tuple,
+    typical: tuple,
+    default: float | None = None,
+    integer: bool = False,
+    lo_open: bool = True,
+):
     """A field with its metadata. ``physical``/``typical``: ``(lo, hi)``; ``lo_open``: the
     lower physical bound is excluded (strictly positive quantities)."""
-    meta = {"symbol": symbol, "unit": unit, "description": description,
-            "physical": _Range(physical[0], physical[1], lo_open),
-            "typical": _Range(typical[0], typical[1]), "integer": integer, "check": "number"}
+    meta = {
+        "symbol": symbol,
+        "unit": unit,
+        "description": description,
+        "physical": _Range(physical[0], physical[1], lo_open),
+        "typical": _Range(typical[0], typical[1]),
+        "integer": integer,
+        "check": "number",
+    }
     if default is None:
         return field(metadata=meta)
     return field(default=default, metadata=meta)
@@ -78,45 +98,87 @@ class Parameters:
     d: float = _p("d", "m", "PDFCV spool diameter", (1e-4, 0.2), (2e-3, 0.03))
     k_spool: float = _p("k_spool", "N/m", "PDFCV spring rate", (1.0, 1e9), (1e3, 1e6))
     m_spool: float = _p("m_spool", "kg", "PDFCV spool mass", (1e-5, 10.0), (1e-3, 0.1))
-    K_SV: float = _p("K_SV", "N s/m", "PDFCV viscous damping gain", (0.0, 1e6), (0.0, 1e3),
-                     lo_open=False)
-    x_p: float = _p("x_p", "m", "PDFCV spring pre-load compression", (-0.5, 0.5), (-0.05, 0.05),
-                    lo_open=False)
-    K_SVA: float = _p("K_SVA", "m^2", "PDFCV circumferential leakage area (control to tank)",
-                      (0.0, 1e-2), (0.0, 1e-4), lo_open=False)
-    margin: float = _p("Δp_margin", "Pa", "desired margin pressure (sets x_null)", (1e4, 5e7),
-                       (5e5, 5e6))
+    K_SV: float = _p(
+        "K_SV", "N s/m", "PDFCV viscous damping gain", (0.0, 1e6), (0.0, 1e3), lo_open=False
+    )
+    x_p: float = _p(
+        "x_p", "m", "PDFCV spring pre-load compression", (-0.5, 0.5), (-0.05, 0.05), lo_open=False
+    )
+    K_SVA: float = _p(
+        "K_SVA",
+        "m^2",
+        "PDFCV circumferential leakage area (control to tank)",
+        (0.0, 1e-2),
+        (0.0, 1e-4),
+        lo_open=False,
+    )
+    margin: float = _p(
+        "Δp_margin", "Pa", "desired margin pressure (sets x_null)", (1e4, 5e7), (5e5, 5e6)
+    )
     # --- swash plate / actuators, Eqs. 7, 16-21
-    d_bias: float = _p("A_1 (Eqs. 4,16,21)", "m", "bias actuator piston diameter (acted on by x1)",
-                       (1e-4, 1.0), (3e-3, 0.1))
-    d_control: float = _p("A_2 (Eqs. 8,16,21)", "m",
-                          "control actuator piston diameter (acted on by x2)", (1e-4, 1.0),
-                          (3e-3, 0.1))
-    area_factor_bias: float = _p("-", "-", "scale on the bias piston area (Ch. 6 scenario 3: 0.5)",
-                                 (1e-3, 100.0), (0.1, 10.0))
-    area_factor_control: float = _p("-", "-",
-                                    "scale on the control piston area (Ch. 6 scenario 2: 0.34)",
-                                    (1e-3, 100.0), (0.1, 10.0))
+    d_bias: float = _p(
+        "A_1 (Eqs. 4,16,21)",
+        "m",
+        "bias actuator piston diameter (acted on by x1)",
+        (1e-4, 1.0),
+        (3e-3, 0.1),
+    )
+    d_control: float = _p(
+        "A_2 (Eqs. 8,16,21)",
+        "m",
+        "control actuator piston diameter (acted on by x2)",
+        (1e-4, 1.0),
+        (3e-3, 0.1),
+    )
+    area_factor_bias: float = _p(
+        "-",
+        "-",
+        "scale on the bias piston area (Ch. 6 scenario 3: 0.5)",
+        (1e-3, 100.0),
+        (0.1, 10.0),
+    )
+    area_factor_control: float = _p(
+        "-",
+        "-",
+        "scale on the control piston area (Ch. 6 scenario 2: 0.34)",
+        (1e-3, 100.0),
+        (0.1, 10.0),
+    )
     k_1: float = _p("k_1", "N/m", "bias actuator spring rate", (1.0, 1e9), (1e2, 1e6))
-    y_p: float = _p("y_p", "m", "bias spring pre-load distance (derived, docs/reconciliations.md R4)",
-                    (-1.0, 1.0), (-0.1, 0.2), lo_open=False)
+    y_p: float = _p(
+        "y_p",
+        "m",
+        "bias spring pre-load distance (derived, docs/reconciliations.md R4)",
+        (-1.0, 1.0),
+        (-0.1, 0.2),
+        lo_open=False,
+    )
     m_1: float = _p("m_1", "kg", "bias actuator piston mass", (1e-4, 100.0), (0.01, 10.0))
     m_2: float = _p("m_2", "kg", "control actuator piston mass", (1e-4, 100.0), (0.01, 10.0))
-    K_AG: float = _p("K_AG", "N s/m", "actuator viscous damping gain", (0.0, 1e7), (0.0, 1e4),
-                     lo_open=False)
-    L: float = _p("L", "m", "actuator moment arm about the swash-plate pivot", (1e-3, 5.0),
-                  (0.01, 0.5))
-    y_max: float = _p("y_max", "m", "maximum actuator displacement (stop at x6 = y_max: zero angle)",
-                      (1e-4, 1.0), (1e-3, 0.1))
-    alpha_max: float = _p("α_max", "rad", "maximum swash-plate angle (normalises Eq. 5)",
-                          (0.01, 1.2), (0.05, 0.45))
+    K_AG: float = _p(
+        "K_AG", "N s/m", "actuator viscous damping gain", (0.0, 1e7), (0.0, 1e4), lo_open=False
+    )
+    L: float = _p(
+        "L", "m", "actuator moment arm about the swash-plate pivot", (1e-3, 5.0), (0.01, 0.5)
+    )
+    y_max: float = _p(
+        "y_max",
+        "m",
+        "maximum actuator displacement (stop at x6 = y_max: zero angle)",
+        (1e-4, 1.0),
+        (1e-3, 0.1),
+    )
+    alpha_max: float = _p(
+        "α_max", "rad", "maximum swash-plate angle (normalises Eq. 5)", (0.01, 1.2), (0.05, 0.45)
+    )
     # --- pump, Eqs. 5, 17-19
     N: float = _p("N", "-", "number of pistons", (1, 40), (5, 13), integer=True, lo_open=False)
     A_p: float = _p("A_p", "m^2", "area of one piston", (1e-7, 0.05), (1e-5, 5e-3))
     r: float = _p("r", "m", "piston pitch radius", (1e-3, 1.0), (0.01, 0.2))
     M_p: float = _p("M_p", "kg", "mass of one piston-slipper assembly", (1e-4, 10.0), (5e-3, 1.0))
-    gamma: float = _p("γ", "rad", "pressure carry-over angle", (0.0, _PI / 2), (0.0, 0.6),
-                      lo_open=False)
+    gamma: float = _p(
+        "γ", "rad", "pressure carry-over angle", (0.0, _PI / 2), (0.0, 0.6), lo_open=False
+    )
     V_d: float = _p("V_d", "m^3/rad", "pump volumetric displacement", (1e-9, 1e-2), (1e-7, 2e-4))
     omega_p: float = _p("ω_p", "rad/s", "pump shaft speed", (0.1, 2000.0), (10.0, 400.0))
     # --- fluid and orifices, Eqs. 2-3, 6, 13
@@ -124,46 +186,176 @@ class Parameters:
     rho: float = _p("ρ", "kg/m^3", "fluid density", (100.0, 2e4), (700.0, 1100.0))
     C_d: float = _p("C_d", "-", "discharge coefficient", (0.0, 1.0), (0.5, 0.9))
     C_c: float = _p("C_c", "-", "contraction coefficient", (0.0, 1.0), (0.5, 1.0))
-    theta: float = _p("θ", "rad", "jet angle for flow forces", (-_PI, _PI), (0.3, 1.5),
-                      lo_open=False)
-    A_o: float = _p("A_o", "m^2", "flow control valve (FCV) orifice area", (0.0, 0.1), (0.0, 1e-3),
-                    lo_open=False)
+    theta: float = _p(
+        "θ", "rad", "jet angle for flow forces", (-_PI, _PI), (0.3, 1.5), lo_open=False
+    )
+    A_o: float = _p(
+        "A_o",
+        "m^2",
+        "flow control valve (FCV) orifice area",
+        (0.0, 0.1),
+        (0.0, 1e-3),
+        lo_open=False,
+    )
     # --- volumes, Eqs. 4, 8, 10
     V_pd: float = _p("V_pd", "m^3", "pump discharge volume", (1e-8, 10.0), (1e-5, 0.05))
     V_c: float = _p("V_c", "m^3", "control actuator volume", (1e-9, 1.0), (1e-6, 0.01))
     V_L: float = _p("V_L", "m^3", "load pressure volume", (1e-8, 10.0), (1e-5, 0.05))
     # --- motor load, Eqs. 10, 22
     V_m: float = _p("V_m", "m^3/rad", "motor volumetric displacement", (1e-9, 0.1), (1e-7, 1e-3))
-    b_m: float = _p("b_m", "N m s", "motor load viscous damping gain", (0.0, 1e6), (0.0, 1e3),
-                    lo_open=False)
+    b_m: float = _p(
+        "b_m", "N m s", "motor load viscous damping gain", (0.0, 1e6), (0.0, 1e3), lo_open=False
+    )
     J_m: float = _p("J_m", "kg m^2", "motor load moment of inertia", (1e-6, 1e5), (1e-3, 100.0))
     # --- values the thesis does not give (docs/reconciliations.md R10): documented defaults
-    P_tank: float = _p("P_Tank", "Pa", "tank pressure (gauge; the thesis uses 0)", (-1e5, 5e6),
-                       (0.0, 5e5), 0.0, lo_open=False)
-    dp_laminar: float = _p("-", "Pa", "orifice laminar-transition pressure drop (sqrt regularisation)",
-                           (1.0, 1e6), (1e2, 1e5), 1.0e4)
-    p_floor_band: float = _p("-", "Pa", "band below P_tank in which a falling pressure is stopped",
-                             (1.0, 1e6), (1e2, 1e5), 1.0e4)
-    spool_travel: float = _p("-", "m", "PDFCV travel either side of x_null before its stop",
-                             (1e-6, 0.1), (1e-4, 1e-2), 1.0e-3)
-    k_stop_spool: float = _p("-", "N/m", "PDFCV end-stop contact stiffness (penalty)",
-                             (1e3, 1e12), (1e5, 1e9), 1.0e7)
-    k_stop_actuator: float = _p("-", "N/m", "actuator end-stop contact stiffness (penalty)",
-                                (1e3, 1e12), (1e5, 1e10), 1.0e8)
-    zeta_stop: float = _p("-", "-", "end-stop contact damping ratio (1 = critical)", (0.0, 100.0),
-                          (0.0, 2.0), 1.0, lo_open=False)
+    P_tank: float = _p(
+        "P_Tank",
+        "Pa",
+        "tank pressure (gauge; the thesis uses 0)",
+        (-1e5, 5e6),
+        (0.0, 5e5),
+        0.0,
+        lo_open=False,
+    )
+    dp_laminar: float = _p(
+        "-",
+        "Pa",
+        "orifice laminar-transition pressure drop (sqrt regularisation)",
+        (1.0, 1e6),
+        (1e2, 1e5),
+        1.0e4,
+    )
+    p_floor_band: float = _p(
+        "-",
+        "Pa",
+        "band below P_tank in which a falling pressure is stopped",
+        (1.0, 1e6),
+        (1e2, 1e5),
+        1.0e4,
+    )
+    spool_travel: float = _p(
+        "-",
+        "m",
+        "PDFCV travel either side of x_null before its stop",
+        (1e-6, 0.1),
+        (1e-4, 1e-2),
+        1.0e-3,
+    )
+    k_stop_spool: float = _p(
+        "-", "N/m", "PDFCV end-stop contact stiffness (penalty)", (1e3, 1e12), (1e5, 1e9), 1.0e7
+    )
+    k_stop_actuator: float = _p(
+        "-", "N/m", "actuator end-stop contact stiffness (penalty)", (1e3, 1e12), (1e5, 1e10), 1.0e8
+    )
+    zeta_stop: float = _p(
+        "-",
+        "-",
+        "end-stop contact damping ratio (1 = critical)",
+        (0.0, 100.0),
+        (0.0, 2.0),
+        1.0,
+        lo_open=False,
+    )
     # --- optional margin droop (Ch. 4.1: 2.9 MPa falling to 2.6 MPa above ~13 MPa)
-    ls_droop: float = _p("-", "-", "LS-line sensed-pressure loss per Pa of load above the knee "
-                         "(0 = none)", (0.0, 0.999), (0.0, 0.3), 0.0, lo_open=False)
-    ls_droop_knee: float = _p("-", "Pa", "load pressure where the margin droop starts", (0.0, 1e8),
-                              (0.0, 4e7), 13e6, lo_open=False)
-    ls_droop_width: float = _p("-", "Pa", "smoothing width of the droop knee (softplus)",
-                               (1.0, 1e8), (1e3, 5e6), 5e5)
+    ls_droop: float = _p(
+        "-",
+        "-",
+        "LS-line sensed-pressure loss per Pa of load above the knee (0 = none)",
+        (0.0, 0.999),
+        (0.0, 0.3),
+        0.0,
+        lo_open=False,
+    )
+    ls_droop_knee: float = _p(
+        "-",
+        "Pa",
+        "load pressure where the margin droop starts",
+        (0.0, 1e8),
+        (0.0, 4e7),
+        13e6,
+        lo_open=False,
+    )
+    ls_droop_width: float = _p(
+        "-", "Pa", "smoothing width of the droop knee (softplus)", (1.0, 1e8), (1e3, 5e6), 5e5
+    )
+    # --- optional model extensions (Ch. 8 future work; lspump extensions, each off by default
+    # so that the thesis's model is unchanged; docs/future-work.md)
+    leak_discharge: float = _p(
+        "-",
+        "m^3/s/Pa",
+        "laminar pump leakage conductance, discharge volume to case (0 = none)",
+        (0.0, 1e-8),
+        (0.0, 1e-11),
+        0.0,
+        lo_open=False,
+    )
+    leak_control: float = _p(
+        "-",
+        "m^3/s/Pa",
+        "laminar leakage conductance, control chamber to case (0 = none)",
+        (0.0, 1e-8),
+        (0.0, 1e-11),
+        0.0,
+        lo_open=False,
+    )
+    damping_length_supply: float = _p(
+        "L_s",
+        "m",
+        "transient flow-force damping length of the "
+        "PDFCV supply edge (> 0 damps, < 0 destabilises; 0 = none)",
+        (-0.1, 0.1),
+        (-0.03, 0.03),
+        0.0,
+        lo_open=False,
+    )
+    damping_length_tank: float = _p(
+        "L_t",
+        "m",
+        "transient flow-force damping length of the "
+        "PDFCV tank edge (> 0 damps, < 0 destabilises; 0 = none)",
+        (-0.1, 0.1),
+        (-0.03, 0.03),
+        0.0,
+        lo_open=False,
+    )
+    Re_critical: float = _p(
+        "Re_cr",
+        "-",
+        "critical Reynolds number of the orifices' laminar-"
+        "turbulent transition (0 = fixed dp_laminar band instead)",
+        (0.0, 1e5),
+        (0.0, 3000.0),
+        0.0,
+        lo_open=False,
+    )
+    nu: float = _p(
+        "ν",
+        "m^2/s",
+        "kinematic viscosity of the oil (used when Re_critical > 0)",
+        (1e-8, 0.1),
+        (5e-6, 5e-4),
+        3.2e-5,
+    )
+    spool_overlap: float = _p(
+        "-",
+        "m",
+        "PDFCV overlap: each metering edge opens only beyond "
+        "this distance from x_null (dead-zone half-width; 0 = critical "
+        "centre)",
+        (0.0, 0.01),
+        (0.0, 5e-4),
+        0.0,
+        lo_open=False,
+    )
     # --- model variant
     load_model: str = field(
         default="motor",
-        metadata={"symbol": "-", "unit": "", "check": "choice",
-                  "description": "load: 'motor' (8 states, App. C) or 'testbed' (6 states, Ch. 4.1)"},
+        metadata={
+            "symbol": "-",
+            "unit": "",
+            "check": "choice",
+            "description": "load: 'motor' (8 states, App. C) or 'testbed' (6 states, Ch. 4.1)",
+        },
     )
 
     def __post_init__(self) -> None:
@@ -172,30 +364,45 @@ class Parameters:
             md = f.metadata
             if md["check"] == "choice":
                 if v not in LOAD_MODELS:
-                    raise LspumpError(f"parameter load_model: {v!r} is not valid; use 'motor' or "
-                                      "'testbed'")
+                    raise LspumpError(
+                        f"parameter load_model: {v!r} is not valid; use 'motor' or 'testbed'"
+                    )
                 continue
             if isinstance(v, bool) or not isinstance(v, numbers.Real):
-                raise LspumpError(f"parameter {f.name} ({md['description']}): {v!r} is not a "
-                                  "number")
+                raise LspumpError(
+                    f"parameter {f.name} ({md['description']}): {v!r} is not a number"
+                )
             unit = md["unit"] or "-"
             if not math.isfinite(v):
-                raise LspumpError(f"parameter {f.name} ({md['description']}) is {v}; expected a "
-                                  f"finite number in {md['physical'].text(unit)}")
-            if md["integer"] and v != int(v):
-                raise LspumpError(f"parameter {f.name} ({md['description']}) must be a whole "
-                                  f"number, got {v}")
+                raise LspumpError(
+                    f"parameter {f.name} ({md['description']}) is {v}; expected a "
+                    f"finite number in {md['physical'].text(unit)}"
+                )
+            if md["integer"] and v != int(cast(float, v)):  # a checked Real
+                raise LspumpError(
+                    f"parameter {f.name} ({md['description']}) must be a whole number, got {v}"
+                )
             if not md["physical"].contains(v):
                 rng = md["physical"]
                 if rng.lo_open and rng.lo >= 0 and v <= 0:
-                    raise LspumpError(f"parameter {f.name} ({md['description']}) must be > 0 "
-                                      f"{unit}, got {v}")
+                    raise LspumpError(
+                        f"parameter {f.name} ({md['description']}) must be > 0 {unit}, got {v}"
+                    )
                 if rng.lo == 0 and not rng.lo_open and v < 0:
-                    raise LspumpError(f"parameter {f.name} ({md['description']}) must be >= 0 "
-                                      f"{unit}, got {v}")
-                raise LspumpError(f"parameter {f.name} ({md['description']}) = {v:g} {unit} is "
-                                  f"outside the physical range {rng.text(unit)}")
+                    raise LspumpError(
+                        f"parameter {f.name} ({md['description']}) must be >= 0 {unit}, got {v}"
+                    )
+                raise LspumpError(
+                    f"parameter {f.name} ({md['description']}) = {v:g} {unit} is "
+                    f"outside the physical range {rng.text(unit)}"
+                )
             object.__setattr__(self, f.name, float(v))
+        if self.spool_overlap >= self.spool_travel:
+            raise LspumpError(
+                f"parameter spool_overlap (PDFCV overlap) = {self.spool_overlap:g} m "
+                f"must be smaller than spool_travel = {self.spool_travel:g} m: the "
+                "valve would never open before its stop"
+            )
 
     # ------------------------------------------------------------------ derived quantities
     @property
@@ -261,8 +468,10 @@ class Parameters:
         if not overrides:
             return self
         if not isinstance(overrides, Mapping):
-            raise LspumpTypeError(f"overrides must be a mapping of parameter keys to values, got "
-                                  f"{type(overrides).__name__}")
+            raise LspumpTypeError(
+                f"overrides must be a mapping of parameter keys to values, got "
+                f"{type(overrides).__name__}"
+            )
         return dataclasses.replace(self, **{k: override_value(k, v) for k, v in overrides.items()})
 
     def atypical(self) -> list[str]:
@@ -275,16 +484,25 @@ class Parameters:
             v = getattr(self, f.name)
             if not md["typical"].contains(v):
                 unit = md["unit"] or "-"
-                out.append(f"parameter {f.name} ({md['description']}) = {v:g} {unit} is outside "
-                           f"the typical range {md['typical'].text(unit)}")
+                out.append(
+                    f"parameter {f.name} ({md['description']}) = {v:g} {unit} is outside "
+                    f"the typical range {md['typical'].text(unit)}"
+                )
         return out
 
     # ------------------------------------------------------------------ introspection
     def to_records(self) -> list[dict[str, Any]]:
         """``[{"key", "value", "unit", "symbol", "description"}]``, values in SI (CLI contract)."""
-        return [{"key": f.name, "value": getattr(self, f.name), "unit": f.metadata["unit"],
-                 "symbol": f.metadata["symbol"], "description": f.metadata["description"]}
-                for f in dataclasses.fields(self)]
+        return [
+            {
+                "key": f.name,
+                "value": getattr(self, f.name),
+                "unit": f.metadata["unit"],
+                "symbol": f.metadata["symbol"],
+                "description": f.metadata["description"],
+            }
+            for f in dataclasses.fields(self)
+        ]
 
     def to_dict(self) -> dict[str, Any]:
         """``{key: SI value}`` of every field."""
@@ -327,9 +545,11 @@ def override_value(key: str, value: Any) -> Any:
 def parameter_info(key: str) -> dict[str, Any]:
     """Unit, symbol, description and ranges of a parameter key."""
     md = check_key(key).metadata
-    out = {"key": key, "unit": md["unit"], "symbol": md["symbol"],
-           "description": md["description"]}
+    out = {"key": key, "unit": md["unit"], "symbol": md["symbol"], "description": md["description"]}
     if md["check"] == "number":
-        out.update(physical=(md["physical"].lo, md["physical"].hi),
-                   typical=(md["typical"].lo, md["typical"].hi), integer=md["integer"])
+        out.update(
+            physical=(md["physical"].lo, md["physical"].hi),
+            typical=(md["typical"].lo, md["typical"].hi),
+            integer=md["integer"],
+        )
     return out

@@ -31,19 +31,26 @@ import dataclasses
 import difflib
 import numbers
 import os
-import tomllib
 import warnings
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, cast
 
+from .._toml import decode, parse, read_text
 from ..errors import LspumpError, LspumpTypeError, ParameterRangeWarning
 from ..units import parse_quantity, to_si
 from .parameters import LOAD_MODELS, Parameters, check_key, override_value
 
-__all__ = ["ParameterSet", "load_set", "load", "list_sets", "thesis", "parse_assignments",
-           "as_params"]
+__all__ = [
+    "ParameterSet",
+    "load_set",
+    "load",
+    "list_sets",
+    "thesis",
+    "parse_assignments",
+    "as_params",
+]
 
 _META_KEYS = ("name", "base", "title", "source", "notes", "load_model")
 _ENTRY_KEYS = ("value", "unit", "source", "note")
@@ -73,61 +80,55 @@ def list_sets() -> list[str]:
 
 
 def _decode(raw: bytes, where: str) -> dict:
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise LspumpError(f"{where}: not UTF-8 text (byte {e.start} is 0x{raw[e.start]:02x}); "
-                          "save the file as UTF-8") from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise LspumpError(f"{where}: not valid TOML: {e}") from None
+    return parse(decode(raw, where), where)
 
 
-def _read_toml(name_or_path: str | os.PathLike, relative_to: Path | None = None
-               ) -> tuple[dict, str, Path | None]:
+def _read_toml(
+    name_or_path: str | os.PathLike, relative_to: Path | None = None
+) -> tuple[dict, str, Path | None]:
     """``(document, where, path)`` of a built-in set name or a TOML file."""
     if not isinstance(name_or_path, (str, os.PathLike)) or str(name_or_path).strip() == "":
-        raise LspumpTypeError(f"a parameter set is a built-in name or a .toml path, got "
-                              f"{name_or_path!r}")
+        raise LspumpTypeError(
+            f"a parameter set is a built-in name or a .toml path, got {name_or_path!r}"
+        )
     text = str(name_or_path)
     p = Path(text)
     if relative_to is not None and not p.is_absolute():
         p = relative_to / p
     if p.suffix.lower() == ".toml" or os.sep in text or p.is_file():
-        if p.is_dir():
-            raise LspumpError(f"parameter file {p}: is a folder, expected a .toml file")
-        if not p.is_file():
-            raise LspumpError(f"parameter file {p}: not found")
-        try:
-            raw = p.read_bytes()
-        except OSError as e:
-            raise LspumpError(f"parameter file {p}: cannot read ({e.strerror})") from None
-        return _decode(raw, f"parameter file {p}"), f"parameter file {p}", p.resolve()
+        where = f"parameter file {p}"
+        return parse(read_text(p, "parameter file"), where), where, p.resolve()
     res = _data_dir() / f"{text}.toml"
     if not res.is_file():
         close = difflib.get_close_matches(text, list_sets(), n=3, cutoff=0.4)
         hint = f"; did you mean {', '.join(close)}?" if close else ""
-        raise LspumpError(f"unknown parameter set {text!r} (not a built-in set nor a .toml file)"
-                          f"{hint}; built-in sets: {', '.join(list_sets())}")
+        raise LspumpError(
+            f"unknown parameter set {text!r} (not a built-in set nor a .toml file)"
+            f"{hint}; built-in sets: {', '.join(list_sets())}"
+        )
     return _decode(res.read_bytes(), f"built-in set {text}"), f"lspump/model/data/{text}.toml", None
 
 
 def _check_structure(doc: dict, where: str) -> None:
     unknown = [k for k in doc if k not in _TABLES]
     if unknown:
-        raise LspumpError(f"{where}: unknown table(s) or top-level key(s) {sorted(unknown)}; "
-                          "use [meta], [parameters], [derive]")
+        raise LspumpError(
+            f"{where}: unknown table(s) or top-level key(s) {sorted(unknown)}; "
+            "use [meta], [parameters], [derive]"
+        )
     for t in _TABLES:
         if t in doc and not isinstance(doc[t], dict):
-            raise LspumpError(f"{where}: '{t}' must be a table ([{t}]), got "
-                              f"{type(doc[t]).__name__} {doc[t]!r}")
+            raise LspumpError(
+                f"{where}: '{t}' must be a table ([{t}]), got {type(doc[t]).__name__} {doc[t]!r}"
+            )
     for k, v in doc.get("meta", {}).items():
         if k not in _META_KEYS:
             close = difflib.get_close_matches(k, _META_KEYS, n=1)
             hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise LspumpError(f"{where}: [meta] has an unknown key {k!r}{hint}; known keys: "
-                              f"{', '.join(_META_KEYS)}")
+            raise LspumpError(
+                f"{where}: [meta] has an unknown key {k!r}{hint}; known keys: "
+                f"{', '.join(_META_KEYS)}"
+            )
         if not isinstance(v, str):
             raise LspumpError(f"{where}: [meta] {k} must be a text, got {type(v).__name__} {v!r}")
     lm = doc.get("meta", {}).get("load_model")
@@ -153,30 +154,38 @@ def _value_si(key: str, entry: Any, where: str) -> Any:
     if isinstance(entry, dict):
         extra = [k for k in entry if k not in _ENTRY_KEYS]
         if extra:
-            raise LspumpError(f"{what}: unknown field(s) {extra}; an entry is "
-                              "{ value = ..., unit = \"...\", source = \"...\" }")
+            raise LspumpError(
+                f"{what}: unknown field(s) {extra}; an entry is "
+                '{ value = ..., unit = "...", source = "..." }'
+            )
         if "value" not in entry:
             raise LspumpError(f"{what}: has no 'value'")
         value, unit = entry["value"], entry.get("unit", si_unit)
         if not isinstance(unit, str):
-            raise LspumpError(f"{what}: unit must be a text such as {si_unit!r}, got "
-                              f"{type(unit).__name__} {unit!r}")
+            raise LspumpError(
+                f"{what}: unit must be a text such as {si_unit!r}, got "
+                f"{type(unit).__name__} {unit!r}"
+            )
         if "source" in entry and not isinstance(entry["source"], str):
             raise LspumpError(f"{what}: source must be a text, got {entry['source']!r}")
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
-            raise LspumpError(f"{what}: value must be a number, got {type(value).__name__} "
-                              f"{value!r}")
-        return to_si(value, unit, si_unit, what=what)
+            raise LspumpError(
+                f"{what}: value must be a number, got {type(value).__name__} {value!r}"
+            )
+        return to_si(cast(float, value), unit, si_unit, what=what)  # a checked Real
     if isinstance(entry, str):
         return parse_quantity(entry, md["unit"] or None, what=what)
     if isinstance(entry, bool) or not isinstance(entry, numbers.Real):
-        raise LspumpError(f"{what}: expected a number, a text with a unit or a table "
-                          f"{{ value, unit, source }}, got {type(entry).__name__} {entry!r}")
+        raise LspumpError(
+            f"{what}: expected a number, a text with a unit or a table "
+            f"{{ value, unit, source }}, got {type(entry).__name__} {entry!r}"
+        )
     return float(entry)
 
 
-def _resolve(name_or_path, relative_to: Path | None, stack: tuple[str, ...]
-             ) -> tuple[dict[str, Any], dict[str, str], dict, str, Path | None]:
+def _resolve(
+    name_or_path, relative_to: Path | None, stack: tuple[str, ...]
+) -> tuple[dict[str, Any], dict[str, str], dict, str, Path | None]:
     """Values (SI, y_p derived), sources, meta, where and path of a set and its bases."""
     from .statics import derive_y_p
 
@@ -195,8 +204,9 @@ def _resolve(name_or_path, relative_to: Path | None, stack: tuple[str, ...]
             bvals, bsrc, _, _, _ = _resolve(base, path.parent if path else None, (*stack, ident))
         except LspumpError as e:
             msg = str(e)
-            raise LspumpError(msg if "circular" in msg else f"{where}: base {base!r}: {msg}") \
-                from None
+            raise LspumpError(
+                msg if "circular" in msg else f"{where}: base {base!r}: {msg}"
+            ) from None
         values.update(bvals)
         sources.update(bsrc)
     for key, entry in doc.get("parameters", {}).items():
@@ -209,11 +219,16 @@ def _resolve(name_or_path, relative_to: Path | None, stack: tuple[str, ...]
             raise LspumpError(f"{where}: [derive] {k}: only y_p can be derived")
     if "y_p" in derive:
         values.setdefault("y_p", 0.0)
-    missing = [f.name for f in dataclasses.fields(Parameters)
-               if f.name not in values and f.default is dataclasses.MISSING]
+    missing = [
+        f.name
+        for f in dataclasses.fields(Parameters)
+        if f.name not in values and f.default is dataclasses.MISSING
+    ]
     if missing:
-        raise LspumpError(f"{where}: missing parameter(s) {', '.join(missing)} (give them in "
-                          "[parameters] or name a complete 'base' set)")
+        raise LspumpError(
+            f"{where}: missing parameter(s) {', '.join(missing)} (give them in "
+            "[parameters] or name a complete 'base' set)"
+        )
     try:
         params = Parameters(**values)
     except LspumpError as e:
@@ -221,8 +236,9 @@ def _resolve(name_or_path, relative_to: Path | None, stack: tuple[str, ...]
     if "y_p" in derive:
         spec = derive["y_p"]
         if not isinstance(spec, dict) or "control_pressure" not in spec:
-            raise LspumpError(f"{where}: [derive] y_p must be a table "
-                              "{ control_pressure = ..., unit = \"Pa\" }")
+            raise LspumpError(
+                f'{where}: [derive] y_p must be a table {{ control_pressure = ..., unit = "Pa" }}'
+            )
         unit = spec.get("unit", "Pa")
         if not isinstance(unit, str):
             raise LspumpError(f"{where}: [derive] y_p unit must be a text, got {unit!r}")
@@ -238,8 +254,9 @@ def _resolve(name_or_path, relative_to: Path | None, stack: tuple[str, ...]
     return values, sources, meta, where, path
 
 
-def load_set(name_or_path: str | os.PathLike = "thesis",
-             overrides: Mapping[str, Any] | None = None) -> ParameterSet:
+def load_set(
+    name_or_path: str | os.PathLike = "thesis", overrides: Mapping[str, Any] | None = None
+) -> ParameterSet:
     """Load a built-in set by name, or a TOML file by path, and apply ``overrides``.
 
     Overrides are applied after y_p has been derived (a user changing the FCV area does not
@@ -247,8 +264,10 @@ def load_set(name_or_path: str | os.PathLike = "thesis",
     typical range are reported as :class:`~lspump.errors.ParameterRangeWarning`.
     """
     if overrides is not None and not isinstance(overrides, Mapping):
-        raise LspumpTypeError(f"overrides must be a mapping such as {{'margin': '21bar'}}, got "
-                              f"{type(overrides).__name__}")
+        raise LspumpTypeError(
+            f"overrides must be a mapping such as {{'margin': '21bar'}}, got "
+            f"{type(overrides).__name__}"
+        )
     values, sources, meta, where, path = _resolve(name_or_path, None, ())
     params = Parameters(**values)
     if overrides:
@@ -259,12 +278,19 @@ def load_set(name_or_path: str | os.PathLike = "thesis",
     for msg in params.atypical():
         warnings.warn(ParameterRangeWarning(msg), stacklevel=2)
     name = meta.get("name", str(name_or_path))
-    return ParameterSet(name=name, params=params, meta=meta, sources=sources,
-                        overrides=dict(overrides or {}), path=str(path) if path else where)
+    return ParameterSet(
+        name=name,
+        params=params,
+        meta=meta,
+        sources=sources,
+        overrides=dict(overrides or {}),
+        path=str(path) if path else where,
+    )
 
 
-def load(name_or_path: str | os.PathLike = "thesis",
-         overrides: Mapping[str, Any] | None = None) -> Parameters:
+def load(
+    name_or_path: str | os.PathLike = "thesis", overrides: Mapping[str, Any] | None = None
+) -> Parameters:
     """Shorthand: the :class:`Parameters` of :func:`load_set`."""
     return load_set(name_or_path, overrides).params
 
@@ -301,5 +327,6 @@ def as_params(obj: Any, what: str) -> tuple[Parameters, str]:
     if isinstance(obj, Parameters):
         return obj, ""
     hint = " (load it first: lspump.load_set(...))" if isinstance(obj, (str, os.PathLike)) else ""
-    raise LspumpTypeError(f"{what} must be lspump Parameters or a ParameterSet{hint}, got "
-                          f"{type(obj).__name__}")
+    raise LspumpTypeError(
+        f"{what} must be lspump Parameters or a ParameterSet{hint}, got {type(obj).__name__}"
+    )

@@ -40,15 +40,20 @@ def guess_upper(p: Parameters, u: np.ndarray) -> tuple[np.ndarray | None, float]
     q = A_o * p.C_d * s2r * math.sqrt(dp)
     x3, x8 = load_state(p, q, p_load)
     x1 = x3 + dp
-    a = min(q * p.alpha_max / (p.V_d * w), math.atan(p.y_max / p.L))
+    q_leak = p.leak_discharge * (x1 - p.P_tank)  # optional pump leakage (0 by default)
+    a = min((q + q_leak) * p.alpha_max / (p.V_d * w), math.atan(p.y_max / p.L))
     x6 = p.y_max - p.L * math.tan(a)
     ts = p.N * p.M_p * p.r**2 * w**2 / 2 * a - p.C_p * x1
     x2 = (x1 * p.A_bias + (p.y_p + x6) * p.k_1 + ts / p.L) / p.A_control
     if x2 < p.P_tank:
         return None, x2
     x2c = max(x2, p.P_tank + 1e3)
-    o = p.K_SVA * math.sqrt(max(x2c - p.P_tank, 1.0)) / (math.pi * p.d * math.sqrt(max(x1 - x2c, 1.0)))
-    x4 = p.x_null + max(o, 1e-8)
+    o = (
+        p.K_SVA
+        * math.sqrt(max(x2c - p.P_tank, 1.0))
+        / (math.pi * p.d * math.sqrt(max(x1 - x2c, 1.0)))
+    )
+    x4 = p.x_null + p.spool_overlap + max(o, 1e-8)  # the supply edge opens beyond the overlap
     return pack_state(p, x1, x2c, x3, x4, x6, x8), x2
 
 
@@ -146,10 +151,19 @@ def derive_y_p(p: Parameters, control_pressure: float) -> float:
 
     v0 = np.concatenate([x[idx], [yp0]])
     w = 1.0 / np.maximum(np.abs(j_rows(v0)) @ scale, 1e-300)  # rows in state-scale units
-    v, nrm, it = damped_newton(lambda v: w * f_rows(v), lambda v: w[:, None] * j_rows(v), v0,
-                                scale, tol=1e-13, max_iter=60, what="deriving y_p")
+    v, nrm, it = damped_newton(
+        lambda v: w * f_rows(v),
+        lambda v: w[:, None] * j_rows(v),
+        v0,
+        scale,
+        tol=1e-13,
+        max_iter=60,
+        what="deriving y_p",
+    )
     yp = v[5]
     if not nrm <= 1e-9 or unpack(v)[0][3] <= pm.x_null:
-        raise SolverError(f"deriving y_p from control pressure {control_pressure:.6g} Pa failed: "
-                          f"scaled residual {nrm:.3g} after {it} Newton iterations")
+        raise SolverError(
+            f"deriving y_p from control pressure {control_pressure:.6g} Pa failed: "
+            f"scaled residual {nrm:.3g} after {it} Newton iterations"
+        )
     return float(yp)

@@ -24,7 +24,11 @@ simulated cycle (:func:`.shooting.guess_from_simulation`). Floquet multipliers a
 ``fold_cycle`` (the tangent's v-component changes sign: a multiplier through +1),
 ``period_doubling`` (a real multiplier through −1) and ``torus`` (a complex pair through the unit
 circle) are reported; ``contacts`` lists where a cycle first touches or leaves a stop (a grazing
-point: the flow map is not differentiable there, the corrector steps over it).
+point: the flow map is not differentiable there, the corrector usually steps over it). Where it
+cannot, the branch ends and ``grazing`` is reported (the stop and the cycle's closest approach
+to it, relative to the state's swing): on ``thesis-scenario2`` in K_AG the branch from the Hopf
+point and the branch from the simulated cycle both end at the same grazing of the full-stroke
+stop, from either side.
 
 **Bistability.** Parameter ranges where a stable equilibrium and a stable cycle coexist.
 
@@ -38,7 +42,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -51,8 +55,15 @@ from .hopf import HopfPoint, critical_pair, lyapunov_coefficient
 from .shooting import ORBIT_SOLVER, floquet, guess_from_simulation
 from .system import Family, OdeSystem, pump_family, pump_system
 
-__all__ = ["ContinuationResult", "continuation", "continue_system", "continue_equilibria",
-           "continue_cycles", "locate_hopf"]
+__all__ = [
+    "ContinuationResult",
+    "continuation",
+    "continue_system",
+    "continue_equilibria",
+    "continue_cycles",
+    "continue_orbit",
+    "locate_hopf",
+]
 
 
 # ---------------------------------------------------------------------- result
@@ -77,24 +88,59 @@ class ContinuationResult(Result):
 
     def to_dict(self) -> dict:
         """The ``lspump continuation --json`` contract."""
-        eq = [{"value": e["value"], "branch": e["branch"], "stable": e["stable"],
-               "max_real": e["max_real"], "on_stop": e["on_stop"], "state": e["state"]}
-              for e in self.equilibria]
-        cyc = [{k: c[k] for k in ("value", "frequency_hz", "period_s", "stable", "amplitude",
-                                   "min", "max", "max_multiplier", "contact_fraction",
-                                   "residual")}
-               | {"floquet_multipliers": c["floquet_multipliers"]} for c in self.cycles]
-        return {"parameter_set": self.parameter_set, "key": self.key, "unit": self.unit,
-                "range": [self.start, self.stop], "equilibria": eq,
-                "bifurcations": self.bifurcations, "cycles": cyc,
-                "bistable_ranges": self.bistable, "contacts": self.contacts,
-                "notes": list(self.notes),
-                "stats": self.stats}
+        eq = [
+            {
+                "value": e["value"],
+                "branch": e["branch"],
+                "stable": e["stable"],
+                "max_real": e["max_real"],
+                "on_stop": e["on_stop"],
+                "state": e["state"],
+            }
+            for e in self.equilibria
+        ]
+        cyc = [
+            {
+                k: c[k]
+                for k in (
+                    "value",
+                    "frequency_hz",
+                    "period_s",
+                    "stable",
+                    "amplitude",
+                    "min",
+                    "max",
+                    "max_multiplier",
+                    "contact_fraction",
+                    "residual",
+                    "origin",
+                    "branch_index",
+                )
+                if k in c
+            }
+            | {"floquet_multipliers": c["floquet_multipliers"]}
+            for c in self.cycles
+        ]
+        return {
+            "parameter_set": self.parameter_set,
+            "key": self.key,
+            "unit": self.unit,
+            "range": [self.start, self.stop],
+            "equilibria": eq,
+            "bifurcations": self.bifurcations,
+            "cycles": cyc,
+            "bistable_ranges": self.bistable,
+            "contacts": self.contacts,
+            "notes": list(self.notes),
+            "stats": self.stats,
+        }
 
     def summary(self) -> str:
-        lines = [f"continuation of {self.parameter_set or 'the model'} in {self.key} "
-                 f"[{self.unit}] from {self.start:g} to {self.stop:g}: {len(self.equilibria)} "
-                 f"equilibria, {len(self.cycles)} cycles"]
+        lines = [
+            f"continuation of {self.parameter_set or 'the model'} in {self.key} "
+            f"[{self.unit}] from {self.start:g} to {self.stop:g}: {len(self.equilibria)} "
+            f"equilibria, {len(self.cycles)} cycles"
+        ]
         for b in self.bifurcations:
             extra = ""
             if b["type"] == "hopf":
@@ -103,13 +149,17 @@ class ContinuationResult(Result):
                 extra = f", {b['frequency_hz']:.5g} Hz"
             lines.append(f"  {b['type']} at {self.key} = {b['value']:.10g}{extra}")
         for lo, hi in self.bistable:
-            lines.append(f"  bistable (stable equilibrium and stable cycle) for {self.key} in "
-                         f"[{lo:.6g}, {hi:.6g}]")
+            lines.append(
+                f"  bistable (stable equilibrium and stable cycle) for {self.key} in "
+                f"[{lo:.6g}, {hi:.6g}]"
+            )
         if self.cycles:
             st = [c for c in self.cycles if c["stable"]]
-            lines.append(f"  cycles: {len(st)} stable, {len(self.cycles) - len(st)} unstable; "
-                         f"frequency {min(c['frequency_hz'] for c in self.cycles):.4g} .. "
-                         f"{max(c['frequency_hz'] for c in self.cycles):.4g} Hz")
+            lines.append(
+                f"  cycles: {len(st)} stable, {len(self.cycles) - len(st)} unstable; "
+                f"frequency {min(c['frequency_hz'] for c in self.cycles):.4g} .. "
+                f"{max(c['frequency_hz'] for c in self.cycles):.4g} Hz"
+            )
         lines.extend(f"  note: {n}" for n in self.notes)
         return "\n".join(lines)
 
@@ -120,14 +170,31 @@ class ContinuationResult(Result):
 
         rows = []
         for e in self.equilibria:
-            rows.append({"kind": "equilibrium", self.key: e["value"], "stable": e["stable"],
-                         "branch": e["branch"], "max_real": e["max_real"],
-                         "x6_min": e["state"].get("x6"), "x6_max": e["state"].get("x6"),
-                         "frequency_hz": None})
+            rows.append(
+                {
+                    "kind": "equilibrium",
+                    self.key: e["value"],
+                    "stable": e["stable"],
+                    "branch": e["branch"],
+                    "max_real": e["max_real"],
+                    "x6_min": e["state"].get("x6"),
+                    "x6_max": e["state"].get("x6"),
+                    "frequency_hz": None,
+                }
+            )
         for c in self.cycles:
-            rows.append({"kind": "cycle", self.key: c["value"], "stable": c["stable"],
-                         "branch": None, "max_real": None, "x6_min": c["min"].get("x6"),
-                         "x6_max": c["max"].get("x6"), "frequency_hz": c["frequency_hz"]})
+            rows.append(
+                {
+                    "kind": "cycle",
+                    self.key: c["value"],
+                    "stable": c["stable"],
+                    "branch": None,
+                    "max_real": None,
+                    "x6_min": c["min"].get("x6"),
+                    "x6_max": c["max"].get("x6"),
+                    "frequency_hz": c["frequency_hz"],
+                }
+            )
         return pd.DataFrame(rows)
 
     def plot(self, state: str = "x6", overlays: dict | None = None):
@@ -217,16 +284,30 @@ def _point(system, fam, x, v, ev):
             on_stop = "spool-low"
         elif d["x4"] > p.x4_max:
             on_stop = "spool-high"
-    return {"value": float(v), "state": d, "branch": branch, "on_stop": on_stop,
-            "stable": bool(np.all(ev.real < 0)), "max_real": float(ev.real.max()),
-            "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
-            "n_unstable": int(np.sum(ev.real > 0))}
+    return {
+        "value": float(v),
+        "state": d,
+        "branch": branch,
+        "on_stop": on_stop,
+        "stable": bool(np.all(ev.real < 0)),
+        "max_real": float(ev.real.max()),
+        "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
+        "n_unstable": int(np.sum(ev.real > 0)),
+    }
 
 
-def continue_equilibria(system: OdeSystem, fam: Family, x0: np.ndarray, start: float,
-                        stop: float, *, max_points: int = 400, h0: float = 0.01,
-                        h_max: float = 0.1, progress: Callable[[float], None] | None = None
-                        ) -> tuple[list[dict], list[tuple[np.ndarray, float]], str]:
+def continue_equilibria(
+    system: OdeSystem,
+    fam: Family,
+    x0: np.ndarray,
+    start: float,
+    stop: float,
+    *,
+    max_points: int = 400,
+    h0: float = 0.01,
+    h_max: float = 0.1,
+    progress: Callable[[float], None] | None = None,
+) -> tuple[list[dict], list[tuple[np.ndarray, float]], str]:
     """Pseudo-arclength from the equilibrium ``x0`` at ``start`` towards ``stop``. Returns the
     points (dicts), the raw (x, v) pairs and why it stopped."""
     vs = stop - start  # signed: nu runs from 0 to 1 whichever way the range goes
@@ -310,8 +391,9 @@ def continue_equilibria(system: OdeSystem, fam: Family, x0: np.ndarray, start: f
     return pts, raw, reason
 
 
-def locate_hopf(system: OdeSystem, fam: Family, a: tuple, b: tuple, *, xtol: float = 1e-10
-                ) -> HopfPoint:
+def locate_hopf(
+    system: OdeSystem, fam: Family, a: tuple, b: tuple, *, xtol: float = 1e-10
+) -> HopfPoint:
     """The Hopf point between two equilibria ``a = (x, v)`` and ``b`` of a branch (the critical
     pair's real part changes sign between them): Brent's method on that real part, each
     evaluation an equilibrium solve at fixed v started from the linear interpolation."""
@@ -342,8 +424,14 @@ def locate_hopf(system: OdeSystem, fam: Family, a: tuple, b: tuple, *, xtol: flo
     fa, fb = psi(0.0), psi(nu_b)
     if fa * fb > 0:
         raise SolverError("locate_hopf: the critical pair does not change sign between the points")
-    nu_h = brentq(psi, min(0.0, nu_b), max(0.0, nu_b), xtol=xtol * max(abs(va), 1e-300) / vs,
-                  rtol=4 * np.finfo(float).eps, maxiter=200)
+    nu_h = brentq(
+        psi,
+        min(0.0, nu_b),
+        max(0.0, nu_b),
+        xtol=xtol * max(abs(va), 1e-300) / vs,
+        rtol=4 * np.finfo(float).eps,
+        maxiter=200,
+    )
     z, lam = cache.get(nu_h) or (psi(nu_h), cache[nu_h])[1]
     v_h = prob.v(nu_h)
     c = fam.constants(v_h)
@@ -367,11 +455,15 @@ class _Cyc:
         self.n = system.n
         self.z_ref = None
         self.f_ref = None
+        self.theta = np.full(M, 1.0 / M)  # segment i lasts theta_i T
 
     def unpack(self, Y):
         n, M = self.n, self.M
-        return [Y[i * n:(i + 1) * n] for i in range(M)], Y[n * M] * self.T_ref, \
-            self.v_ref + Y[n * M + 1] * self.vs
+        return (
+            [Y[i * n : (i + 1) * n] for i in range(M)],
+            Y[n * M] * self.T_ref,
+            self.v_ref + Y[n * M + 1] * self.vs,
+        )
 
     def set_reference(self, Y):
         z, T, v = self.unpack(Y)
@@ -386,9 +478,20 @@ class _Cyc:
         z, T, v = self.unpack(Y)
         c = self.fam.constants(v)
         dc = self.fam.dc(v) if jac else None
-        outs = [self.sys.driver.flow(z[i] * S, T / M, c, rtol=self.solver.rtol,
-                                     atol=self.solver.atol, sens=jac, dc=dc, dc_scale=self.vs,
-                                     max_steps=self.solver.max_steps) for i in range(M)]
+        outs = [
+            self.sys.driver.flow(
+                z[i] * S,
+                self.theta[i] * T,
+                c,
+                rtol=self.solver.rtol,
+                atol=self.solver.atol,
+                sens=jac,
+                dc=dc,
+                dc_scale=self.vs,
+                max_steps=self.solver.max_steps,
+            )
+            for i in range(M)
+        ]
         R = np.concatenate([outs[i].x_end / S - z[(i + 1) % M] for i in range(M)])
         g = float(self.f_ref @ (z[0] - self.z_ref))
         res = np.r_[R, g]
@@ -397,11 +500,11 @@ class _Cyc:
         N = n * M
         J = np.zeros((N + 1, N + 2))
         for i in range(M):
-            J[i * n:(i + 1) * n, i * n:(i + 1) * n] = outs[i].Sz
+            J[i * n : (i + 1) * n, i * n : (i + 1) * n] = outs[i].Sz
             j = (i + 1) % M
-            J[i * n:(i + 1) * n, j * n:(j + 1) * n] -= np.eye(n)
-            J[i * n:(i + 1) * n, N] = outs[i].f_end / S * self.T_ref / M
-            J[i * n:(i + 1) * n, N + 1] = outs[i].dxdp / S * self.vs
+            J[i * n : (i + 1) * n, j * n : (j + 1) * n] -= np.eye(n)
+            J[i * n : (i + 1) * n, N] = outs[i].f_end / S * self.T_ref * self.theta[i]
+            J[i * n : (i + 1) * n, N + 1] = outs[i].dxdp / S * self.vs
         J[N, :n] = self.f_ref
         return res, J, outs
 
@@ -411,10 +514,18 @@ def _cycle_record(cyc: _Cyc, Y, outs, res, n_dense=256) -> dict:
     S = cyc.S
     mu, k = floquet([o.Sz for o in outs], cyc.sys.rhs(z[0] * S, cyc.fam.constants(v)) / S)
     c = cyc.fam.constants(v)
-    per = max(2, n_dense // cyc.M + 1)
-    dens = [cyc.sys.driver.flow(z[i] * S, T / cyc.M, c, rtol=cyc.solver.rtol,
-                                atol=cyc.solver.atol, sens=False, n_dense=per)
-            for i in range(cyc.M)]
+    dens = [
+        cyc.sys.driver.flow(
+            z[i] * S,
+            cyc.theta[i] * T,
+            c,
+            rtol=cyc.solver.rtol,
+            atol=cyc.solver.atol,
+            sens=False,
+            n_dense=max(2, int(round(n_dense * cyc.theta[i])) + 1),
+        )
+        for i in range(cyc.M)
+    ]
     X = np.vstack([d.dense[:-1] for d in dens])
     names = cyc.sys.state_names
     mn = {nm: float(X[:, i].min()) for i, nm in enumerate(names)}
@@ -424,77 +535,196 @@ def _cycle_record(cyc: _Cyc, Y, outs, res, n_dense=256) -> dict:
         key = "t_below" if side == "below" else "t_above"
         contact[name] = float(sum(d.stats["surfaces"][surf][key] for d in dens) / T)
     others = np.delete(mu, k)
-    return {"value": float(v), "period_s": float(T), "frequency_hz": float(1 / T),
-            "stable": bool(np.all(np.abs(others) < 1.0)),
-            "max_multiplier": float(np.max(np.abs(others))) if others.size else 0.0,
-            "floquet_multipliers": [[float(m.real), float(m.imag)] for m in mu],
-            "trivial_multiplier_error": float(abs(mu[k] - 1)),
-            "amplitude": {nm: mx[nm] - mn[nm] for nm in names}, "min": mn, "max": mx,
-            "contact_fraction": contact, "residual": float(np.max(np.abs(res[:-1]))),
-            "x0": dict(zip(names, map(float, z[0] * S))),
-            "_mu": mu, "_k": k, "_Y": Y.copy()}
+    return {
+        "value": float(v),
+        "period_s": float(T),
+        "frequency_hz": float(1 / T),
+        "stable": bool(np.all(np.abs(others) < 1.0)),
+        "max_multiplier": float(np.max(np.abs(others))) if others.size else 0.0,
+        "floquet_multipliers": [[float(m.real), float(m.imag)] for m in mu],
+        "trivial_multiplier_error": float(abs(mu[k] - 1)),
+        "amplitude": {nm: mx[nm] - mn[nm] for nm in names},
+        "min": mn,
+        "max": mx,
+        "contact_fraction": contact,
+        "residual": float(np.max(np.abs(res[:-1]))),
+        "x0": dict(zip(names, map(float, z[0] * S))),
+        "_mu": mu,
+        "_k": k,
+        "_Y": Y.copy(),
+    }
 
 
-def _cycle_events(prev: dict, cur: dict, t_prev, t_cur, key) -> list[dict]:
+def _cycle_events(prev: dict, cur: dict, t_prev, t_cur, key, span: float = 1.0) -> list[dict]:
     out = []
     N = len(t_cur) - 1
-    if t_prev[N] * t_cur[N] < 0:
-        out.append({"type": "fold_cycle", "value": 0.5 * (prev["value"] + cur["value"]),
-                    "frequency_hz": 0.5 * (prev["frequency_hz"] + cur["frequency_hz"])})
+    # a fold: the tangent's parameter component changes sign (not in the first tiny steps off
+    # a Hopf point, where that component is ~0 and its sign is noise: the parameter must have
+    # moved by more than 1e-5 of the range)
+    if t_prev[N] * t_cur[N] < 0 and abs(cur["value"] - prev["value"]) > 1e-5 * span:
+        out.append(
+            {
+                "type": "fold_cycle",
+                "value": 0.5 * (prev["value"] + cur["value"]),
+                "frequency_hz": 0.5 * (prev["frequency_hz"] + cur["frequency_hz"]),
+            }
+        )
 
     def count(rec, kind):
         mu = np.delete(rec["_mu"], rec["_k"])
         out_ = np.abs(mu) > 1.0
         if kind == "pd":
             return int(np.sum(out_ & (np.abs(mu.imag) < 1e-9) & (mu.real < 0)))
-        return int(np.sum(out_ & (np.abs(mu.imag) >= 1e-9)))
+        # a torus pair: complex, outside, and not the near-1 pair next to a Hopf point (the
+        # trivial multiplier and the amplitude direction, split by rounding)
+        return int(np.sum(out_ & (np.abs(mu.imag) >= 1e-9) & (np.abs(mu - 1.0) > 1e-3)))
 
     for kind, name in (("pd", "period_doubling"), ("torus", "torus")):
         if count(prev, kind) != count(cur, kind):
-            out.append({"type": name, "value": 0.5 * (prev["value"] + cur["value"]),
-                        "frequency_hz": 0.5 * (prev["frequency_hz"] + cur["frequency_hz"])})
+            out.append(
+                {
+                    "type": name,
+                    "value": 0.5 * (prev["value"] + cur["value"]),
+                    "frequency_hz": 0.5 * (prev["frequency_hz"] + cur["frequency_hz"]),
+                }
+            )
     for name in cur["contact_fraction"]:
         a, b = prev["contact_fraction"][name], cur["contact_fraction"][name]
         if (a > 0) != (b > 0) and name != "vented_branch":
-            out.append({"type": "contact", "value": 0.5 * (prev["value"] + cur["value"]),
-                        "frequency_hz": cur["frequency_hz"],
-                        "stop": name, "change": "touches" if b > 0 else "leaves"})
+            out.append(
+                {
+                    "type": "contact",
+                    "value": 0.5 * (prev["value"] + cur["value"]),
+                    "frequency_hz": cur["frequency_hz"],
+                    "stop": name,
+                    "change": "touches" if b > 0 else "leaves",
+                }
+            )
     return out
 
 
-def continue_cycles(system: OdeSystem, fam: Family, Y0: np.ndarray, t0: np.ndarray,
-                    cyc: _Cyc, start: float, stop: float, *, max_points: int = 60,
-                    h0: float = 0.05, h_max: float = 50.0, tol: float = 1e-5,
-                    progress: Callable[[float], None] | None = None
-                    ) -> tuple[list[dict], list[dict], str]:
+def _grazing(system: OdeSystem, fam: Family, rec: dict, tol: float = 2e-3) -> dict | None:
+    """A grazing event when the cycle ``rec`` touches a stop tangentially: its closest approach
+    to the stop surface is within ``tol`` of the state's swing (on either side) while it spends
+    less than ``tol`` of the period beyond it (a cycle that rests on the stop is not grazing). Past a
+    grazing point the flow map has a square-root singularity (impact mechanics), so smooth
+    continuation cannot cross it."""
+    c = fam.constants(rec["value"])
+    surfaces = {s_.name: s_ for s_ in system.surfaces}
+    best = None
+    for name, (surf, side) in system.contacts.items():
+        if name == "vented_branch" or surf not in surfaces:
+            continue
+        srf = surfaces[surf]
+        lvl = srf.level if srf.level_constant is None else float(c[srf.level_constant])
+        st = system.state_names[srf.state]
+        swing = max(rec["amplitude"][st], 1e-300)
+        gap = (rec["min"][st] - lvl) if side == "below" else (lvl - rec["max"][st])
+        rel = abs(gap) / swing
+        touching = rec["contact_fraction"].get(name, 0.0) < tol  # not resting on it
+        if rel < tol and touching and (best is None or rel < best["clearance"]):
+            best = {
+                "type": "grazing",
+                "value": rec["value"],
+                "frequency_hz": rec["frequency_hz"],
+                "stop": name,
+                "clearance": rel,
+            }
+    return best
+
+
+def continue_cycles(
+    system: OdeSystem,
+    fam: Family,
+    Y0: np.ndarray,
+    t0: np.ndarray,
+    cyc: _Cyc,
+    start: float,
+    stop: float,
+    *,
+    max_points: int = 60,
+    h0: float = 0.05,
+    h_max: float = 50.0,
+    tol: float = 1e-5,
+    progress: Callable[[float], None] | None = None,
+    fix_start_value: bool = False,
+) -> tuple[list[dict], list[dict], str]:
     """Pseudo-arclength continuation of cycles from the point ``Y0`` along ``t0`` (see
     :class:`_Cyc`). Returns the cycles, the events and why it stopped."""
     lo, hi = min(start, stop), max(start, stop)
     Y, t = Y0.copy(), t0 / np.linalg.norm(t0)
-    recs, events = [], []
+    recs: list[dict] = []
+    events: list[dict] = []
     h = h0
     reason = f"stopped after {max_points} points"
     prev_t = None
     first = True
+    outside = False
+    amp_max = 0.0
+    J_prev = None
     while len(recs) < max_points:
         ok = False
         for _ in range(10):
             Yp = Y.copy() if first else Y + h * t
-            cyc.set_reference(Yp)
+            try:
+                cyc.set_reference(Yp)
+            except LspumpError:  # the predictor left the parameter's physical range
+                outside = True
+                h *= 0.5
+                continue
             Yn = Yp.copy()
             conv = False
-            for it in range(10):
+            # chord corrector: start from the previous point's Jacobian (its phase row
+            # replaced), residuals from plain flows; a fresh Jacobian when an iteration does not
+            # cut the residual by 4, and always at the converged point (tangent, multipliers)
+            J: np.ndarray | None = None
+            if J_prev is not None:
+                J = J_prev.copy()
+                J[-1, :] = 0.0
+                J[-1, : cyc.n] = cyc.f_ref
+            fresh, prev_err = False, math.inf
+            # the constraint: the arclength hyperplane, or for the first point from a given
+            # orbit the parameter itself (off a Hopf point the arclength fixes the amplitude)
+            tc = t
+            if first and fix_start_value:
+                tc = np.zeros_like(t)
+                tc[-1] = 1.0
+            for it in range(12):
                 iters = it
                 try:
-                    res, J, outs = cyc.evaluate(Yn)
+                    res, Jn, outs = cyc.evaluate(Yn, jac=J is None)
                 except SolverError:
                     break
-                g = t @ (Yn - Yp)
+                except LspumpError:  # the corrector left the parameter's physical range
+                    outside = True
+                    break
+                if Jn is not None:
+                    J, fresh = Jn, True
+                if J is None:  # evaluate(jac=True) returns one: not reached
+                    break
+                g = tc @ (Yn - Yp)
                 err = float(np.max(np.abs(res[:-1])))
                 if err <= tol and abs(res[-1]) < 1e-8:
-                    conv = True
-                    break
-                M = np.vstack([J, t[None, :]])
+                    if fresh:
+                        conv = True
+                        # one Newton step with the fresh Jacobian polishes the point (near a
+                        # Hopf point the cycle attracts weakly and a residual of tol is a
+                        # much larger error in the state); kept when it lowers the residual
+                        try:
+                            d = np.linalg.solve(np.vstack([J, tc[None, :]]), -np.r_[res, g])
+                            res2, _, _ = cyc.evaluate(Yn + d, jac=False)
+                            if np.max(np.abs(res2[:-1])) < err and abs(res2[-1]) < 1e-8:
+                                Yn, res = Yn + d, res2
+                        except (np.linalg.LinAlgError, SolverError, LspumpError):
+                            pass
+                        break
+                    J = None  # converged on the chord: evaluate with derivatives here
+                    continue
+                if not fresh and err > 0.25 * prev_err:
+                    J = None  # the chord stalls: a fresh Jacobian at this point
+                    continue
+                prev_err, fresh = err, False
+                M = np.vstack([J, tc[None, :]])
                 try:
                     d = np.linalg.solve(M, -np.r_[res, g])
                 except np.linalg.LinAlgError:
@@ -505,42 +735,70 @@ def continue_cycles(system: OdeSystem, fam: Family, Y0: np.ndarray, t0: np.ndarr
                 Yn = Yn + lam * d
                 if Yn[-2] <= 0:
                     break
-            if conv:
-                ok = True
-                break
-            if first:
+            if conv and J is not None:
+                _, _, vt = np.linalg.svd(J)
+                t_new = vt[-1] / np.linalg.norm(vt[-1])
+                # orient the new tangent by the secant (which points forward by construction:
+                # t . (Yn - Y) = h), not by the old tangent: at a sharp turn the latter flips it
+                sec = Yn - Y
+                if (t_new @ sec if not first and np.linalg.norm(sec) > 0 else t_new @ t) < 0:
+                    t_new = -t_new
+                # a step across a sharp turn can land behind on the same branch (and then
+                # retrace it): accept only when the tangent turned by less than 60 degrees
+                if first or t_new @ t > 0.5 or h < 1e-4:
+                    ok = True
+                    break
+            elif first:
                 return recs, events, "the first cycle point did not converge"
             h *= 0.5
             if h < 1e-6:
                 break
+        if (
+            not ok
+            and outside
+            and recs
+            and min(abs(recs[-1]["value"] - lo), abs(recs[-1]["value"] - hi)) < 0.02 * (hi - lo)
+        ):
+            reason = "reached the end of the parameter's physical range"
+            break
         if not ok:
             reason = "the cycle corrector failed to converge (step below 1e-6)"
+            graze = _grazing(system, fam, recs[-1]) if recs else None
+            if graze is not None:
+                events.append(graze)
+                reason = (
+                    f"the cycle grazes the {graze['stop']} stop (closest approach "
+                    f"{graze['clearance']:.2g} of the state's swing): the flow map is not "
+                    "smooth there, the branch ends"
+                )
             break
         rec = _cycle_record(cyc, Yn, outs, res)
         v = rec["value"]
-        _, _, vt = np.linalg.svd(J)
-        t_new = vt[-1] / np.linalg.norm(vt[-1])
-        if t_new @ t < 0:
-            t_new = -t_new
         if recs:
-            events += _cycle_events(recs[-1], rec, prev_t, t_new, fam.key)
-        if not lo - 1e-12 * max(1.0, abs(lo)) <= v <= hi + 1e-12 * max(1.0, abs(hi)):
+            events += _cycle_events(recs[-1], rec, prev_t, t_new, fam.key, hi - lo)
+        if not lo - 1e-9 * (hi - lo) <= v <= hi + 1e-9 * (hi - lo):
             reason = "reached the end of the range"
             break
         recs.append(rec)
         prev_t = t_new
         Y, t = Yn, t_new
+        J_prev = J
+        if len(recs) > 1 and min(v - lo, hi - v) < 1e-6 * (hi - lo):
+            reason = "reached the end of the range"
+            break
         first = False
         if progress is not None:
             progress(len(recs) / max_points)
         amp = max(np.max(np.abs(cyc.unpack(Y)[0][i] - cyc.unpack(Y)[0][0])) for i in range(cyc.M))
-        if len(recs) > 3 and amp < 1e-4:
+        amp_max = max(amp_max, amp)
+        if len(recs) > 3 and (amp < 1e-4 or amp < 0.01 * amp_max):
+            # back at a Hopf point: past it the same cycles come again, half a period shifted
             reason = "the cycle shrank back onto an equilibrium (a Hopf point)"
             break
         if cyc.unpack(Y)[1] > 20 * cyc.T_ref:
             reason = "the period grew beyond 20 times its start (towards a homoclinic orbit?)"
             break
-        h = min(h * (1.6 if iters <= 3 else 1.0), h_max)
+        h = min(h * (1.6 if iters <= 5 else 1.0), h_max)
         h = min(h, 0.05 / max(abs(t[-1]), 1e-12))  # at most 5 % of the range per step
     return recs, events, reason
 
@@ -562,10 +820,19 @@ def _switch_at_hopf(system, fam, hopf: HopfPoint, start, stop, M, solver, eps=0.
     return cyc, Y_H + eps * t0, t0
 
 
-def continuation(params: Parameters | ParameterSet, key: str, start: float, stop: float, *,
-                 cycles: bool = True, solver: Solver | None = None, segments: int = 4,
-                 max_points: int = 400, max_cycle_points: int = 60,
-                 progress: Callable[[float, str], None] | None = None) -> ContinuationResult:
+def continuation(
+    params: Parameters | ParameterSet,
+    key: str,
+    start: float,
+    stop: float,
+    *,
+    cycles: bool = True,
+    solver: Solver | None = None,
+    segments: int = 4,
+    max_points: int = 400,
+    max_cycle_points: int = 60,
+    progress: Callable[[float, str], None] | None = None,
+) -> ContinuationResult:
     """Continue the equilibria of ``params`` in ``key`` from ``start`` to ``stop`` [SI], locate
     the bifurcations and (``cycles``) follow the periodic orbits (module docstring).
 
@@ -582,38 +849,68 @@ def continuation(params: Parameters | ParameterSet, key: str, start: float, stop
     x0, v0 = None, None
     for v in [start + (stop - start) * k / 20 for k in range(21)]:
         try:
-            x0, v0 = trim(fam.params(v)).state, v
+            x0, v0 = trim(fam.parameters(v)).state, v
             break
         except (NoEquilibriumError, SolverError):
             continue
-    if x0 is None:
-        raise NoEquilibriumError(f"continuation: no equilibrium anywhere in {key} = {start:g} .. "
-                                 f"{stop:g}")
+    if x0 is None or v0 is None:
+        raise NoEquilibriumError(
+            f"continuation: no equilibrium anywhere in {key} = {start:g} .. {stop:g}"
+        )
     if v0 != start:
         notes.append(f"no equilibrium at {key} = {start:g}; the branch starts at {v0:g}")
-    res = continue_system(system, fam, x0, v0, start, stop, cycles=cycles, solver=solver,
-                          segments=segments, max_points=max_points,
-                          max_cycle_points=max_cycle_points, progress=progress,
-                          simulate_start=True)
+    res = continue_system(
+        system,
+        fam,
+        x0,
+        v0,
+        start,
+        stop,
+        cycles=cycles,
+        solver=solver,
+        segments=segments,
+        max_points=max_points,
+        max_cycle_points=max_cycle_points,
+        progress=progress,
+        simulate_start=True,
+    )
     res.parameter_set = name
     res.notes[:0] = notes
     return res
 
 
 def _check_span(start, stop, segments):
-    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-               for v in (start, stop)) or start == stop:
-        raise LspumpError(f"continuation: START and STOP must be two different finite numbers, "
-                          f"got {start!r}, {stop!r}")
+    if (
+        not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in (start, stop)
+        )
+        or start == stop
+    ):
+        raise LspumpError(
+            f"continuation: START and STOP must be two different finite numbers, "
+            f"got {start!r}, {stop!r}"
+        )
     if not (isinstance(segments, int) and 2 <= segments <= 16):
         raise LspumpError(f"continuation: segments must be in 2..16, got {segments!r}")
 
 
-def continue_system(system: OdeSystem, fam: Family, x0: np.ndarray, v0: float, start: float,
-                    stop: float, *, cycles: bool = True, solver: Solver | None = None,
-                    segments: int = 4, max_points: int = 400, max_cycle_points: int = 60,
-                    progress: Callable[[float, str], None] | None = None,
-                    simulate_start: bool = False) -> ContinuationResult:
+def continue_system(
+    system: OdeSystem,
+    fam: Family,
+    x0: np.ndarray,
+    v0: float,
+    start: float,
+    stop: float,
+    *,
+    cycles: bool = True,
+    solver: Solver | None = None,
+    segments: int = 4,
+    max_points: int = 400,
+    max_cycle_points: int = 60,
+    progress: Callable[[float, str], None] | None = None,
+    simulate_start: bool = False,
+) -> ContinuationResult:
     """:func:`continuation` for any :class:`OdeSystem` and :class:`Family`, from the
     equilibrium ``x0`` at ``v0`` (``simulate_start``: also a cycle branch from the simulated
     cycle at ``v0`` when the equilibrium there is unstable; pump only)."""
@@ -627,8 +924,15 @@ def continue_system(system: OdeSystem, fam: Family, x0: np.ndarray, v0: float, s
 
     step(0.0, "equilibria")
     notes: list[str] = []
-    pts, raw, why = continue_equilibria(system, fam, x0, v0, stop, max_points=max_points,
-                                        progress=lambda f: step(0.4 * f, "equilibria"))
+    pts, raw, why = continue_equilibria(
+        system,
+        fam,
+        x0,
+        v0,
+        stop,
+        max_points=max_points,
+        progress=lambda f: step(0.4 * f, "equilibria"),
+    )
     if why != "reached the end of the range":
         notes.append(f"equilibrium branch: {why}")
     bifs: list[dict] = []
@@ -643,53 +947,126 @@ def continue_system(system: OdeSystem, fam: Family, x0: np.ndarray, v0: float, s
             try:
                 h = locate_hopf(system, fam, raw[i - 1], raw[i])
                 hopfs.append(h)
-                bifs.append({"type": "hopf", "value": h.value, "frequency_hz": h.frequency_hz,
-                             "criticality": h.criticality, "l1": h.l1,
-                             "state": dict(zip(system.state_names, map(float, h.state))),
-                             "relative_residual": h.residual})
+                bifs.append(
+                    {
+                        "type": "hopf",
+                        "value": h.value,
+                        "frequency_hz": h.frequency_hz,
+                        "criticality": h.criticality,
+                        "l1": h.l1,
+                        "state": dict(zip(system.state_names, map(float, h.state))),
+                        "relative_residual": h.residual,
+                    }
+                )
             except SolverError as e:
-                notes.append(f"a Hopf crossing between {fam.key} = {a['value']:g} and "
-                             f"{b['value']:g} could not be located: {e}")
+                notes.append(
+                    f"a Hopf crossing between {fam.key} = {a['value']:g} and "
+                    f"{b['value']:g} could not be located: {e}"
+                )
         ra = int(np.sum((eva.real > 0) & (np.abs(eva.imag) <= 1e-9)))
         rb = int(np.sum((evb.real > 0) & (np.abs(evb.imag) <= 1e-9)))
         if ra != rb and a["branch"] == b["branch"]:
-            bifs.append({"type": "fold", "value": 0.5 * (a["value"] + b["value"]),
-                         "frequency_hz": None,
-                         "state": {k: 0.5 * (a["state"][k] + b["state"][k]) for k in a["state"]}})
+            bifs.append(
+                {
+                    "type": "fold",
+                    "value": 0.5 * (a["value"] + b["value"]),
+                    "frequency_hz": None,
+                    "state": {k: 0.5 * (a["state"][k] + b["state"][k]) for k in a["state"]},
+                }
+            )
         if a["branch"] != b["branch"] and a["branch"] is not None:
-            bifs.append({"type": "branch_change", "value": _locate_branch_change(
-                system, fam, raw[i - 1], raw[i]), "frequency_hz": None,
-                "from": a["branch"], "to": b["branch"],
-                "state": {k: 0.5 * (a["state"][k] + b["state"][k]) for k in a["state"]}})
+            bifs.append(
+                {
+                    "type": "branch_change",
+                    "value": _locate_branch_change(system, fam, raw[i - 1], raw[i]),
+                    "frequency_hz": None,
+                    "from": a["branch"],
+                    "to": b["branch"],
+                    "state": {k: 0.5 * (a["state"][k] + b["state"][k]) for k in a["state"]},
+                }
+            )
     cyc_all: list[dict] = []
     contacts: list[dict] = []
     if cycles:
-        branches = [("hopf", h) for h in hopfs]
-        if simulate_start and pts and not pts[0]["stable"] and not any(
-                abs(h.value - v0) < 1e-9 * max(1.0, abs(v0)) for h in hopfs):
+        # (kind, Hopf point or start value[, value to head for])
+        branches: list[tuple[Any, ...]] = [("hopf", h) for h in hopfs]
+        if (
+            simulate_start
+            and pts
+            and not pts[0]["stable"]
+            and not any(abs(h.value - v0) < 1e-9 * max(1.0, abs(v0)) for h in hopfs)
+        ):
             branches.append(("simulation", v0))
-        for j, (kind, what) in enumerate(branches):
+        j = 0
+        pending: list[tuple[float, float, float]] = []
+        while True:
+            if j >= len(branches):
+                # restarts past grazing points, once every primary branch is on the diagram
+                # (one of them may already cover the other side)
+                tol_v = 1e-6 * abs(stop - start)  # the branch's own end at the grazing point
+                new = [
+                    p
+                    for p in pending
+                    if not any(
+                        min(p[0], p[1]) <= r["value"] <= max(p[0], p[1])
+                        and abs(r["value"] - p[1]) > tol_v
+                        for r in cyc_all
+                    )
+                ]
+                pending = []
+                if not new or len(branches) >= 8:
+                    break
+                for p in new:
+                    notes.append(
+                        f"restarting past the grazing at {fam.key} = {p[1]:g} from a "
+                        f"simulation at {p[0]:g}"
+                    )
+                    branches.append(("simulation past grazing", p[0], p[2]))
+            kind, what = branches[j][:2]
             step(0.4 + 0.6 * j / max(1, len(branches)), f"cycles from {kind}")
             try:
                 if kind == "hopf":
-                    cyc, Y0, t0 = _switch_at_hopf(system, fam, what, start, stop, segments,
-                                                  solver)
+                    cyc, Y0, t0 = _switch_at_hopf(system, fam, what, start, stop, segments, solver)
                 else:
-                    cyc, Y0, t0 = _start_from_simulation(system, fam, what, start, stop,
-                                                         segments, solver)
+                    towards = branches[j][2] if len(branches[j]) > 2 else stop
+                    cyc, Y0, t0 = _start_from_simulation(
+                        system, fam, what, start, stop, segments, solver, towards
+                    )
+
+                def branch_progress(f: float, j: int = j) -> None:
+                    step(0.4 + 0.6 * (j + f) / max(1, len(branches)), "cycles")
+
                 recs, evs, why = continue_cycles(
-                    system, fam, Y0, t0, cyc, start, stop, max_points=max_cycle_points,
-                    progress=lambda f, j=j: step(0.4 + 0.6 * (j + f) / max(1, len(branches)),
-                                                 "cycles"))
+                    system,
+                    fam,
+                    Y0,
+                    t0,
+                    cyc,
+                    start,
+                    stop,
+                    max_points=max_cycle_points,
+                    progress=branch_progress,
+                    fix_start_value=kind != "hopf",
+                )
             except (SolverError, NoCycleError) as e:
                 notes.append(f"cycle branch from {kind}: {e}")
+                j += 1
                 continue
             notes.append(f"cycle branch from {kind} ({len(recs)} points): {why}")
             for r in recs:
                 r["origin"] = kind
+                r["branch_index"] = j
             cyc_all += recs
             bifs += [e for e in evs if e["type"] != "contact"]
             contacts += [e for e in evs if e["type"] == "contact"]
+            past = (
+                _past_grazing(fam, evs, recs, cyc_all, start, stop)
+                if (simulate_start and kind != "simulation past grazing")
+                else None
+            )
+            if past is not None:
+                pending.append(past)
+            j += 1
     bifs.sort(key=lambda b: b["value"])
     contacts.sort(key=lambda b: b["value"])
     for r in cyc_all:
@@ -697,31 +1074,126 @@ def continue_system(system: OdeSystem, fam: Family, x0: np.ndarray, v0: float, s
             r.pop(k, None)
     bistable = _bistable(pts, cyc_all)
     step(1.0, "done")
-    return ContinuationResult(fam.key, fam.unit, float(start), float(stop), pts, bifs, cyc_all,
-                              bistable, system.state_names, dict(system.state_units), "",
-                              notes, {"wall_seconds": time.perf_counter() - t_wall,
-                                      "segments": segments, "rtol": solver.rtol}, contacts)
+    return ContinuationResult(
+        fam.key,
+        fam.unit,
+        float(start),
+        float(stop),
+        pts,
+        bifs,
+        cyc_all,
+        bistable,
+        system.state_names,
+        dict(system.state_units),
+        "",
+        notes,
+        {"wall_seconds": time.perf_counter() - t_wall, "segments": segments, "rtol": solver.rtol},
+        contacts,
+    )
 
 
-def _start_from_simulation(system, fam, v, start, stop, M, solver):
-    """A cycle branch start from the simulated cycle at ``v``, the tangent towards ``stop``."""
+def _past_grazing(fam, evs, recs, cyc_all, start, stop):
+    """Where to restart a branch that ended at a grazing point: 2 % of the range beyond it in
+    the branch's direction, unless the range ends there or another branch already covers it.
+    Returns ``(v_restart, v_grazing, towards)`` or ``None``."""
+    g = [e for e in evs if e["type"] == "grazing"]
+    if not g or len(recs) < 2 or fam.params(g[-1]["value"]) is None:
+        return None
+    vg = g[-1]["value"]
+    # the branch's direction of travel into the grazing point (the last steps before it are
+    # tiny and may wobble): against the latest point clearly behind
+    far = [r["value"] for r in recs if abs(r["value"] - vg) > 1e-3 * abs(stop - start)]
+    if not far:
+        return None
+    d = math.copysign(1.0, vg - far[-1])
+    vn = vg + d * 0.02 * abs(stop - start)
+    lo, hi = min(start, stop), max(start, stop)
+    if not lo <= vn <= hi:
+        return None
+    a, b = min(vg, vn), max(vg, vn)
+    if any(a <= r["value"] <= b for r in cyc_all if r not in recs):
+        return None  # the other side is already on the diagram (a branch that met it there)
+    return vn, vg, (hi if d > 0 else lo)
+
+
+def _start_from_simulation(system, fam, v, start, stop, M, solver, towards=None):
+    """A cycle branch start from the simulated cycle at ``v``, the tangent towards ``towards``
+    (default ``stop``)."""
     g = guess_from_simulation(fam.params(v))
     from .shooting import shoot
 
     orb = shoot(system.with_constants(fam.constants(v)), g, segments=M, solver=solver)
     if not orb.converged:
-        raise NoCycleError(f"the simulated cycle at {fam.key} = {v:g} did not converge "
-                           f"(residual {orb.residual:.2e})")
+        raise NoCycleError(
+            f"the simulated cycle at {fam.key} = {v:g} did not converge "
+            f"(residual {orb.residual:.2e})"
+        )
+    return _start_from_orbit(system, fam, orb, v, start, stop, M, solver, towards)
+
+
+def continue_orbit(
+    system: OdeSystem,
+    fam: Family,
+    orbit,
+    v: float,
+    start: float,
+    stop: float,
+    *,
+    segments: int = 4,
+    solver: Solver | None = None,
+    max_cycle_points: int = 60,
+) -> ContinuationResult:
+    """Follow the cycle branch through a converged :class:`~.shooting.PeriodicOrbit` of
+    ``system`` at ``fam`` value ``v`` towards ``stop`` (within ``start`` .. ``stop``), with the
+    same predictor-corrector, events and grazing detection as :func:`continuation`."""
+    _check_span(start, stop, segments)
+    if not getattr(orbit, "converged", False):
+        raise LspumpError("continue_orbit: the orbit must be a converged PeriodicOrbit")
+    solver = as_solver(solver, ORBIT_SOLVER)
+    t_wall = time.perf_counter()
+    cyc, Y0, t0 = _start_from_orbit(system, fam, orbit, v, start, stop, segments, solver)
+    recs, evs, why = continue_cycles(
+        system, fam, Y0, t0, cyc, start, stop, max_points=max_cycle_points, fix_start_value=True
+    )
+    for r in recs:
+        r["origin"] = "orbit"
+        r["branch_index"] = 0
+        for k in ("_mu", "_k", "_Y"):
+            r.pop(k, None)
+    return ContinuationResult(
+        fam.key,
+        fam.unit,
+        float(start),
+        float(stop),
+        [],
+        [e for e in evs if e["type"] != "contact"],
+        recs,
+        [],
+        system.state_names,
+        dict(system.state_units),
+        "",
+        [f"cycle branch from the orbit ({len(recs)} points): {why}"],
+        {"wall_seconds": time.perf_counter() - t_wall, "segments": segments, "rtol": solver.rtol},
+        [e for e in evs if e["type"] == "contact"],
+    )
+
+
+def _start_from_orbit(system, fam, orb, v, start, stop, M, solver, towards=None):
+    towards = stop if towards is None else towards
     vs = abs(stop - start)
+    from .shooting import _segment_boundaries
+
     cyc = _Cyc(system, fam, M, orb.period, v, vs, solver)
     S = system.scale
-    idx = [int(round(i * (orb.x.shape[0] - 1) / M)) for i in range(M)]
-    Y0 = np.r_[np.concatenate([orb.x[i] / S for i in idx]), 1.0, 0.0]
+    # segment starts away from the stop impacts (as in shooting), fixed along the branch
+    idx = _segment_boundaries(system, orb.x, M, fam.constants(v))
+    cyc.theta = np.diff(idx) / (orb.x.shape[0] - 1)
+    Y0 = np.r_[np.concatenate([orb.x[i] / S for i in idx[:-1]]), 1.0, 0.0]
     cyc.set_reference(Y0)
     _, J, _ = cyc.evaluate(Y0)
     _, _, vt = np.linalg.svd(J)
     t0 = vt[-1]
-    if t0[-1] * np.sign(stop - v) < 0:
+    if t0[-1] * np.sign(towards - v) < 0:
         t0 = -t0
     return cyc, Y0, t0
 

@@ -87,9 +87,11 @@ def _forms(system: OdeSystem):
     guv = ca.jtimes(gu, z, v)
     guvw = ca.jtimes(guv, z, w)
     c = system.c
-    return (ca.Function("J", [z, c], [ca.jacobian(g, z)]),
-            ca.Function("B", [z, c, u, v], [guv]),
-            ca.Function("C", [z, c, u, v, w], [guvw]))
+    return (
+        ca.Function("J", [z, c], [ca.jacobian(g, z)]),
+        ca.Function("B", [z, c, u, v], [guv]),
+        ca.Function("C", [z, c, u, v, w], [guvw]),
+    )
 
 
 def _bilinear(Bf, z, c, x, y):
@@ -109,8 +111,9 @@ def _trilinear(Cf, z, c, x, y, w):
     return parts
 
 
-def lyapunov_coefficient(system: OdeSystem, x: np.ndarray, c: np.ndarray | None = None
-                         ) -> tuple[float, float]:
+def lyapunov_coefficient(
+    system: OdeSystem, x: np.ndarray, c: np.ndarray | None = None
+) -> tuple[float, float]:
     """``(l1, ω₀)`` at the equilibrium ``x`` [SI] of ``system`` with constants ``c``, computed
     on the scaled states (module docstring). Meaningful at a Hopf point (Re λ = 0)."""
     Jf, Bf, Cf = _forms(system)
@@ -125,6 +128,9 @@ def lyapunov_coefficient(system: OdeSystem, x: np.ndarray, c: np.ndarray | None 
     n = A.shape[0]
     h11 = np.linalg.solve(A, Bqqb)
     h20 = np.linalg.solve(2j * w0 * np.eye(n) - A, Bqq)
-    val = (np.vdot(p, Cqqqb) - 2 * np.vdot(p, _bilinear(Bf, z, c, q, h11))
-           + np.vdot(p, _bilinear(Bf, z, c, np.conj(q), h20)))
+    val = (
+        np.vdot(p, Cqqqb)
+        - 2 * np.vdot(p, _bilinear(Bf, z, c, q, h11))
+        + np.vdot(p, _bilinear(Bf, z, c, np.conj(q), h20))
+    )
     return float(val.real / (2 * w0)), w0

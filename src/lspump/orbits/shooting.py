@@ -8,9 +8,14 @@ system: with segment start points z_0 .. z_{M-1} (scaled states) and the period 
 
 by Newton's method with the exact derivatives from CVODES forward sensitivities: ∂R_i/∂z_i is the
 segment's sensitivity matrix Φ_i (saltation included at the stops, :mod:`lspump.solve.flow`),
-∂R_i/∂T = f(φ_i)/M. The Newton step is damped by a backtracking line search on |R|. Converged
-means max |R_i| ≤ ``tol`` (scaled units: the default 1e-5 is 10 Pa on a pressure, 1 nm on the
-spool, 10 nm on the actuator); an orbit that does not reach it is never reported as converged.
+∂R_i/∂T = θ_i f(φ_i) (segment i lasts θ_i T; the segment starts are placed away from the stop
+impacts). The Newton matrix is kept while it cuts the residual by 4 per iteration (a chord
+method: each further iteration costs plain flows only) and refreshed otherwise; the step is
+damped by a backtracking line search on |R|. The converged orbit is evaluated once more with the
+sensitivities in CVODES's error test, and that evaluation's residual and monodromy matrix are
+what is reported. Converged means max |R_i| ≤ ``tol`` (scaled units: the default 1e-5 is 10 Pa
+on a pressure, 1 nm on the spool, 10 nm on the actuator); an orbit that does not reach it is
+never reported as converged.
 Newton stops early when the residual stagnates at the flow map's integration noise (three
 iterations without halving it); the orbit is then reported unconverged with that residual.
 
@@ -27,7 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -37,10 +42,21 @@ from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..results import Result
 from ..solve.solver import Solver, as_solver
+from ._period import PeriodStats
 from .system import OdeSystem, pump_system
 
-__all__ = ["PeriodicOrbit", "OrbitGuess", "shoot", "find_orbit", "guess_from_simulation",
-           "ORBIT_SOLVER", "floquet"]
+if TYPE_CHECKING:
+    from ..solve.flow import FlowResult
+
+__all__ = [
+    "PeriodicOrbit",
+    "OrbitGuess",
+    "shoot",
+    "find_orbit",
+    "guess_from_simulation",
+    "ORBIT_SOLVER",
+    "floquet",
+]
 
 #: Default integrator tolerances of the orbit computations (scaled states)
 ORBIT_SOLVER = Solver(rtol=1e-9, atol=1e-9)
@@ -57,7 +73,7 @@ class OrbitGuess:
 
 
 @dataclass
-class PeriodicOrbit(Result):
+class PeriodicOrbit(PeriodStats, Result):
     """A periodic orbit and its Floquet multipliers.
 
     Attributes
@@ -128,69 +144,69 @@ class PeriodicOrbit(Result):
         """Orbitally stable: every non-trivial multiplier strictly inside the unit circle."""
         return self.max_multiplier < 1.0
 
-    def _per_state(self, fn) -> dict[str, float]:
-        return {n: float(fn(self.x[:-1, i])) for i, n in enumerate(self.state_names)}
-
-    @property
-    def minimum(self) -> dict[str, float]:
-        return self._per_state(np.min)
-
-    @property
-    def maximum(self) -> dict[str, float]:
-        return self._per_state(np.max)
-
-    @property
-    def amplitude(self) -> dict[str, float]:
-        """Peak-to-peak of each state over the period [SI]."""
-        return self._per_state(np.ptp)
-
-    @property
-    def mean(self) -> dict[str, float]:
-        return self._per_state(np.mean)
-
     def harmonics(self, n: int = _HARMONICS) -> dict[str, list[dict[str, float]]]:
         """Per state, the first ``n`` harmonics: amplitude [SI] and phase [rad] of
         a_k cos(k ω t + φ_k) (phase relative to t = 0 of the orbit)."""
         X = np.fft.rfft(self.x[:-1], axis=0) / (self.x.shape[0] - 1)
         out = {}
         for i, name in enumerate(self.state_names):
-            out[name] = [{"k": k, "amplitude": float(2 * abs(X[k, i])),
-                          "phase": float(np.angle(X[k, i]))} for k in range(1, n + 1)]
+            out[name] = [
+                {"k": k, "amplitude": float(2 * abs(X[k, i])), "phase": float(np.angle(X[k, i]))}
+                for k in range(1, n + 1)
+            ]
         return out
 
     # ------------------------------------------------------------------ protocol
     def to_dict(self) -> dict[str, Any]:
         """The ``lspump orbit --json`` contract."""
-        return {"parameter_set": self.system.parameter_set, "converged": self.converged,
-                "residual": self.residual, "iterations": self.iterations,
-                "period_s": self.period, "frequency_hz": self.frequency_hz,
-                "floquet_multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
-                "trivial_multiplier_error": self.trivial_multiplier_error,
-                "max_multiplier": self.max_multiplier, "stable": self.stable,
-                "amplitude": self.amplitude, "min": self.minimum, "max": self.maximum,
-                "mean": self.mean, "harmonics": self.harmonics(3),
-                "contact_fraction": self.contact_fraction, "source": self.source,
-                "stats": self.stats}
+        return {
+            "parameter_set": self.system.parameter_set,
+            "converged": self.converged,
+            "residual": self.residual,
+            "iterations": self.iterations,
+            "period_s": self.period,
+            "frequency_hz": self.frequency_hz,
+            "floquet_multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
+            "trivial_multiplier_error": self.trivial_multiplier_error,
+            "max_multiplier": self.max_multiplier,
+            "stable": self.stable,
+            "amplitude": self.amplitude,
+            "min": self.minimum,
+            "max": self.maximum,
+            "mean": self.mean,
+            "harmonics": self.harmonics(3),
+            "contact_fraction": self.contact_fraction,
+            "source": self.source,
+            "stats": self.stats,
+        }
 
     def summary(self) -> str:
         units = self.system.state_units
-        lines = [f"periodic orbit of {self.system.parameter_set or self.system.tag}: "
-                 f"{'converged' if self.converged else 'NOT converged'} (residual "
-                 f"{self.residual:.2e}, {self.iterations} Newton iterations, from "
-                 f"{self.source or 'a guess'})",
-                 f"  period {self.period:.9g} s, frequency {self.frequency_hz:.6g} Hz; "
-                 f"{'stable' if self.stable else 'UNSTABLE'} (largest non-trivial |mu| "
-                 f"{self.max_multiplier:.4g}; trivial multiplier error "
-                 f"{self.trivial_multiplier_error:.1e})"]
-        mu = ", ".join(f"{m.real:.4g}{m.imag:+.4g}j" if abs(m.imag) > 1e-12 else f"{m.real:.4g}"
-                       for m in self.multipliers[:6])
+        lines = [
+            f"periodic orbit of {self.system.parameter_set or self.system.tag}: "
+            f"{'converged' if self.converged else 'NOT converged'} (residual "
+            f"{self.residual:.2e}, {self.iterations} Newton iterations, from "
+            f"{self.source or 'a guess'})",
+            f"  period {self.period:.9g} s, frequency {self.frequency_hz:.6g} Hz; "
+            f"{'stable' if self.stable else 'UNSTABLE'} (largest non-trivial |mu| "
+            f"{self.max_multiplier:.4g}; trivial multiplier error "
+            f"{self.trivial_multiplier_error:.1e})",
+        ]
+        mu = ", ".join(
+            f"{m.real:.4g}{m.imag:+.4g}j" if abs(m.imag) > 1e-12 else f"{m.real:.4g}"
+            for m in self.multipliers[:6]
+        )
         lines.append(f"  multipliers: {mu}{' ...' if self.multipliers.size > 6 else ''}")
         for n in self.state_names:
-            lines.append(f"  {n}: min {self.minimum[n]: .5e} max {self.maximum[n]: .5e} "
-                         f"p2p {self.amplitude[n]:.4e} {units.get(n, '')}")
+            lines.append(
+                f"  {n}: min {self.minimum[n]: .5e} max {self.maximum[n]: .5e} "
+                f"p2p {self.amplitude[n]:.4e} {units.get(n, '')}"
+            )
         if self.contact_fraction:
-            lines.append("  time fractions: " + ", ".join(
-                f"{k} {v:.3f}" for k, v in self.contact_fraction.items()))
+            lines.append(
+                "  time fractions: "
+                + ", ".join(f"{k} {v:.3f}" for k, v in self.contact_fraction.items())
+            )
         return "\n".join(lines)
 
     def to_frame(self):
@@ -226,14 +242,25 @@ def floquet(Phis: list[np.ndarray], f0: np.ndarray) -> tuple[np.ndarray, int]:
     # multipliers near 1, e.g. at a fold of cycles)
     score = align - 1e-3 * np.abs(mu - 1.0)
     near = np.abs(mu - 1.0) < 0.1
-    k = int(np.argmax(np.where(near, score, -np.inf))) if near.any() else int(
-        np.argmin(np.abs(mu - 1.0)))
+    k = (
+        int(np.argmax(np.where(near, score, -np.inf)))
+        if near.any()
+        else int(np.argmin(np.abs(mu - 1.0)))
+    )
     return mu, k
 
 
-def shoot(system: OdeSystem, guess: OrbitGuess, *, segments: int = 2,
-          solver: Solver | None = None, tol: float = 1e-5, max_iter: int = 25,
-          n_dense: int = 1024, c: np.ndarray | None = None) -> PeriodicOrbit:
+def shoot(
+    system: OdeSystem,
+    guess: OrbitGuess,
+    *,
+    segments: int = 2,
+    solver: Solver | None = None,
+    tol: float = 1e-5,
+    max_iter: int = 25,
+    n_dense: int = 1024,
+    c: np.ndarray | None = None,
+) -> PeriodicOrbit:
     """Multiple shooting (module docstring) from ``guess``; always returns the orbit with its
     ``converged`` flag and ``residual`` (see :func:`find_orbit` for the checked call)."""
     if not isinstance(system, OdeSystem):
@@ -249,24 +276,70 @@ def shoot(system: OdeSystem, guess: OrbitGuess, *, segments: int = 2,
     S = system.scale
     n, M = system.n, segments
     T0 = float(guess.period)
-    # segment start points along the guess trajectory
-    r0 = system.driver.flow(np.asarray(guess.x0, float), T0, c, rtol=solver.rtol,
-                            atol=solver.atol, sens=False, n_dense=M + 1,
-                            max_steps=solver.max_steps)
-    z = [r0.dense[i] / S for i in range(M)]
+    # segment start points along the guess trajectory, away from the switching surfaces
+    G = 64 * M
+    r0 = system.driver.flow(
+        np.asarray(guess.x0, float),
+        T0,
+        c,
+        rtol=solver.rtol,
+        atol=solver.atol,
+        sens=False,
+        n_dense=G + 1,
+        max_steps=solver.max_steps,
+    )
+    guess_dense = _dense(r0)
+    b = _segment_boundaries(system, guess_dense, M, c)
+    theta = np.diff(b) / G  # segment i lasts theta_i T
+    z = [guess_dense[b[i]] / S for i in range(M)]
     T = T0
     z_ref = z[0].copy()
     f_ref = system.rhs(z_ref * S, c) / S
     f_ref_n = f_ref / max(np.linalg.norm(f_ref), 1e-300)
-    it, steps = 0, 0
+    it, steps, n_sens = 0, 0, 0
     wall = 0.0
     history = []
+
+    def flows(zz, TT, sens, errcon=False):
+        nonlocal steps, wall
+        out = [
+            system.driver.flow(
+                zz[i] * S,
+                theta[i] * TT,
+                c,
+                rtol=solver.rtol,
+                atol=solver.atol,
+                sens=sens,
+                sens_errcon=errcon,
+                max_steps=solver.max_steps,
+            )
+            for i in range(M)
+        ]
+        steps += sum(o.stats["steps"] for o in out)
+        wall += sum(o.stats["wall_seconds"] for o in out)
+        return out
+
+    def residual(zz, out):
+        return np.concatenate([out[i].x_end / S - zz[(i + 1) % M] for i in range(M)])
+
+    def newton_matrix(out):
+        N = n * M + 1
+        J = np.zeros((N, N))
+        for i in range(M):
+            J[i * n : (i + 1) * n, i * n : (i + 1) * n] = out[i].Sz
+            j = (i + 1) % M
+            J[i * n : (i + 1) * n, j * n : (j + 1) * n] -= np.eye(n)
+            J[i * n : (i + 1) * n, -1] = out[i].f_end / S * T0 * theta[i]
+        J[-1, :n] = f_ref_n
+        return J
+
+    # Chord-Newton: the Newton matrix (segment sensitivities, step size controlled by the
+    # state alone) is refreshed only when an iteration fails to cut the residual by 4; the
+    # residuals come from plain flows. The converged orbit is evaluated once more with the
+    # sensitivities in the error test, and its residual and monodromy matrix are reported.
+    R = residual(z, flows(z, T, sens=False))
+    J, fresh = None, False
     while True:
-        outs = [system.driver.flow(z[i] * S, T / M, c, rtol=solver.rtol, atol=solver.atol,
-                                   sens=True, max_steps=solver.max_steps) for i in range(M)]
-        steps += sum(o.stats["steps"] for o in outs)
-        wall += sum(o.stats["wall_seconds"] for o in outs)
-        R = np.concatenate([outs[i].x_end / S - z[(i + 1) % M] for i in range(M)])
         g = float(f_ref_n @ (z[0] - z_ref))
         res = float(np.max(np.abs(R)))
         history.append(res)
@@ -274,64 +347,146 @@ def shoot(system: OdeSystem, guess: OrbitGuess, *, segments: int = 2,
             break
         if len(history) >= 4 and res < 100 * tol and min(history[-3:]) > 0.5 * history[-4]:
             break  # stagnated at the flow map's integration noise: not converged
-        # Newton system in (z_0..z_{M-1}, tau = T / T0)
-        N = n * M + 1
-        J = np.zeros((N, N))
-        for i in range(M):
-            J[i * n:(i + 1) * n, i * n:(i + 1) * n] = outs[i].Sz
-            j = (i + 1) % M
-            J[i * n:(i + 1) * n, j * n:(j + 1) * n] -= np.eye(n)
-            J[i * n:(i + 1) * n, -1] = outs[i].f_end / S * T0 / M
-        J[-1, :n] = f_ref_n
-        rhs = -np.r_[R, g]
+        if J is None or not fresh and len(history) >= 2 and res > 0.25 * history[-2]:
+            outs = flows(z, T, sens=True)
+            n_sens += 1
+            R = residual(z, outs)
+            J, fresh = newton_matrix(outs), True
+        else:
+            fresh = False
         try:
-            d = np.linalg.solve(J, rhs)
+            d = np.linalg.solve(J, -np.r_[R, g])
         except np.linalg.LinAlgError:
-            raise SolverError(f"shooting: singular Newton matrix at iteration {it + 1} "
-                              f"(residual {res:.2e})") from None
+            raise SolverError(
+                f"shooting: singular Newton matrix at iteration {it + 1} (residual {res:.2e})"
+            ) from None
         lam, accepted = 1.0, False
         for _ in range(8):
-            zt = [z[i] + lam * d[i * n:(i + 1) * n] for i in range(M)]
+            zt = [z[i] + lam * d[i * n : (i + 1) * n] for i in range(M)]
             Tt = T + lam * d[-1] * T0
-            if Tt <= 0:
+            if not 0.2 * T0 < Tt < 5 * T0:  # the period may move, not run away
                 lam *= 0.5
                 continue
             try:
-                ot = [system.driver.flow(zt[i] * S, Tt / M, c, rtol=solver.rtol,
-                                         atol=solver.atol, sens=False,
-                                         max_steps=solver.max_steps) for i in range(M)]
+                Rt = residual(zt, flows(zt, Tt, sens=False))
             except SolverError:
                 lam *= 0.5
                 continue
-            Rt = np.concatenate([ot[i].x_end / S - zt[(i + 1) % M] for i in range(M)])
             if np.max(np.abs(Rt)) < (1 - 1e-4 * lam) * res or np.max(np.abs(Rt)) <= tol:
                 accepted = True
                 break
             lam *= 0.5
+        if not accepted and not fresh:
+            J = None  # an old chord matrix: refresh it before giving up on this point
+            history.pop()
+            continue
         if not accepted:  # take the damped step anyway once; the loop judges convergence
-            zt = [z[i] + lam * d[i * n:(i + 1) * n] for i in range(M)]
-            Tt = max(T + lam * d[-1] * T0, 1e-3 * T)
-        z, T = zt, Tt
+            zt = [z[i] + lam * d[i * n : (i + 1) * n] for i in range(M)]
+            Tt = min(max(T + lam * d[-1] * T0, 0.2 * T0), 5 * T0)
+            Rt = residual(zt, flows(zt, Tt, sens=False))
+        z, T, R = zt, Tt, Rt
+        it += 1
+    # the reported evaluation: sensitivities in the error test. Its flow map differs from the
+    # plain one at the integration noise (~1e-5 scaled with the spool resting on a stop), so
+    # Newton polishes on it while that still halves the residual
+    prev = math.inf
+    while True:
+        outs = flows(z, T, sens=True, errcon=True)
+        n_sens += 1
+        R = residual(z, outs)
+        res = float(np.max(np.abs(R)))
+        history.append(res)
+        if res <= tol or it >= max_iter or res > 0.5 * prev or history[-2] > 1e3 * tol:
+            break
+        prev = res
+        d = np.linalg.solve(newton_matrix(outs), -np.r_[R, float(f_ref_n @ (z[0] - z_ref))])
+        z = [z[i] + d[i * n : (i + 1) * n] for i in range(M)]
+        T = T + d[-1] * T0
         it += 1
     converged = res <= tol
     mu, k = floquet([o.Sz for o in outs], system.rhs(z[0] * S, c) / S)
     # one period on a uniform grid, and the time spent on each side of every surface
-    per = max(2, int(math.ceil(n_dense / M)) + 1)
-    dens = [system.driver.flow(z[i] * S, T / M, c, rtol=solver.rtol, atol=solver.atol,
-                               sens=False, n_dense=per, max_steps=solver.max_steps)
-            for i in range(M)]
-    X = np.vstack([dens[i].dense[:-1] for i in range(M)] + [dens[-1].dense[-1:]])
+    ref = G * max(1, int(math.ceil(n_dense / G)))  # grid intervals; boundaries fall on it
+    dens = [
+        system.driver.flow(
+            z[i] * S,
+            theta[i] * T,
+            c,
+            rtol=solver.rtol,
+            atol=solver.atol,
+            sens=False,
+            n_dense=(b[i + 1] - b[i]) * (ref // G) + 1,
+            max_steps=solver.max_steps,
+        )
+        for i in range(M)
+    ]
+    X = np.vstack([_dense(dens[i])[:-1] for i in range(M)] + [_dense(dens[-1])[-1:]])
     t = np.linspace(0.0, T, X.shape[0])
     contact = {}
     for name, (surf, side) in system.contacts.items():
         key = "t_below" if side == "below" else "t_above"
         contact[name] = float(sum(o.stats["surfaces"][surf][key] for o in dens) / T)
-    events = {s.name: sum(o.stats["surfaces"][s.name]["up"] + o.stats["surfaces"][s.name]["down"]
-                          for o in dens) for s in system.surfaces}
-    stats = {"steps": steps, "solve_seconds": wall, "segments": M, "rtol": solver.rtol,
-             "atol": solver.atol, "residual_history": history, "crossings": events}
-    return PeriodicOrbit(system, bool(converged), res, it, float(T), t, X, mu, k, contact, stats,
-                         guess.source, tol)
+    events = {
+        s.name: sum(
+            o.stats["surfaces"][s.name]["up"] + o.stats["surfaces"][s.name]["down"] for o in dens
+        )
+        for s in system.surfaces
+    }
+    stats = {
+        "steps": steps,
+        "solve_seconds": wall,
+        "segments": M,
+        "sensitivity_solves": n_sens,
+        "segment_fractions": [float(v) for v in theta],
+        "rtol": solver.rtol,
+        "atol": solver.atol,
+        "residual_history": history,
+        "crossings": events,
+    }
+    return PeriodicOrbit(
+        system, bool(converged), res, it, float(T), t, X, mu, k, contact, stats, guess.source, tol
+    )
+
+
+def _dense(r: FlowResult) -> np.ndarray:
+    """The dense output of a flow computed with ``n_dense > 0``."""
+    if r.dense is None:  # pragma: no cover - every call here asks for dense output
+        raise SolverError("the flow map returned no dense output")
+    return r.dense
+
+
+def _segment_boundaries(system: OdeSystem, X: np.ndarray, M: int, c: np.ndarray) -> np.ndarray:
+    """Indices ``0 = b_0 < b_1 < ... < b_M = G`` of the segment starts on the guess's uniform
+    grid ``X`` (G + 1 points over one period).
+
+    Each interior start is moved, within a quarter of a nominal segment, to the point farthest
+    in time from every crossing of a switching surface along the orbit (arrival at a stop,
+    departure from it, the valve branch): a segment that starts at a stop impact has a flow
+    map of enormous slope there (the penalty stiffness), and Newton stalls on it (seen with two
+    uniform segments on a cycle that hits both actuator stops). Resting on a stop is harmless;
+    it is the crossings that are avoided."""
+    G = X.shape[0] - 1
+    nominal = [round(k * G / M) for k in range(M + 1)]
+    if M == 1 or not system.surfaces:
+        return np.array(nominal)
+    idx = np.arange(G + 1)
+    clear = np.full(G + 1, np.inf)
+    for srf in system.surfaces:
+        lvl = srf.level if srf.level_constant is None else float(c[srf.level_constant])
+        d = X[:, srf.state] - lvl
+        cross = np.nonzero(np.sign(d[:-1]) != np.sign(d[1:]))[0]
+        for kc in cross:  # cyclic distance in samples to this crossing
+            gap = np.abs(idx - (kc + 0.5))
+            clear = np.minimum(clear, np.minimum(gap, G - gap))
+    if not np.isfinite(clear).any():
+        return np.array(nominal)
+    w = max(1, G // (4 * M))
+    b = [0]
+    for k in range(1, M):
+        lo, hi = max(b[-1] + 1, int(nominal[k]) - w), min(G - (M - k), int(nominal[k]) + w)
+        b.append(lo + int(np.argmax(clear[lo : hi + 1])))
+    b.append(G)
+    return np.array(b)
 
 
 # ---------------------------------------------------------------------- starting points
@@ -343,14 +498,22 @@ def _crossings(t: np.ndarray, y: np.ndarray) -> np.ndarray:
     return t[i] + (t[i + 1] - t[i]) * (-s[i]) / (s[i + 1] - s[i])
 
 
-def guess_from_simulation(params: Parameters | ParameterSet, *, solver: Solver | None = None,
-                          t_max: float = 30.0, settle_tol: float = 0.01) -> OrbitGuess:
+def guess_from_simulation(
+    params: Parameters | ParameterSet,
+    *,
+    solver: Solver | None = None,
+    t_max: float = 30.0,
+    settle_tol: float = 0.01,
+    start: OrbitGuess | None = None,
+) -> OrbitGuess:
     """Simulate until an oscillation settles and take a state and period from its tail.
 
-    Start: the operating point perturbed along its least stable mode (5 % of the state scale),
-    or the Ch. 4.1 state at rest when the model has no equilibrium. Windows of about 30 periods
-    of that mode (at least 0.25 s) are simulated until the peak-to-peak of every scaled state
-    changes by less than ``settle_tol`` between two windows, at most ``t_max`` s.
+    Start: ``start`` (its state, its period as the time scale) or by default the operating point
+    perturbed along its least stable mode (5 % of the state scale), or the Ch. 4.1 state at rest
+    when the model has no equilibrium. Windows of about 30 periods of that mode (at least
+    0.25 s; doubled while its second half holds fewer than four crossings of the mean) are
+    simulated until the peak-to-peak of every scaled position and pressure changes by less
+    than ``settle_tol`` between two windows, at most ``t_max`` s.
 
     Raises
     ------
@@ -364,74 +527,172 @@ def guess_from_simulation(params: Parameters | ParameterSet, *, solver: Solver |
     params, _ = as_params(params, "guess_from_simulation: params")
     solver = as_solver(solver)
     S = model.state_scale(params)
+    given = start
     try:
         op = trim(params)
-        ev, V = np.linalg.eig(model.jacobian(params, op.state, op.inputs) * S[None, :] /
-                              S[:, None])
+        ev, V = np.linalg.eig(model.jacobian(params, op.state, op.inputs) * S[None, :] / S[:, None])
         k = int(np.argmax(ev.real))
         v = np.real(V[:, k])
         v = v / max(np.max(np.abs(v)), 1e-300)
         x = op.state + 0.05 * v * S
         w = abs(ev[k].imag) if abs(ev[k].imag) > 1e-9 else 2 * math.pi * 5.0
-        start = f"the {op.branch} equilibrium perturbed along its least stable mode"
+        origin = f"the {op.branch} equilibrium perturbed along its least stable mode"
         stable_eq = op.stable
     except NoEquilibriumError:
         x = model.initial_state(params)
         w = 2 * math.pi * 5.0
-        start = "rest (no equilibrium exists)"
+        origin = "rest (no equilibrium exists)"
         stable_eq = False
+    if given is not None:
+        if not isinstance(given, OrbitGuess):
+            raise LspumpTypeError(
+                f"guess_from_simulation: start must be an OrbitGuess, got {type(given).__name__}"
+            )
+        x, w, origin = np.asarray(given.x0, float), 2 * math.pi / given.period, given.source
     period_est = 2 * math.pi / w
-    W = max(0.25, 30 * period_est)
+    W = max(0.25, min(30 * period_est, t_max / 6))
     dt = min(1e-3, period_est / 80)
     W = math.ceil(W / dt) * dt
     prev = None
     t_total = 0.0
+    decaying = 0
+    names = model.state_names(params)
+    smooth = [k for k, nm in enumerate(names) if nm not in ("x5", "x7")]  # not velocities
     while t_total < t_max:
         res = simulate(params, t_end=W, x0=x, dt_save=dt, solver=solver, chunks=1)
         t_total += W
         Z = res.x / S
-        half = Z[Z.shape[0] // 2:]
+        half = Z[Z.shape[0] // 2 :]
         ptp = np.ptp(half, axis=0)
         x = res.x[-1]
         if np.max(ptp) < 1e-6:
             raise NoCycleError(
-                f"no cycle: the simulation from {start} settles (every scaled state's "
+                f"no cycle: the simulation from {origin} settles (every scaled state's "
                 f"peak-to-peak below 1e-6 after {t_total:g} s)"
-                + ("; the equilibrium is linearly stable" if stable_eq else ""))
+                + ("; the equilibrium is linearly stable" if stable_eq else "")
+            )
+        if stable_eq and np.max(ptp[smooth]) < 1e-4:
+            # what remains is a ripple of the lightly damped modes at the integration noise
+            # (or a micro-cycle at a kink), below 1e-4 of every position's and pressure's scale
+            raise NoCycleError(
+                f"no cycle: the simulation from {origin} settles (every position and "
+                f"pressure within 1e-4 of its scale peak-to-peak after {t_total:g} s); the "
+                "equilibrium is linearly stable"
+            )
+        decaying = (
+            decaying + 1
+            if (prev is not None and np.all(ptp[smooth] < (1 - settle_tol) * prev[smooth]))
+            else 0
+        )
+        if stable_eq and decaying >= 3:
+            raise NoCycleError(
+                f"no cycle: the simulation from {origin} settles (the oscillation keeps shrinking: "
+                f"every position's and pressure's peak-to-peak smaller in each of the last 3 "
+                f"windows, "
+                f"{t_total:g} s); the equilibrium is linearly stable"
+            )
         if stable_eq and prev is not None and np.max(ptp) < 1e-3 and np.all(ptp < 0.5 * prev):
             raise NoCycleError(
-                f"no cycle: the simulation from {start} settles (the oscillation decays, every "
+                f"no cycle: the simulation from {origin} settles (the oscillation decays, every "
                 f"scaled state's peak-to-peak below 1e-3 and halving per window after "
-                f"{t_total:g} s); the equilibrium is linearly stable")
-        if prev is not None and np.max(np.abs(ptp - prev) / np.maximum(ptp, 1e-12)) < settle_tol:
+                f"{t_total:g} s); the equilibrium is linearly stable"
+            )
+        # a window must hold several periods of what it shows: a cycle slower than the
+        # equilibrium's mode grows the window (and restarts the comparison)
+        i_dom = smooth[int(np.argmax(ptp[smooth]))]
+        if (
+            _crossings(res.t[res.t.size // 2 :], res.x[res.t.size // 2 :, i_dom]).size < 4
+            and 2 * W <= t_max / 3
+        ):
+            W = math.ceil(2 * W / dt) * dt
+            prev, decaying = None, 0
+            continue
+        # positions and pressures only: the sampled peaks of the velocities at the stop
+        # impacts scatter by more than settle_tol from window to window on a settled cycle
+        if (
+            prev is not None
+            and np.max(np.abs(ptp - prev)[smooth] / np.maximum(ptp[smooth], 1e-12)) < settle_tol
+        ):
             break
         prev = ptp
     else:
-        raise NoCycleError(f"no settled cycle: the oscillation from {start} still changes after "
-                           f"{t_max:g} s (peak-to-peak drift > {settle_tol:.0%} per window); "
-                           "it may be quasi-periodic, chaotic or growing")
+        raise NoCycleError(
+            f"no settled cycle: the oscillation from {origin} still changes after "
+            f"{t_max:g} s (peak-to-peak drift > {settle_tol:.0%} per window); "
+            "it may be quasi-periodic, chaotic or growing",
+            kind="irregular",
+        )
     # the section: upward mean crossing of the position or pressure with the largest scaled
     # swing (velocities jump at the stops; a section there makes the return map ill-posed)
-    names = model.state_names(params)
-    smooth = [k for k, nm in enumerate(names) if nm not in ("x5", "x7")]
     i = smooth[int(np.argmax(ptp[smooth]))]
-    tt = res.t[res.t.size // 2:]
-    yy = res.x[res.t.size // 2:, i]
-    ups = _crossings(tt, yy)
+    ups = _crossings(res.t, res.x[:, i])  # the whole last window: it has settled
+    # one more window that resolves the settled oscillation: at least 12 crossing intervals,
+    # 100 samples each (the start's time scale may be far from the cycle's: a slow cycle in
+    # a window sized for a fast mode, or the reverse)
+    T_est = float(np.median(np.diff(ups))) if ups.size >= 3 else W
+    dt_res = min(dt, T_est / 100)
+    t_res = math.ceil(min(12 * T_est, max(t_max - t_total, 4 * W)) / dt_res) * dt_res
+    res = simulate(params, t_end=t_res, x0=x, dt_save=dt_res, solver=solver, chunks=1)
+    t_total += t_res
+    tt, Xs = res.t, res.x / S
+    ptp = np.ptp(Xs, axis=0)
+    i = smooth[int(np.argmax(ptp[smooth]))]
+    ups = _crossings(tt, res.x[:, i])
     if ups.size < 3:
-        raise NoCycleError("no cycle: fewer than three periods in the settled window")
-    T0 = float(np.median(np.diff(ups[-6:])))
+        raise NoCycleError(
+            f"no cycle: fewer than three crossings of the mean in the settled "
+            f"window ({t_res:g} s after {t_total - t_res:g} s)",
+            kind="unresolved",
+        )
+    # the section may be crossed k times per period (a period-k orbit after period doublings,
+    # or a waveform with several humps around its mean): the smallest k whose return
+    # distance is small
     t_last = ups[-1]
+
+    def state_at(tq):
+        return np.array([np.interp(tq, tt, Xs[:, m]) for m in range(Xs.shape[1])])
+
+    here = state_at(t_last)
+    swing = np.maximum(ptp, 1e-6)  # each state against its own swing
+    k_per = None
+    for k in range(1, 5):
+        if ups.size < k + 2:
+            break
+        if np.max(np.abs(state_at(ups[-1 - k]) - here) / swing) <= 0.02:
+            k_per = k
+            break
+    if k_per is None and ups.size < 6:
+        raise NoCycleError(
+            f"no cycle: too few crossings of the mean ({ups.size}) in the "
+            f"settled window to tell a cycle from irregular motion",
+            kind="unresolved",
+        )
+    if k_per is None:
+        raise NoCycleError(
+            f"no periodic attractor: after {t_total:g} s from {origin} the oscillation does not "
+            "repeat within 4 crossings of its mean (quasi-periodic or chaotic motion)",
+            kind="irregular",
+        )
+    spans = ups[k_per:] - ups[:-k_per]
+    T0 = float(np.median(spans[-6:]))
     j = int(np.searchsorted(res.t, t_last))
     a = (t_last - res.t[j - 1]) / (res.t[j] - res.t[j - 1])
     x0 = (1 - a) * res.x[j - 1] + a * res.x[j]
-    return OrbitGuess(x0, T0, f"simulation tail ({t_total:g} s from {start})")
+    src = "" if k_per == 1 else f", {k_per} section crossings per period"
+    return OrbitGuess(x0, T0, f"simulation tail ({t_total:g} s from {origin}{src})")
 
 
-def find_orbit(params: Parameters | ParameterSet | OdeSystem, guess: OrbitGuess | None = None,
-               *, solver: Solver | None = None, segments: int = 2, tol: float = 1e-5,
-               max_iter: int = 25, n_dense: int = 1024,
-               require_converged: bool = True) -> PeriodicOrbit:
+def find_orbit(
+    params: Parameters | ParameterSet | OdeSystem,
+    guess: OrbitGuess | None = None,
+    *,
+    solver: Solver | None = None,
+    segments: int = 2,
+    tol: float = 1e-5,
+    max_iter: int = 25,
+    n_dense: int = 1024,
+    require_converged: bool = True,
+) -> PeriodicOrbit:
     """The periodic orbit of a parameter set (or any :class:`OdeSystem` given a guess).
 
     Parameters
@@ -442,7 +703,9 @@ def find_orbit(params: Parameters | ParameterSet | OdeSystem, guess: OrbitGuess 
     solver : Solver
         Tolerances of the flow maps (default :data:`ORBIT_SOLVER`, rtol = atol = 1e-9).
     segments : int
-        Shooting segments M (1 = single shooting).
+        Shooting segments M (1 = single shooting). When Newton stagnates within 1000 ``tol``
+        of convergence the orbit is solved again from its best iterate with 2M, then 4M ...
+        (up to 16) segments; the orbit's ``source`` says so.
     tol : float
         Newton tolerance on max |R_i| [scaled states].
     require_converged : bool
@@ -464,10 +727,28 @@ def find_orbit(params: Parameters | ParameterSet | OdeSystem, guess: OrbitGuess 
         system = pump_system(params)
         if guess is None:
             guess = guess_from_simulation(p, solver=Solver(rtol=1e-6, atol=1e-6))
-    orbit = shoot(system, guess, segments=segments, solver=solver, tol=tol, max_iter=max_iter,
-                  n_dense=n_dense)
+    orbit = shoot(
+        system, guess, segments=segments, solver=solver, tol=tol, max_iter=max_iter, n_dense=n_dense
+    )
+    tried = [segments]
+    while not orbit.converged and tried[-1] < 16 and orbit.residual < 1e3 * tol:
+        # stagnated near the answer (flow-map noise over long segments, e.g. a spool resting
+        # on its stop): the same orbit with twice the segments, from the best iterate
+        m = 2 * tried[-1]
+        tried.append(m)
+        orbit = shoot(
+            system,
+            OrbitGuess(orbit.x0, orbit.period, f"{orbit.source}; retried with {m} segments"),
+            segments=m,
+            solver=solver,
+            tol=tol,
+            max_iter=max_iter,
+            n_dense=n_dense,
+        )
     if require_converged and not orbit.converged:
-        raise SolverError(f"periodic orbit not converged: shooting residual {orbit.residual:.2e} "
-                          f"> tol {tol:.1e} after {orbit.iterations} Newton iterations (from "
-                          f"{orbit.source}); try more segments or a better guess")
+        raise SolverError(
+            f"periodic orbit not converged: shooting residual {orbit.residual:.2e} "
+            f"> tol {tol:.1e} after {orbit.iterations} Newton iterations (from "
+            f"{orbit.source}); try more segments or a better guess"
+        )
     return orbit

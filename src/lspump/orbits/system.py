@@ -35,10 +35,13 @@ from ..solve.flow import FlowDriver, Surface, compile_flow_driver
 __all__ = ["OdeSystem", "Family", "pump_system", "pump_family", "CONTACTS"]
 
 #: Contact and branch indicators of the pump: name -> (surface, side on which it holds)
-CONTACTS = {"spool_low": ("x4=x4_min", "below"), "spool_high": ("x4=x4_max", "above"),
-            "actuator_full_stroke": ("x6=0", "below"),
-            "actuator_zero_stroke": ("x6=y_max", "above"),
-            "vented_branch": ("x4=x_null", "below")}
+CONTACTS = {
+    "spool_low": ("x4=x4_min", "below"),
+    "spool_high": ("x4=x4_max", "above"),
+    "actuator_full_stroke": ("x6=0", "below"),
+    "actuator_zero_stroke": ("x6=y_max", "above"),
+    "vented_branch": ("x4=x_null", "below"),
+}
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,17 +69,22 @@ class OdeSystem:
         return len(self.state_names)
 
     def with_constants(self, c: np.ndarray, params: Parameters | None = None) -> "OdeSystem":
-        return dataclasses.replace(self, constants=np.asarray(c, float),
-                                   params=params if params is not None else self.params)
+        return dataclasses.replace(
+            self,
+            constants=np.asarray(c, float),
+            params=params if params is not None else self.params,
+        )
 
     @cached_property
     def _functions(self):
         import casadi as ca
 
         J = ca.jacobian(self.f, self.x)
-        return (ca.Function("f", [self.x, self.c], [self.f]),
-                ca.Function("J", [self.x, self.c], [J]),
-                ca.Function("Jc", [self.x, self.c], [ca.jacobian(self.f, self.c)]))
+        return (
+            ca.Function("f", [self.x, self.c], [self.f]),
+            ca.Function("J", [self.x, self.c], [J]),
+            ca.Function("Jc", [self.x, self.c], [ca.jacobian(self.f, self.c)]),
+        )
 
     def rhs(self, x, c=None) -> np.ndarray:
         c = self.constants if c is None else c
@@ -95,22 +103,40 @@ class OdeSystem:
         import casadi as ca
 
         u = ca.SX.sym("u_unused", 3)
-        return compile_flow_driver(self.tag, self.x, u, self.c, self.f, self.scale,
-                                   self.surfaces)
+        return compile_flow_driver(self.tag, self.x, u, self.c, self.f, self.scale, self.surfaces)
 
     def flow(self, x0, T, c=None, **kw):
         """:meth:`lspump.solve.flow.FlowDriver.flow` with this system's constants."""
         return self.driver.flow(x0, T, self.constants if c is None else c, **kw)
 
     @classmethod
-    def from_expressions(cls, tag: str, x, c, f, constants, *, scale=None, state_names=None,
-                         surfaces: Sequence[Surface] = (), contacts: dict | None = None):
+    def from_expressions(
+        cls,
+        tag: str,
+        x,
+        c,
+        f,
+        constants,
+        *,
+        scale=None,
+        state_names=None,
+        surfaces: Sequence[Surface] = (),
+        contacts: dict | None = None,
+    ):
         """A system from CasADi SX symbols and expression (for user or textbook models)."""
         n = x.shape[0]
         names = tuple(state_names or (f"x{i + 1}" for i in range(n)))
-        return cls(tag, names, x, c, f, np.asarray(constants, float),
-                   np.ones(n) if scale is None else np.asarray(scale, float), tuple(surfaces),
-                   dict(contacts or {}))
+        return cls(
+            tag,
+            names,
+            x,
+            c,
+            f,
+            np.asarray(constants, float),
+            np.ones(n) if scale is None else np.asarray(scale, float),
+            tuple(surfaces),
+            dict(contacts or {}),
+        )
 
 
 def pump_system(params: Parameters | ParameterSet, u=None) -> OdeSystem:
@@ -127,15 +153,28 @@ def pump_system(params: Parameters | ParameterSet, u=None) -> OdeSystem:
     names = model.state_names(params)
     ci = {k: i for i, k in enumerate(model.CONSTANT_NAMES)}
     i4, i6 = names.index("x4"), names.index("x6")
-    surfaces = (Surface(i4, "x4=x4_min", level_constant=ci["x4_min"]),
-                Surface(i4, "x4=x4_max", level_constant=ci["x4_max"]),
-                Surface(i6, "x6=0", level=0.0),
-                Surface(i6, "x6=y_max", level_constant=ci["y_max"]),
-                Surface(i4, "x4=x_null", level_constant=ci["x_null"]))
+    surfaces = (
+        Surface(i4, "x4=x4_min", level_constant=ci["x4_min"]),
+        Surface(i4, "x4=x4_max", level_constant=ci["x4_max"]),
+        Surface(i6, "x6=0", level=0.0),
+        Surface(i6, "x6=y_max", level_constant=ci["y_max"]),
+        Surface(i4, "x4=x_null", level_constant=ci["x_null"]),
+    )
     u = model.default_inputs(params) if u is None else np.asarray(u, float)
-    return OdeSystem(f"pump-{params.load_model}", names, m.x, c_ext, f,
-                     pump_constants(params, u), model.state_scale(params), surfaces,
-                     dict(CONTACTS), dict(model.STATE_UNITS), params, name)
+    return OdeSystem(
+        f"pump-{params.load_model}",
+        names,
+        m.x,
+        c_ext,
+        f,
+        pump_constants(params, u),
+        model.state_scale(params),
+        surfaces,
+        dict(CONTACTS),
+        dict(model.STATE_UNITS),
+        params,
+        name,
+    )
 
 
 def pump_constants(params: Parameters, u=None) -> np.ndarray:
@@ -157,10 +196,20 @@ class Family:
     lower: float = -math.inf
     upper: float = math.inf
 
+    def parameters(self, v: float) -> Parameters:
+        """The pump parameters at ``v``; an error for a family of bare constants (no
+        :class:`Parameters` behind it)."""
+        p = self.params(v)
+        if p is None:
+            raise LspumpError(f"the family in {self.key} has no pump parameters")
+        return p
+
     def check(self, v: float) -> None:
         if not self.lower <= v <= self.upper:
-            raise LspumpError(f"{self.key} = {v:g} {self.unit} is outside its range "
-                              f"{self.lower:g} .. {self.upper:g}")
+            raise LspumpError(
+                f"{self.key} = {v:g} {self.unit} is outside its range "
+                f"{self.lower:g} .. {self.upper:g}"
+            )
 
 
 _INPUT_KEYS = {"A_o": 0, "omega_p": 1}
@@ -198,8 +247,15 @@ def pump_family(params: Parameters | ParameterSet, key: str, u=None) -> Family:
             return (consts(v) - consts(v - h)) / h
         return (consts(hi) - consts(lo)) / (2 * h)
 
-    return Family(key, f.metadata["unit"] or "-", consts, dc, at,
-                  phys.lo if not phys.lo_open else phys.lo + 1e-300, phys.hi)
+    return Family(
+        key,
+        f.metadata["unit"] or "-",
+        consts,
+        dc,
+        at,
+        phys.lo if not phys.lo_open else phys.lo + 1e-300,
+        phys.hi,
+    )
 
 
 def entry_family(system: OdeSystem, index: int, key: str | None = None) -> Family:

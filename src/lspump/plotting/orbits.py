@@ -26,11 +26,15 @@ def plot_orbit(orbit) -> dict:
         ax.grid(True, alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("t [ms]")
-    fig.suptitle(f"periodic orbit, T = {orbit.period * 1e3:.4g} ms ({orbit.frequency_hz:.5g} Hz), "
-                 f"{'stable' if orbit.stable else 'unstable'}", fontsize=10)
+    fig.suptitle(
+        f"periodic orbit, T = {orbit.period * 1e3:.4g} ms ({orbit.frequency_hz:.5g} Hz), "
+        f"{'stable' if orbit.stable else 'unstable'}",
+        fontsize=10,
+    )
     figs = {"states": fig}
     pairs = [(a, b) for a, b in _PORTRAITS if a in names and b in names] or [
-        (names[0], names[1 % n])]
+        (names[0], names[1 % n])
+    ]
     fig2, axes2 = new_figure(1, len(pairs), figsize=(3.6 * len(pairs), 3.4), squeeze=False)
     for ax, (a, b) in zip(axes2[0], pairs):
         xa, ua = display(orbit.x[:, names.index(a)], units.get(a, ""))
@@ -65,30 +69,48 @@ def plot_bifurcation_diagram(result, state: str = "x6", overlays: dict | None = 
     else:
         u = result.state_units.get(state, "")
     cyc = result.cycles
-    if cyc:
-        v = np.array([c["value"] for c in cyc])
-        lo = np.array([c["min"][state] for c in cyc])
-        hi = np.array([c["max"][state] for c in cyc])
-        fr = np.array([c["frequency_hz"] for c in cyc])
-        st = np.array([c["stable"] for c in cyc])
+    branches: dict = {}
+    for c in cyc:  # one line per branch (a branch from each Hopf point, from a simulation ...)
+        branches.setdefault(c.get("branch_index", c.get("origin")), []).append(c)
+    for part in branches.values():
+        v = np.array([c["value"] for c in part])
+        lo = np.array([c["min"][state] for c in part])
+        hi = np.array([c["max"][state] for c in part])
+        fr = np.array([c["frequency_hz"] for c in part])
+        st = np.array([c["stable"] for c in part])
         lod, _ = display(lo, result.state_units.get(state, ""))
         hid, _ = display(hi, result.state_units.get(state, ""))
         for mask, ls in ((st, "-"), (~st, "--")):
+            # each run of one stability reaches to its neighbours: no gap at a change
+            wide = mask | np.r_[mask[1:], False] | np.r_[False, mask[:-1]]
             for yy in (lod, hid):
-                a1.plot(v, np.where(mask, yy, np.nan), ls, color="C0", lw=1.2)
-            a2.plot(v, np.where(mask, fr, np.nan), ls, color="C0", lw=1.2)
+                a1.plot(v, np.where(wide, yy, np.nan), ls, color="C0", lw=1.2)
+            a2.plot(v, np.where(wide, fr, np.nan), ls, color="C0", lw=1.2)
+    if cyc:
         a1.plot([], [], "-", color="C0", label="cycle max/min")
         a2.plot([], [], "-", color="C0", label="cycle frequency")
-    marks = {"hopf": "o", "fold": "s", "fold_cycle": "D", "period_doubling": "v", "torus": "^",
-             "branch_change": "x"}
+    marks = {
+        "hopf": "o",
+        "fold": "s",
+        "fold_cycle": "D",
+        "period_doubling": "v",
+        "torus": "^",
+        "branch_change": "x",
+        "grazing": "P",
+    }
     for b in result.bifurcations:
         m = marks.get(b["type"], "*")
         a1.axvline(b["value"], color="0.7", lw=0.6, ls=":")
         if b.get("frequency_hz"):
             a2.plot([b["value"]], [b["frequency_hz"]], m, color="C3", ms=6)
-        a1.plot([b["value"]], [display(b.get("state", {}).get(state, np.nan),
-                                        result.state_units.get(state, ""))[0]], m, color="C3",
-                ms=6, label=b["type"])
+        a1.plot(
+            [b["value"]],
+            [display(b.get("state", {}).get(state, np.nan), result.state_units.get(state, ""))[0]],
+            m,
+            color="C3",
+            ms=6,
+            label=b["type"],
+        )
     for k, (vals, ys, fs) in (overlays or {}).items():
         ysd, _ = display(np.asarray(ys, float), result.state_units.get(state, ""))
         a1.plot(vals, ysd, "+", ms=7, label=k)

@@ -1,8 +1,20 @@
-"""Figures of a simulation (Figs. 16-20 of the thesis: two signals per figure)."""
+"""Figures of a simulation (Figs. 16-20 of the thesis: two signals per figure).
+
+A signal that ends in a limit cycle with many periods over the run would draw as a solid band;
+such a figure gets two columns instead: the whole run as the envelope (min and max over two
+periods, shaded) with the zoom window marked, and the waveform over the last few periods."""
 
 from __future__ import annotations
 
-from .common import axis_label, display, new_figure, signal_unit
+from .common import (
+    axis_label,
+    dense_oscillation,
+    display,
+    draw_signal,
+    new_figure,
+    signal_unit,
+    zoom_window,
+)
 
 __all__ = ["SIM_FIGURES", "plot_simulation"]
 
@@ -14,10 +26,14 @@ SIM_FIGURES = [
     ("fig20_swash_motor", "swash_angle", "x8"),
 ]
 
+#: periods shown in the zoom window of a limit cycle
+ZOOM_PERIODS = 5.0
+
 
 def plot_simulation(res) -> dict:
     """``{name: Figure}`` in the Figs. 16-20 layout for a
-    :class:`~lspump.solve.simulation.SimulationResult`."""
+    :class:`~lspump.solve.simulation.SimulationResult`; a limit cycle as its envelope beside a
+    zoom on the last :data:`ZOOM_PERIODS` periods."""
     from ..model import equations as model
 
     figs = {}
@@ -28,16 +44,36 @@ def plot_simulation(res) -> dict:
         pair = [s for s in (a, b) if s in names]
         if not pair:
             continue
-        fig, axes = new_figure(len(pair), 1, figsize=(7, 2.6 * len(pair)), sharex=True,
-                               squeeze=False)
-        for ax, s in zip(axes[:, 0], pair):
-            y, unit = display(res.signal(s), signal_unit(s))
-            ax.plot(res.t, y, lw=0.8)
+        data = [(s, *display(res.signal(s), signal_unit(s))) for s in pair]
+        freqs = [dense_oscillation(res.t, y) for _, y, _ in data]
+        dense = [f for f in freqs if f]
+        window = zoom_window(res.t, min(dense), ZOOM_PERIODS) if dense else None
+        ncols = 2 if window else 1
+        fig, axes = new_figure(
+            len(pair),
+            ncols,
+            figsize=(9.5 if window else 7, 2.6 * len(pair)),
+            sharex="col",
+            squeeze=False,
+            gridspec_kw={"width_ratios": [2, 1]} if window else None,
+        )
+        for row, ((s, y, unit), f) in enumerate(zip(data, freqs)):
+            ax = axes[row, 0]
+            zax = axes[row, 1] if window else None
+            draw_signal(ax, res.t, y, frequency_hz=f, zoom_ax=zax, window=window)
+            title = model.STATE_LABELS.get(s, s.replace("_", " "))
             ax.set_ylabel(axis_label(s, unit))
-            ax.set_title(model.STATE_LABELS.get(s, s.replace("_", " ")), fontsize=9)
+            ax.set_title(title + (" (limit cycle: envelope)" if f else ""), fontsize=9)
             ax.grid(True, alpha=0.3)
-        axes[-1, 0].set_xlabel("time [s]")
-        fig.suptitle(f"{res.parameter_set}: {fname.split('_', 1)[0].replace('fig', 'cf. Fig. ')}",
-                     fontsize=10)
+            if zax is not None:
+                zax.set_ylabel(axis_label(s, unit))
+                zax.set_title(f"last {ZOOM_PERIODS:g} periods ({min(dense):.4g} Hz)", fontsize=9)
+                zax.grid(True, alpha=0.3)
+        for ax in axes[-1]:
+            ax.set_xlabel("time [s]")
+        fig.suptitle(
+            f"{res.parameter_set}: {fname.split('_', 1)[0].replace('fig', 'cf. Fig. ')}",
+            fontsize=10,
+        )
         figs[fname] = fig
     return figs

@@ -62,8 +62,9 @@ def plot_validation(r, fft_set: int | None = None) -> dict:
     figs["rmse"] = fig
     k = fft_set or int(np.argmax(r.rmse_sets)) + 1
     f, ad, am = r.fft(k)
-    fig, ax = _axes(f"{tag}FFT of set {k} (cf. Figs. 31, 33)", "frequency [Hz]",
-                    "amplitude [kPa]", (6, 3.0))
+    fig, ax = _axes(
+        f"{tag}FFT of set {k} (cf. Figs. 31, 33)", "frequency [Hz]", "amplitude [kPa]", (6, 3.0)
+    )
     sel = f <= 100
     ax.semilogy(f[sel][1:], from_si(ad[sel][1:], "kPa"), lw=0.8, label="data")
     ax.semilogy(f[sel][1:], from_si(am[sel][1:], "kPa"), lw=0.8, label="model")

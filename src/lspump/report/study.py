@@ -6,38 +6,105 @@ from __future__ import annotations
 import html
 import math
 import os
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from ..model import equations as model
+from ..provenance import provenance as make_provenance
 from ..study.scenarios import Study
 from .html import html_img, html_page, html_table
 
-__all__ = ["render", "write_report"]
+__all__ = ["render", "write_report", "study_provenance"]
 
-def render(study) -> str:
-    """HTML text of the report."""
+_VERIFY_UNITS = {
+    "predicted_hz": "Hz",
+    "measured_hz": "Hz",
+    "predicted_amplitude": "m",
+    "measured_amplitude": "m",
+    "frequency_error": "-",
+    "amplitude_error": "-",
+}
+_INTERSECTION_UNITS = {
+    "omega": "rad/s",
+    "frequency_hz": "Hz",
+    "amplitude": "m",
+    "N": "-",
+    "encirclements": "-",
+}
+_FILTER_UNITS = {
+    "omega_star": "rad/s",
+    "peak_omega": "rad/s",
+    "harmonic_3": "-",
+    "harmonic_5": "-",
+    "peak_ratio": "-",
+    "peak_to_dc": "-",
+}
+
+
+def _unit(name: str) -> str:
+    return model.STATE_UNITS.get(name) or model.OUTPUT_UNITS.get(name) or "-"
+
+
+def study_provenance(study: Study) -> dict[str, Any]:
+    """The provenance of a study: its parameter set (with sources) and the solver of its
+    simulations."""
+    return make_provenance(
+        study.param_set if study.param_set is not None else study.op.params, study.simulation.solver
+    )
+
+
+def render(study: Study, provenance: Mapping[str, Any] | None = None) -> str:
+    """HTML text of the report: table of contents, the chain's results and, at the end, the
+    provenance (``provenance``, default :func:`study_provenance`)."""
     op = study.op
-    parts = [f"<h1>lspump study: {html.escape(study.scenario)} "
-             f"({html.escape(study.parameter_set)})</h1>"]
+    parts = [
+        f"<h1>lspump study: {html.escape(study.scenario)} ({html.escape(study.parameter_set)})</h1>"
+    ]
     parts.append("<h2>Operating point</h2>")
-    parts.append(f"<p>Branch <b>{op.branch}</b>"
-                 + (f", resting on stop {op.on_stop}" if op.on_stop else "")
-                 + f"; margin {op.margin_pressure:.6g} Pa; linearly "
-                 + ("<span class=ok>stable</span>" if op.stable else "<span class=bad>unstable"
-                                                                     "</span>") + "</p>")
-    parts.append(html_table([{"state": n, "value": v, "unit": model.STATE_UNITS[n],
-                          "description": model.STATE_LABELS[n]}
-                         for n, v in op.as_dict().items()]))
+    parts.append(
+        f"<p>Branch <b>{op.branch}</b>"
+        + (f", resting on stop {op.on_stop}" if op.on_stop else "")
+        + f"; margin {op.margin_pressure:.6g} Pa; linearly "
+        + ("<span class=ok>stable</span>" if op.stable else "<span class=bad>unstable</span>")
+        + "</p>"
+    )
+    parts.append(
+        html_table(
+            [
+                {
+                    "state": n,
+                    "value": v,
+                    "unit": model.STATE_UNITS[n],
+                    "description": model.STATE_LABELS[n],
+                }
+                for n, v in op.as_dict().items()
+            ]
+        )
+    )
     parts += [f"<p>note: {html.escape(n)}</p>" for n in op.notes]
-    parts.append("<h3>Eigenvalues of the exact Jacobian [rad/s]</h3>")
-    parts.append(html_table([{"re": float(e.real), "im": float(e.imag),
-                          "f [Hz]": abs(e.imag) / (2 * math.pi)}
-                         for e in op.eigenvalues]))
+    parts.append("<h3>Eigenvalues of the exact Jacobian</h3>")
+    parts.append(
+        html_table(
+            [
+                {"re": float(e.real), "im": float(e.imag), "f": abs(e.imag) / (2 * math.pi)}
+                for e in op.eigenvalues
+            ],
+            units={"re": "rad/s", "im": "rad/s", "f": "Hz"},
+        )
+    )
     if study.linear_check is not None:
         parts.append("<h2>Linear against nonlinear (Ch. 4.2, Figs. 34-37)</h2>")
-        parts.append("<p>Both models from the operating point perturbed by 1/1000 of each "
-                     "state; the linear model uses the exact Jacobian.</p>")
-        parts.append(html_table(study.linear_check.rows()))
+        parts.append(
+            "<p>Both models from the operating point perturbed by 1/1000 of each "
+            "state; the linear model uses the exact Jacobian.</p>"
+        )
+        parts.append(
+            html_table(
+                [{**r, "slope unit": f"{_unit(r['state'])}/s"} for r in study.linear_check.rows()],
+                units={"transient_nrms": "-", "final_diff": "-", "slope_rel_diff": "-"},
+            )
+        )
         parts.append(html_img(study.linear_check.plot()))
     for c in study.cases:
         parts.append(f"<h2>{c.case.capitalize()} saturation case</h2>")
@@ -47,34 +114,112 @@ def render(study) -> str:
             continue
         a = c.analysis
         parts.append(f"<p>G(s) = <code>{html.escape(a.G.zpk_string())}</code></p>")
-        parts.append(f"<p>Routed entries: {', '.join(a.to_dict()['routed_entries'])}; "
-                     f"{html.escape(a.nonlinearity.label)}; open-loop RHP poles "
-                     f"{a.open_loop_rhp_poles}; unsaturated closed loop (Nyquist) "
-                     f"{'stable' if a.closed_loop_stable else 'unstable'} (eigenvalues agree: "
-                     f"{a.closed_loop_stable == a.closed_loop_stable_eig})</p>")
+        parts.append(
+            f"<p>Routed entries: {', '.join(a.to_dict()['routed_entries'])}; "
+            f"{html.escape(a.nonlinearity.label)}; open-loop RHP poles "
+            f"{a.open_loop_rhp_poles}; unsaturated closed loop (Nyquist) "
+            f"{'stable' if a.closed_loop_stable else 'unstable'} (eigenvalues agree: "
+            f"{a.closed_loop_stable == a.closed_loop_stable_eig})</p>"
+        )
         parts.append("<h3>Intersections of G(jω) with 1/N(A)</h3>")
-        parts.append(html_table([i.to_dict() for i in a.intersections]))
+        parts.append(html_table([i.to_dict() for i in a.intersections], units=_INTERSECTION_UNITS))
         f = a.filtering
         parts.append("<h3>Filtering hypothesis</h3>")
-        parts.append(html_table([{k: v for k, v in f.items()}]))
+        parts.append(html_table([{k: v for k, v in f.items()}], units=_FILTER_UNITS))
         parts.append("".join(html_img(f) for f in a.plot().values()))
         if c.verification is not None:
             parts.append("<h3>Verification by simulation</h3>")
-            parts.append(html_table(c.verification.rows()))
+            parts.append(html_table(c.verification.rows(), units=_VERIFY_UNITS))
             parts.append(html_img(c.verification.plot()))
+    parts.append("<h2>Exact periodic orbit of the full model</h2>")
+    o = study.orbit
+    if o is None:
+        if study.orbit_reason is None:
+            parts.append("<p>Not computed.</p>")
+        else:
+            parts.append(
+                f"<p><b>No cycle</b> ({html.escape(study.orbit_kind or '')}): "
+                f"{html.escape(study.orbit_reason)}</p>"
+            )
+    else:
+        parts.append(
+            f"<p>Multiple shooting from {html.escape(o.source)}: residual "
+            f"{o.residual:.2e} after {o.iterations} Newton iterations; period "
+            f"{o.period:.9g} s ({o.frequency_hz:.6g} Hz); "
+            + (
+                "<span class=ok>orbitally stable</span>"
+                if o.stable
+                else "<span class=bad>orbitally unstable</span>"
+            )
+            + f" (largest non-trivial |μ| {o.max_multiplier:.4g}; trivial multiplier "
+            f"{abs(o.multipliers[o.trivial_index]):.9g}, error "
+            f"{o.trivial_multiplier_error:.1e}).</p>"
+        )
+        parts.append("<h3>Floquet multipliers</h3>")
+        parts.append(
+            html_table(
+                [
+                    {
+                        "re": float(m.real),
+                        "im": float(m.imag),
+                        "|μ|": float(abs(m)),
+                        "trivial": "yes" if k == o.trivial_index else "",
+                    }
+                    for k, m in enumerate(o.multipliers)
+                ],
+                units={"re": "-", "im": "-", "|μ|": "-"},
+            )
+        )
+        parts.append("<h3>Per state over one period</h3>")
+        parts.append(
+            html_table(
+                [
+                    {
+                        "state": n,
+                        "min": o.minimum[n],
+                        "max": o.maximum[n],
+                        "peak-to-peak": o.amplitude[n],
+                        "mean": o.mean[n],
+                        "unit": model.STATE_UNITS[n],
+                    }
+                    for n in o.state_names
+                ]
+            )
+        )
+        parts.append("<h3>Time on the stops and in the vented branch (Ch. 8, item 3)</h3>")
+        parts.append(
+            html_table(
+                [{"where": k, "fraction of the period": v} for k, v in o.contact_fraction.items()],
+                units={"fraction of the period": "-"},
+            )
+        )
+        parts.append("".join(html_img(f) for f in o.plot().values()))
+    if study.orbit is not None or study.orbit_reason is not None:
+        parts.append("<h3>Describing function against the exact orbit</h3>")
+        parts.append(
+            html_table(study.exact_rows(), units={"frequency_error": "-", "amplitude_error": "-"})
+        )
     parts.append("<h2>Nonlinear simulation from rest</h2>")
     parts.append(f"<p><b>Thesis:</b> {html.escape(study.thesis.get('simulation', ''))}</p>")
     m = study.simulation.metrics(["x1", "x4", "x6", "swash_angle", "margin_pressure"])
-    parts.append(html_table([{"signal": k, **v} for k, v in m.items()]))
+    parts.append(
+        html_table(
+            [{"signal": k, "unit": _unit(k), **v} for k, v in m.items()],
+            units={"dominant_frequency_hz": "Hz"},
+        )
+    )
     for fig in study.simulation.plot().values():
         parts.append(html_img(fig))
-    return html_page(f"lspump {study.scenario}", "\n".join(parts))
+    prov = provenance if provenance is not None else study_provenance(study)
+    return html_page(f"lspump {study.scenario}", "\n".join(parts), prov)
 
 
-def write_report(study: Study, path: str | os.PathLike) -> Path:
+def write_report(
+    study: Study, path: str | os.PathLike, provenance: Mapping[str, Any] | None = None
+) -> Path:
     """Write the report atomically (no half-written file on failure)."""
     from ..io import atomic_write, check_output_path, text_writer
 
     path = check_output_path(path, (".html", ".htm"), "report")
-    text = render(study)
+    text = render(study, provenance)
     return atomic_write(path, text_writer(text))

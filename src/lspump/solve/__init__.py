@@ -6,5 +6,14 @@ from .operating_point import OperatingPoint, trim
 from .simulation import SimulationResult, simulate
 from .solver import Solver
 
-__all__ = ["Solver", "simulate", "SimulationResult", "trim", "OperatingPoint", "linearize",
-           "Linearization", "appendix_b_jacobian", "jacobian_comparison"]
+__all__ = [
+    "Solver",
+    "simulate",
+    "SimulationResult",
+    "trim",
+    "OperatingPoint",
+    "linearize",
+    "Linearization",
+    "appendix_b_jacobian",
+    "jacobian_comparison",
+]

@@ -78,37 +78,19 @@ static int psetup(realtype t, N_Vector y, N_Vector fy, booleantype jok, booleant
   c->arg[0] = N_VGetArrayPointer(y); c->arg[1] = c->u; c->arg[2] = c->c; c->res[0] = c->J;
   if (LSP_JAC(c->arg, c->res, c->iw, c->w, 0)) return -1;
   *jcur = 1;
-  for (int j = 0; j < n; j++) for (int i = 0; i < n; i++)
-    c->LU[i + n * j] = (i == j ? 1.0 : 0.0) - gamma * c->J[i + n * j];
-  for (int k = 0; k < n; k++) { /* LU with partial pivoting, column-major */
-    int p = k; double mx = fabs(c->LU[k + n * k]);
-    for (int i = k + 1; i < n; i++) if (fabs(c->LU[i + n * k]) > mx) { mx = fabs(c->LU[i + n * k]); p = i; }
-    c->piv[k] = p;
-    if (mx == 0.0) return 1;
-    if (p != k) for (int j = 0; j < n; j++) { double s = c->LU[k + n * j]; c->LU[k + n * j] = c->LU[p + n * j]; c->LU[p + n * j] = s; }
-    for (int i = k + 1; i < n; i++) {
-      double l = c->LU[i + n * k] /= c->LU[k + n * k];
-      for (int j = k + 1; j < n; j++) c->LU[i + n * j] -= l * c->LU[k + n * j];
-    }
-  }
-  return 0;
+  return lsp_iteration_lu(c->J, gamma, n, c->LU, c->piv);
 }
 
 static int psolve(realtype t, N_Vector y, N_Vector fy, N_Vector r, N_Vector z, realtype gamma,
                   realtype delta, int lr, void *ud, N_Vector tmp) {
   Ctx *c = (Ctx *)ud; int n = c->nx;
-  double *rv = N_VGetArrayPointer(r), *zv = N_VGetArrayPointer(z);
-  for (int i = 0; i < n; i++) zv[i] = rv[i];
-  for (int k = 0; k < n; k++) { int p = c->piv[k]; if (p != k) { double s = zv[k]; zv[k] = zv[p]; zv[p] = s; } }
-  for (int i = 0; i < n; i++) for (int j = 0; j < i; j++) zv[i] -= c->LU[i + n * j] * zv[j];
-  for (int i = n - 1; i >= 0; i--) { for (int j = i + 1; j < n; j++) zv[i] -= c->LU[i + n * j] * zv[j]; zv[i] /= c->LU[i + n * i]; }
+  lsp_lu_solve(c->LU, c->piv, n, N_VGetArrayPointer(r), N_VGetArrayPointer(z));
   return 0;
 }
 
 static int jtimes(N_Vector v, N_Vector Jv, realtype t, N_Vector y, N_Vector fy, void *ud, N_Vector tmp) {
   Ctx *c = (Ctx *)ud; int n = c->nx;
-  double *vv = N_VGetArrayPointer(v), *o = N_VGetArrayPointer(Jv);
-  for (int i = 0; i < n; i++) { double s = 0; for (int j = 0; j < n; j++) s += c->J[i + n * j] * vv[j]; o[i] = s; }
+  lsp_matvec(c->J, n, N_VGetArrayPointer(v), N_VGetArrayPointer(Jv));
   return 0;
 }
 

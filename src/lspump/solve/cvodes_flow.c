@@ -156,37 +156,19 @@ static int psetup(realtype t, N_Vector y, N_Vector fy, booleantype jok, booleant
   Ctx *c = (Ctx *)ud; int n = c->nx;
   if (ev(c, 1, N_VGetArrayPointer(y), c->J)) return -1;
   *jcur = 1;
-  for (int j = 0; j < n; j++) for (int i = 0; i < n; i++)
-    c->LU[i + n * j] = (i == j ? 1.0 : 0.0) - gamma * c->J[i + n * j];
-  for (int k = 0; k < n; k++) { /* LU with partial pivoting, column-major */
-    int p = k; double mx = fabs(c->LU[k + n * k]);
-    for (int i = k + 1; i < n; i++) if (fabs(c->LU[i + n * k]) > mx) { mx = fabs(c->LU[i + n * k]); p = i; }
-    c->piv[k] = p;
-    if (mx == 0.0) return 1;
-    if (p != k) for (int j = 0; j < n; j++) { double s = c->LU[k + n * j]; c->LU[k + n * j] = c->LU[p + n * j]; c->LU[p + n * j] = s; }
-    for (int i = k + 1; i < n; i++) {
-      double l = c->LU[i + n * k] /= c->LU[k + n * k];
-      for (int j = k + 1; j < n; j++) c->LU[i + n * j] -= l * c->LU[k + n * j];
-    }
-  }
-  return 0;
+  return lsp_iteration_lu(c->J, gamma, n, c->LU, c->piv);
 }
 
 static int psolve(realtype t, N_Vector y, N_Vector fy, N_Vector r, N_Vector z, realtype gamma,
                   realtype delta, int lr, void *ud, N_Vector tmp) {
   Ctx *c = (Ctx *)ud; int n = c->nx;
-  double *rv = N_VGetArrayPointer(r), *zv = N_VGetArrayPointer(z);
-  for (int i = 0; i < n; i++) zv[i] = rv[i];
-  for (int k = 0; k < n; k++) { int p = c->piv[k]; if (p != k) { double s = zv[k]; zv[k] = zv[p]; zv[p] = s; } }
-  for (int i = 0; i < n; i++) for (int j = 0; j < i; j++) zv[i] -= c->LU[i + n * j] * zv[j];
-  for (int i = n - 1; i >= 0; i--) { for (int j = i + 1; j < n; j++) zv[i] -= c->LU[i + n * j] * zv[j]; zv[i] /= c->LU[i + n * i]; }
+  lsp_lu_solve(c->LU, c->piv, n, N_VGetArrayPointer(r), N_VGetArrayPointer(z));
   return 0;
 }
 
 static int jtimes(N_Vector v, N_Vector Jv, realtype t, N_Vector y, N_Vector fy, void *ud, N_Vector tmp) {
   Ctx *c = (Ctx *)ud; int n = c->nx;
-  double *vv = N_VGetArrayPointer(v), *o = N_VGetArrayPointer(Jv);
-  for (int i = 0; i < n; i++) { double s = 0; for (int j = 0; j < n; j++) s += c->J[i + n * j] * vv[j]; o[i] = s; }
+  lsp_matvec(c->J, n, N_VGetArrayPointer(v), N_VGetArrayPointer(Jv));
   return 0;
 }
 
@@ -219,7 +201,9 @@ static void add_stats(void *mem, double *acc) {
    rtol, atol    CVODES tolerances on the scaled state; the state sensitivities (columns of
                  dz/dz0) use (rtol, atol), the parameter sensitivity (rtol, atol_p)
    max_steps     budget of internal steps (whole call); max_events: budget of roots
-   with_sens     0: state only; 1: also dz(T)/dz0 (nx sensitivities)
+   with_sens     0: state only; 1: also dz(T)/dz0 (nx sensitivities) in the error test;
+                 2: the same sensitivities, the step size controlled by the state alone
+                 (about half the steps; the sensitivities still follow the same corrector)
    dc            NULL, or the direction dc in constant space (nc): adds the sensitivity
                  dz(T)/dp = integral of s' = J s + (df/dc) dc (needs with_sens = 1)
    salt          1: apply the saltation update at roots; 0: restart only (for comparison)
@@ -295,7 +279,7 @@ int lspump_flow(int nx, int nc, const double *z0, const double *cst, const doubl
   if (!flag && nsurf > 0) flag = CVodeSetNoInactiveRootWarn(mem);
   if (!flag && ns) flag = CVodeSensInit(mem, ns, CV_STAGGERED, srhs, yS);
   if (!flag && ns) flag = CVodeSensSStolerances(mem, rtol, atolS);
-  if (!flag && ns) flag = CVodeSetSensErrCon(mem, 1);
+  if (!flag && ns) flag = CVodeSetSensErrCon(mem, with_sens == 1);
   double acc[NSTAT] = {0};
   double tret = 0.0, tprev = 0.0, tlastroot = -1.0;
   int kd = 0;

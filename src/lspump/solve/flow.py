@@ -43,8 +43,11 @@ _LOCK = threading.Lock()
 _CACHE: dict = {}
 
 #: the driver's own return codes (beside CVODES's, lspump.solve.native.CV_FLAGS)
-_FLAGS = {-100: "driver: bad sizes", -101: "more switching-surface crossings than allowed "
-          "(chattering on a surface?)", -102: "step budget exhausted"}
+_FLAGS = {
+    -100: "driver: bad sizes",
+    -101: "more switching-surface crossings than allowed (chattering on a surface?)",
+    -102: "step budget exhausted",
+}
 
 
 @dataclass(frozen=True)
@@ -96,26 +99,49 @@ class FlowDriver:
             else:
                 lev.append(c[s.level_constant] / S[s.state])
                 dlev.append(0.0 if dc is None else dc[s.level_constant] / S[s.state])
-        return (np.ascontiguousarray(idx or [0], np.intc), np.ascontiguousarray(lev or [0.0]),
-                np.ascontiguousarray(dlev or [0.0]))
+        return (
+            np.ascontiguousarray(idx or [0], np.intc),
+            np.ascontiguousarray(lev or [0.0]),
+            np.ascontiguousarray(dlev or [0.0]),
+        )
 
-    def flow(self, x0, T: float, c, u=None, *, rtol: float = 1e-9, atol: float = 1e-9,
-             sens: bool = True, dc=None, dc_scale: float = 1.0, n_dense: int = 0,
-             max_steps: int = 10_000_000, max_events: int = 100_000, saltation: bool = True,
-             check: bool = True) -> FlowResult:
+    def flow(
+        self,
+        x0,
+        T: float,
+        c,
+        u=None,
+        *,
+        rtol: float = 1e-9,
+        atol: float = 1e-9,
+        sens: bool = True,
+        dc=None,
+        dc_scale: float = 1.0,
+        n_dense: int = 0,
+        max_steps: int = 10_000_000,
+        max_events: int = 100_000,
+        saltation: bool = True,
+        check: bool = True,
+        sens_errcon: bool = True,
+    ) -> FlowResult:
         """Integrate from the SI state ``x0`` over [0, ``T``] s with constants ``c``.
 
         ``sens``: also the sensitivity matrix dx(T)/dx0; ``dc`` (with ``sens``): also dx(T)/dp
         for the parameter direction dc/dp in constant space, integrated as ``dc_scale * dc``
         (so that it is O(1) for the error control) and divided back. ``n_dense`` output
-        points on a uniform grid. Raises :class:`~lspump.errors.SolverError` on failure."""
+        points on a uniform grid. ``sens_errcon=False`` leaves the sensitivities out of the
+        local error test (the step size follows the state; for Newton iterations, whose
+        converged answer does not depend on the Jacobian's last digits). Raises
+        :class:`~lspump.errors.SolverError` on failure."""
         S = self.scale
         z0 = np.ascontiguousarray(np.asarray(x0, float) / S)
         c = np.ascontiguousarray(c, float)
         u = np.ascontiguousarray(np.zeros(3) if u is None else u, float)
         if z0.shape != (self.n,) or c.shape != (self.nc,):
-            raise SolverError(f"flow: state of {z0.shape} / constants of {c.shape} do not fit the "
-                              f"driver ({self.n} states, {self.nc} constants)")
+            raise SolverError(
+                f"flow: state of {z0.shape} / constants of {c.shape} do not fit the "
+                f"driver ({self.n} states, {self.nc} constants)"
+            )
         dcv = None if dc is None else np.ascontiguousarray(np.asarray(dc, float) * dc_scale)
         sidx, slev, sdlev = self._surface_arrays(c, dcv)
         ns = len(self.surfaces)
@@ -126,29 +152,68 @@ class FlowDriver:
         stats = np.zeros(NSTAT)
         t0 = time.perf_counter()
         flag = self._lib.lspump_flow(
-            self.n, self.nc, _ptr(z0), _ptr(c), _ptr(u), float(T), float(rtol), float(atol),
-            float(atol), int(max_steps), int(max_events), int(bool(sens)), _ptr(dcv),
-            int(bool(saltation)), ns, _ptr(sidx, _I), _ptr(slev), _ptr(sdlev), 1e-8,
-            int(n_dense), _ptr(z_end), _ptr(Sz), _ptr(dzdp), _ptr(f_end),
-            _ptr(dense) if n_dense > 0 else None, 0, None, _ptr(stats))
+            self.n,
+            self.nc,
+            _ptr(z0),
+            _ptr(c),
+            _ptr(u),
+            float(T),
+            float(rtol),
+            float(atol),
+            float(atol),
+            int(max_steps),
+            int(max_events),
+            (1 if sens_errcon else 2) if sens else 0,
+            _ptr(dcv),
+            int(bool(saltation)),
+            ns,
+            _ptr(sidx, _I),
+            _ptr(slev),
+            _ptr(sdlev),
+            1e-8,
+            int(n_dense),
+            _ptr(z_end),
+            _ptr(Sz),
+            _ptr(dzdp),
+            _ptr(f_end),
+            _ptr(dense) if n_dense > 0 else None,
+            0,
+            None,
+            _ptr(stats),
+        )
         wall = time.perf_counter() - t0
-        st = {"steps": int(stats[0]), "rhs_evals": int(stats[1]), "events": int(stats[6]),
-              "sens_rhs_evals": int(stats[7]), "restarts": int(stats[9]), "flag": int(flag),
-              "t_reached": float(stats[5]), "wall_seconds": wall,
-              "surfaces": {s.name: {"up": int(stats[16 + 4 * k]), "down": int(stats[17 + 4 * k]),
-                                    "t_below": float(stats[18 + 4 * k]),
-                                    "t_above": float(stats[19 + 4 * k])}
-                           for k, s in enumerate(self.surfaces)}}
+        st = {
+            "steps": int(stats[0]),
+            "rhs_evals": int(stats[1]),
+            "events": int(stats[6]),
+            "sens_rhs_evals": int(stats[7]),
+            "restarts": int(stats[9]),
+            "flag": int(flag),
+            "t_reached": float(stats[5]),
+            "wall_seconds": wall,
+            "surfaces": {
+                s.name: {
+                    "up": int(stats[16 + 4 * k]),
+                    "down": int(stats[17 + 4 * k]),
+                    "t_below": float(stats[18 + 4 * k]),
+                    "t_above": float(stats[19 + 4 * k]),
+                }
+                for k, s in enumerate(self.surfaces)
+            },
+        }
         if flag != 0 and check:
             why = _FLAGS.get(flag) or native.CV_FLAGS.get(flag, f"flag {flag}")
             raise SolverError(f"flow map failed at t = {stats[5]:.9g} s of {T:.9g} s: {why}")
         scale_m = S[:, None] / S[None, :]
         return FlowResult(
-            x_end=z_end * S, f_end=f_end * S,
+            x_end=z_end * S,
+            f_end=f_end * S,
             Phi=(np.array(Sz) * scale_m) if sens else None,
             dxdp=(dzdp * S / dc_scale) if (sens and dc is not None) else None,
-            dense=None if n_dense <= 0 else dense[:n_dense] * S, stats=st,
-            Sz=np.array(Sz) if sens else None)
+            dense=None if n_dense <= 0 else dense[:n_dense] * S,
+            stats=st,
+            Sz=np.array(Sz) if sens else None,
+        )
 
 
 def compile_flow_driver(tag: str, x, u, c, f, scale, surfaces: Sequence[Surface]) -> FlowDriver:
@@ -167,30 +232,62 @@ def compile_flow_driver(tag: str, x, u, c, f, scale, surfaces: Sequence[Surface]
         n, nc = x.shape[0], c.shape[0]
         z = ca.SX.sym("z", n)
         ode = ca.substitute(f, x, z * ca.DM(S)) / ca.DM(S)
-        fns = (ca.Function("lsp_f", [z, u, c], [ode]),
-               ca.Function("lsp_jac", [z, u, c], [ca.densify(ca.jacobian(ode, z))]),
-               ca.Function("lsp_jacc", [z, u, c], [ca.densify(ca.jacobian(ode, c))]))
+        fns = (
+            ca.Function("lsp_f", [z, u, c], [ode]),
+            ca.Function("lsp_jac", [z, u, c], [ca.densify(ca.jacobian(ode, z))]),
+            ca.Function("lsp_jacc", [z, u, c], [ca.densify(ca.jacobian(ode, c))]),
+        )
         if n > 16 or nc > 128 or len(surfaces) > 16:
-            raise SolverError(f"flow driver: at most 16 states, 128 constants and 16 surfaces "
-                              f"(got {n}, {nc}, {len(surfaces)})")
-        defines = ("#define LSP_F lsp_f\n#define LSP_JAC lsp_jac\n#define LSP_JACC lsp_jacc\n"
-                   f"#define LSP_SZ_ARG {max(fn.sz_arg() for fn in fns)}\n"
-                   f"#define LSP_SZ_RES {max(fn.sz_res() for fn in fns)}\n"
-                   f"#define LSP_SZ_IW {max(fn.sz_iw() for fn in fns)}\n"
-                   f"#define LSP_SZ_W {max(fn.sz_w() for fn in fns)}\n")
+            raise SolverError(
+                f"flow driver: at most 16 states, 128 constants and 16 surfaces "
+                f"(got {n}, {nc}, {len(surfaces)})"
+            )
+        defines = (
+            "#define LSP_F lsp_f\n#define LSP_JAC lsp_jac\n#define LSP_JACC lsp_jacc\n"
+            f"#define LSP_SZ_ARG {max(fn.sz_arg() for fn in fns)}\n"
+            f"#define LSP_SZ_RES {max(fn.sz_res() for fn in fns)}\n"
+            f"#define LSP_SZ_IW {max(fn.sz_iw() for fn in fns)}\n"
+            f"#define LSP_SZ_W {max(fn.sz_w() for fn in fns)}\n"
+        )
         src = native.generate_c(fns, "cvodes_flow.c", defines)
         try:
             lib = native.load_compiled(f"cvodes-flow-{tag}", src)
         except RuntimeError as e:
-            raise SolverError(f"the flow-map driver cannot be built here ({e}); periodic orbits "
-                              "need a C compiler") from None
+            raise SolverError(
+                f"the flow-map driver cannot be built here ({e}); periodic orbits need a C compiler"
+            ) from None
         fn = lib.lspump_flow
         fn.restype = ctypes.c_int
-        fn.argtypes = [ctypes.c_int, ctypes.c_int, _D, _D, _D, ctypes.c_double,
-                       ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_long,
-                       ctypes.c_long, ctypes.c_int, _D, ctypes.c_int,
-                       ctypes.c_int, _I, _D, _D, ctypes.c_double, ctypes.c_int,
-                       _D, _D, _D, _D, _D, ctypes.c_int, _D, _D]
+        fn.argtypes = [
+            ctypes.c_int,
+            ctypes.c_int,
+            _D,
+            _D,
+            _D,
+            ctypes.c_double,
+            ctypes.c_double,
+            ctypes.c_double,
+            ctypes.c_double,
+            ctypes.c_long,
+            ctypes.c_long,
+            ctypes.c_int,
+            _D,
+            ctypes.c_int,
+            ctypes.c_int,
+            _I,
+            _D,
+            _D,
+            ctypes.c_double,
+            ctypes.c_int,
+            _D,
+            _D,
+            _D,
+            _D,
+            _D,
+            ctypes.c_int,
+            _D,
+            _D,
+        ]
         drv = FlowDriver(lib, n, nc, S, surfaces)
         _CACHE[key] = drv
         return drv

@@ -35,12 +35,39 @@ class Linearization(Result):
     input_names: tuple[str, ...]
     output_names: tuple[str, ...]
 
-    def to_statespace(self):
-        """A :class:`control.StateSpace` with named states, inputs and outputs."""
+    @property
+    def state_scale(self) -> np.ndarray:
+        """The state scale of :meth:`to_statespace` (``STATE_SCALE`` in state order) [SI]."""
+        return model.state_scale(self.op.params)
+
+    def to_statespace(self, scaled: bool = True):
+        """A :class:`control.StateSpace` with named states, inputs and outputs.
+
+        ``scaled=True`` (default): the state-scaled realisation ``z = x / state_scale``
+        (states named ``x1_scaled``, ...; A' = T⁻¹AT, B' = T⁻¹B, C' = CT with T =
+        diag(:attr:`state_scale`)). Inputs and outputs stay SI, so every input-output result
+        (poles, zeros of a channel, ``dcgain``, ``frequency_response``, ``step_response``) is
+        the SI model's; an initial state for ``initial_response`` is ``x0 / state_scale``.
+        The SI matrices span ~1e-3 .. 1e13 and python-control's zeros and polynomial methods
+        lose accuracy on them: ``scaled=False`` gives them (states named ``x1``, ...) as is.
+        """
         import control
 
-        return control.ss(self.A, self.B, self.C, self.D, states=list(self.state_names),
-                          inputs=list(self.input_names), outputs=list(self.output_names))
+        if scaled:
+            T = self.state_scale
+            A, B, C = self.A * T[None, :] / T[:, None], self.B / T[:, None], self.C * T[None, :]
+            states = [f"{n}_scaled" for n in self.state_names]
+        else:
+            A, B, C, states = self.A, self.B, self.C, list(self.state_names)
+        return control.ss(
+            A,
+            B,
+            C,
+            self.D,
+            states=states,
+            inputs=list(self.input_names),
+            outputs=list(self.output_names),
+        )
 
     @property
     def eigenvalues(self) -> np.ndarray:
@@ -48,32 +75,44 @@ class Linearization(Result):
 
     def to_dict(self) -> dict:
         """The ``lspump linearize --json`` contract."""
-        return {"parameter_set": self.op.parameter_set, "states": list(self.state_names), "inputs": list(self.input_names),
-                "outputs": list(self.output_names), "A": self.A.tolist(), "B": self.B.tolist(),
-                "C": self.C.tolist(), "D": self.D.tolist(), "branch": self.op.branch,
-                "eigenvalues": [[float(e.real), float(e.imag)] for e in self.op.eigenvalues],
-                "stable": self.op.stable}
+        return {
+            "parameter_set": self.op.parameter_set,
+            "states": list(self.state_names),
+            "inputs": list(self.input_names),
+            "outputs": list(self.output_names),
+            "A": self.A.tolist(),
+            "B": self.B.tolist(),
+            "C": self.C.tolist(),
+            "D": self.D.tolist(),
+            "branch": self.op.branch,
+            "eigenvalues": [[float(e.real), float(e.imag)] for e in self.op.eigenvalues],
+            "stable": self.op.stable,
+        }
 
     def to_frame(self):
         """The state matrix A (rows: ∂f_i, columns: ∂x_j) as a DataFrame [SI]."""
         import pandas as pd
 
-        return pd.DataFrame(self.A, index=[f"f{n[1:]}" for n in self.state_names],
-                            columns=list(self.state_names))
+        return pd.DataFrame(
+            self.A, index=[f"f{n[1:]}" for n in self.state_names], columns=list(self.state_names)
+        )
 
     def summary(self) -> str:
         ev = ", ".join(f"{e.real:.4g}{e.imag:+.4g}j" for e in self.op.eigenvalues)
-        return (f"linearization at the {self.op.branch} equilibrium "
-                f"({'stable' if self.op.stable else 'unstable'}): {len(self.state_names)} states, "
-                f"inputs {', '.join(self.input_names)}; eigenvalues [rad/s]: {ev}")
+        return (
+            f"linearization at the {self.op.branch} equilibrium "
+            f"({'stable' if self.op.stable else 'unstable'}): {len(self.state_names)} states, "
+            f"inputs {', '.join(self.input_names)}; eigenvalues [rad/s]: {ev}"
+        )
 
     def plot(self):
         """Eigenvalue map of A."""
         return self.op.plot()
 
 
-def linearize(p: Parameters | ParameterSet, op: OperatingPoint | None = None, *,
-              jacobian: str = "exact") -> Linearization:
+def linearize(
+    p: Parameters | ParameterSet, op: OperatingPoint | None = None, *, jacobian: str = "exact"
+) -> Linearization:
     """Linearize the model at ``op`` (default: :func:`~lspump.operating_point.trim`).
 
     Inputs: FCV area A_o [m²] and pump speed omega_p [rad/s]; in the test-bed mode also the
@@ -85,8 +124,9 @@ def linearize(p: Parameters | ParameterSet, op: OperatingPoint | None = None, *,
     if jacobian not in ("exact", "appendix-b"):
         raise LspumpError(f"jacobian must be 'exact' or 'appendix-b', got {jacobian!r}")
     if op is not None and not isinstance(op, OperatingPoint):
-        raise LspumpTypeError(f"linearize: op must be an OperatingPoint (lspump.trim(p)), got "
-                              f"{type(op).__name__}")
+        raise LspumpTypeError(
+            f"linearize: op must be an OperatingPoint (lspump.trim(p)), got {type(op).__name__}"
+        )
     op = op or trim(p)
     p = op.params
     names = model.state_names(p)
@@ -95,6 +135,7 @@ def linearize(p: Parameters | ParameterSet, op: OperatingPoint | None = None, *,
     if jacobian == "appendix-b":
         A = appendix_b_jacobian(p, op)
     Bu = model.input_jacobian(p, op.state, op.inputs)  # columns: A_o, omega_p, p_load
+    in_names: tuple[str, ...]
     if p.load_model == "motor":
         cols, in_names = [0, 1], ("A_o", "omega_p")
     else:
@@ -110,8 +151,9 @@ def linearize(p: Parameters | ParameterSet, op: OperatingPoint | None = None, *,
         C[n + 1, names.index("x3")] = -1.0
     else:
         D[n + 1, 0] = -1.0  # margin = x1 - p_load
-    return Linearization(op, A, B, C, D, names, in_names,
-                         names + ("swash_angle", "margin_pressure"))
+    return Linearization(
+        op, A, B, C, D, names, in_names, names + ("swash_angle", "margin_pressure")
+    )
 
 
 def appendix_b_jacobian(p: Parameters, op: OperatingPoint) -> np.ndarray:
@@ -147,8 +189,10 @@ def appendix_b_jacobian(p: Parameters, op: OperatingPoint) -> np.ndarray:
     J[4, 0] = p.A_A / p.m_spool - ff
     J[4, 1] = -ff
     J[4, 2] = -p.A_A / p.m_spool
-    J[4, 3] = (-2 * math.pi * p.d * Cd**2 * math.cos(p.theta) * (x1 - x2) / (p.C_c * p.m_spool)
-               - p.k_spool / p.m_spool)
+    J[4, 3] = (
+        -2 * math.pi * p.d * Cd**2 * math.cos(p.theta) * (x1 - x2) / (p.C_c * p.m_spool)
+        - p.k_spool / p.m_spool
+    )
     J[4, 4] = -p.K_SV / p.m_spool
     J[5, 6] = 1.0
     J[6, 0] = -p.A_bias / m12 + p.C_p / (m12 * p.L)
@@ -165,7 +209,7 @@ _REASONS = {
     (1, 1): "App. B uses x4o where the opening belongs; exact adds nothing else",
     (4, 0): "App. B adds K_SVA by hand (Ch. 4.2) and uses x4o for the opening",
     (4, 1): "App. B adds K_SVA by hand, uses x4o, and has the opposite sign of the "
-            "flow-force x2 term (exact: +K_ff·opening/m)",
+    "flow-force x2 term (exact: +K_ff·opening/m)",
 }
 
 
@@ -193,6 +237,13 @@ def jacobian_comparison(p: Parameters, op: OperatingPoint | None = None):
                 reason = "not in App. B (e.g. leakage or flow-force term of the exact model)"
             else:
                 reason = "differs"
-            rows.append({"entry": f"df{i + 1}/dx{j + 1}", "appendix_b": b, "exact": e,
-                         "rel_diff": rel, "reason": reason})
+            rows.append(
+                {
+                    "entry": f"df{i + 1}/dx{j + 1}",
+                    "appendix_b": b,
+                    "exact": e,
+                    "rel_diff": rel,
+                    "reason": reason,
+                }
+            )
     return pd.DataFrame(rows)

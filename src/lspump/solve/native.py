@@ -44,8 +44,17 @@ import numpy as np
 from ..errors import SolverError
 from ..model import equations as model
 
-__all__ = ["available", "unavailable_reason", "cache_dir", "library", "run", "explain",
-           "CV_FLAGS", "generate_c", "load_compiled"]
+__all__ = [
+    "available",
+    "unavailable_reason",
+    "cache_dir",
+    "library",
+    "run",
+    "explain",
+    "CV_FLAGS",
+    "generate_c",
+    "load_compiled",
+]
 
 _LIBS: dict = {}
 _LOCK = threading.Lock()
@@ -53,27 +62,48 @@ _FLAGS = ["-O2", "-shared", "-fPIC"]
 
 #: CVODES return flags (cvodes.h of the SUNDIALS 2.x that CasADi bundles) and what they mean
 CV_FLAGS = {
-    -1: "too much work (max_steps reached)", -2: "too much accuracy requested",
+    -1: "too much work (max_steps reached)",
+    -2: "too much accuracy requested",
     -3: "error test failed repeatedly (or |h| = hmin)",
-    -4: "Newton convergence failed repeatedly", -5: "linear solver initialisation failed",
-    -6: "linear solver setup failed", -7: "linear solve failed",
-    -8: "right-hand side failed unrecoverably", -9: "right-hand side failed at the first call",
+    -4: "Newton convergence failed repeatedly",
+    -5: "linear solver initialisation failed",
+    -6: "linear solver setup failed",
+    -7: "linear solve failed",
+    -8: "right-hand side failed unrecoverably",
+    -9: "right-hand side failed at the first call",
     -10: "repeated recoverable right-hand side errors (NaN/inf in the model)",
-    -11: "right-hand side failed after a recoverable error", -12: "root function failed",
-    -20: "out of memory", -21: "no CVODES memory", -22: "bad input", -23: "not initialised",
-    -24: "bad derivative order", -25: "bad time", -26: "bad output vector",
+    -11: "right-hand side failed after a recoverable error",
+    -12: "root function failed",
+    -20: "out of memory",
+    -21: "no CVODES memory",
+    -22: "bad input",
+    -23: "not initialised",
+    -24: "bad derivative order",
+    -25: "bad time",
+    -26: "bad output vector",
     -27: "start and end time too close",
-    -41: "sensitivity right-hand side failed", -42: "sensitivity right-hand side failed at the "
-    "first call", -43: "repeated recoverable sensitivity right-hand side errors",
+    -41: "sensitivity right-hand side failed",
+    -42: "sensitivity right-hand side failed at the first call",
+    -43: "repeated recoverable sensitivity right-hand side errors",
     -100: "driver: too many states",
 }
 
 #: the same flags by name, as CasADi's interface reports them
-CV_NAMES = {"CV_TOO_MUCH_WORK": -1, "CV_TOO_MUCH_ACC": -2, "CV_ERR_FAILURE": -3,
-            "CV_CONV_FAILURE": -4, "CV_LINIT_FAIL": -5, "CV_LSETUP_FAIL": -6,
-            "CV_LSOLVE_FAIL": -7, "CV_RHSFUNC_FAIL": -8, "CV_FIRST_RHSFUNC_ERR": -9,
-            "CV_REPTD_RHSFUNC_ERR": -10, "CV_UNREC_RHSFUNC_ERR": -11, "CV_RTFUNC_FAIL": -12,
-            "CV_ILL_INPUT": -22}
+CV_NAMES = {
+    "CV_TOO_MUCH_WORK": -1,
+    "CV_TOO_MUCH_ACC": -2,
+    "CV_ERR_FAILURE": -3,
+    "CV_CONV_FAILURE": -4,
+    "CV_LINIT_FAIL": -5,
+    "CV_LSETUP_FAIL": -6,
+    "CV_LSOLVE_FAIL": -7,
+    "CV_RHSFUNC_FAIL": -8,
+    "CV_FIRST_RHSFUNC_ERR": -9,
+    "CV_REPTD_RHSFUNC_ERR": -10,
+    "CV_UNREC_RHSFUNC_ERR": -11,
+    "CV_RTFUNC_FAIL": -12,
+    "CV_ILL_INPUT": -22,
+}
 
 
 def explain(message: str) -> str:
@@ -161,9 +191,11 @@ def _discard(path: Path) -> None:
             pass
 
 
-def generate_c(functions, driver: str, defines: str = "") -> str:
-    """C source of CasADi ``functions`` (one translation unit) followed by ``defines`` and the
-    driver file ``driver`` of this package."""
+def generate_c(
+    functions, driver: str, defines: str = "", shared: tuple[str, ...] = ("dense_lu.c",)
+) -> str:
+    """C source of CasADi ``functions`` (one translation unit) followed by ``defines``, the
+    shared C files ``shared`` and the driver file ``driver`` of this package."""
     from importlib import resources
 
     import casadi as ca
@@ -174,7 +206,15 @@ def generate_c(functions, driver: str, defines: str = "") -> str:
             cg.add(fn)
         cg.generate(tmp + os.sep)
         code = Path(tmp, "lsp_model.c").read_text()
-    return code + "\n" + defines + (resources.files("lspump.solve") / driver).read_text()
+    here = resources.files("lspump.solve")
+    return (
+        code
+        + "\n"
+        + defines
+        + "#include <math.h>\n"
+        + "".join((here / name).read_text() for name in shared)
+        + (here / driver).read_text()
+    )
 
 
 def _source(load_model: str) -> tuple[str, int]:
@@ -190,8 +230,9 @@ def _source(load_model: str) -> tuple[str, int]:
     for fn in (f, jac):  # the driver's fixed work arrays
         if fn.sz_w() > 4096 or fn.sz_iw() > 64 or fn.sz_arg() > 8 or fn.sz_res() > 8:
             raise RuntimeError("model too large for the native driver's work arrays")
-    return generate_c((f, jac), "cvodes_driver.c", "#define LSP_F lsp_f\n#define LSP_JAC lsp_jac\n"), \
-        m.n_x
+    return generate_c(
+        (f, jac), "cvodes_driver.c", "#define LSP_F lsp_f\n#define LSP_JAC lsp_jac\n"
+    ), m.n_x
 
 
 def _build(src: str, path: Path, libs, cc: str) -> Path:
@@ -208,9 +249,17 @@ def _build(src: str, path: Path, libs, cc: str) -> Path:
     try:
         (work / "lsp.c").write_text(src)
         out = work / ("new-" + path.name)
-        cmd = [cc, *_FLAGS, str(work / "lsp.c"), "-o", str(out), f"-L{libs[0]}",
-               *[f"-l:{n}" if sys.platform != "darwin" else str(libs[0] / n) for n in libs[1]],
-               f"-Wl,-rpath,{libs[0]}", "-lm"]
+        cmd = [
+            cc,
+            *_FLAGS,
+            str(work / "lsp.c"),
+            "-o",
+            str(out),
+            f"-L{libs[0]}",
+            *[f"-l:{n}" if sys.platform != "darwin" else str(libs[0] / n) for n in libs[1]],
+            f"-Wl,-rpath,{libs[0]}",
+            "-lm",
+        ]
         r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode != 0:
             raise RuntimeError(f"compiling the native driver failed: {r.stderr[-500:]}")
@@ -235,7 +284,7 @@ def load_compiled(tag: str, src: str):
     cc = _compiler()
     if libs is None or cc is None:
         raise RuntimeError("no C compiler or no CasADi SUNDIALS libraries")
-    key = hashlib.sha256((src + repr((ca.__version__, _FLAGS, cc, str(libs[0])))).encode())
+    key = hashlib.sha256((src + repr((ca.CasadiMeta.version(), _FLAGS, cc, str(libs[0])))).encode())
     suffix = ".dylib" if sys.platform == "darwin" else ".so"
     path = cache_dir() / f"{tag}-{key.hexdigest()[:20]}{suffix}"
     lib = None
@@ -265,16 +314,40 @@ def library(load_model: str):
         lib = load_compiled(f"cvodes-native-{load_model}", src)
         D = ctypes.POINTER(ctypes.c_double)
         lib.lspump_run.restype = ctypes.c_int
-        lib.lspump_run.argtypes = [ctypes.c_int, D, D, D, ctypes.c_int, ctypes.c_int,
-                                   ctypes.c_double, ctypes.c_double, ctypes.c_double,
-                                   ctypes.c_long, ctypes.c_int, ctypes.c_int, D, D]
+        lib.lspump_run.argtypes = [
+            ctypes.c_int,
+            D,
+            D,
+            D,
+            ctypes.c_int,
+            ctypes.c_int,
+            ctypes.c_double,
+            ctypes.c_double,
+            ctypes.c_double,
+            ctypes.c_long,
+            ctypes.c_int,
+            ctypes.c_int,
+            D,
+            D,
+        ]
         _LIBS[load_model] = (lib, n_x)
         return _LIBS[load_model]
 
 
-def run(load_model: str, z0: np.ndarray, c: np.ndarray, table: np.ndarray, n_out: int,
-        dt: float, rtol: float, atol: float, max_steps: int, *, stald: bool = True,
-        max_order: int = 5) -> tuple[np.ndarray, dict]:
+def run(
+    load_model: str,
+    z0: np.ndarray,
+    c: np.ndarray,
+    table: np.ndarray,
+    n_out: int,
+    dt: float,
+    rtol: float,
+    atol: float,
+    max_steps: int,
+    *,
+    stald: bool = True,
+    max_order: int = 5,
+) -> tuple[np.ndarray, dict]:
     """Integrate the scaled model from t = 0 over ``n_out`` output steps of ``dt`` [s].
 
     ``table``: inputs (A_o, omega_p, p_load), one row (constant) or ``n_out + 1`` rows on the
@@ -293,11 +366,32 @@ def run(load_model: str, z0: np.ndarray, c: np.ndarray, table: np.ndarray, n_out
     def ptr(a):
         return a.ctypes.data_as(D)
 
-    flag = lib.lspump_run(n_x, ptr(z0), ptr(c), ptr(table), table.shape[0], n_out, dt, rtol,
-                          atol, int(max_steps), int(stald), int(max_order), ptr(out), ptr(st))
-    stats = {"nsteps": int(st[0]), "nfevals": int(st[1]), "nlinsetups": int(st[2]),
-             "stald_order_reductions": int(st[3]), "t_reached": float(st[5])}
+    flag = lib.lspump_run(
+        n_x,
+        ptr(z0),
+        ptr(c),
+        ptr(table),
+        table.shape[0],
+        n_out,
+        dt,
+        rtol,
+        atol,
+        int(max_steps),
+        int(stald),
+        int(max_order),
+        ptr(out),
+        ptr(st),
+    )
+    stats = {
+        "nsteps": int(st[0]),
+        "nfevals": int(st[1]),
+        "nlinsetups": int(st[2]),
+        "stald_order_reductions": int(st[3]),
+        "t_reached": float(st[5]),
+    }
     if flag != 0:
-        raise SolverError(f"CVODES stopped at t = {st[5]:.6g} s of the piece: "
-                          f"{CV_FLAGS.get(flag, f'flag {flag}')}")
+        raise SolverError(
+            f"CVODES stopped at t = {st[5]:.6g} s of the piece: "
+            f"{CV_FLAGS.get(flag, f'flag {flag}')}"
+        )
     return out, stats

@@ -107,24 +107,36 @@ class OperatingPoint(Result):
         """Eigenvalue map of the exact Jacobian (a matplotlib Figure)."""
         from ..plotting.stability import plot_eigenvalues
 
-        return plot_eigenvalues(self.eigenvalues, title=f"{self.parameter_set or 'design'}: "
-                                f"eigenvalues at the {self.branch} equilibrium")
+        return plot_eigenvalues(
+            self.eigenvalues,
+            title=f"{self.parameter_set or 'design'}: eigenvalues at the {self.branch} equilibrium",
+        )
 
     def to_frame(self):
         import pandas as pd
 
-        rows = [{"state": n, "value": v, "unit": model.STATE_UNITS[n],
-                 "description": model.STATE_LABELS[n]} for n, v in self.as_dict().items()]
+        rows = [
+            {
+                "state": n,
+                "value": v,
+                "unit": model.STATE_UNITS[n],
+                "description": model.STATE_LABELS[n],
+            }
+            for n, v in self.as_dict().items()
+        ]
         return pd.DataFrame(rows)
 
     def summary(self) -> str:
-        lines = [f"branch: {self.branch} (x4 {'>' if self.branch == BRANCH_UPPER else '<'} "
-                 f"x_null = {self.params.x_null:.5e} m)"
-                 + (f", resting on stop {self.on_stop}" if self.on_stop else "")]
+        lines = [
+            f"branch: {self.branch} (x4 {'>' if self.branch == BRANCH_UPPER else '<'} "
+            f"x_null = {self.params.x_null:.5e} m)"
+            + (f", resting on stop {self.on_stop}" if self.on_stop else "")
+        ]
         for n, v in self.as_dict().items():
             lines.append(f"  {n} = {v: .6e} {model.STATE_UNITS[n]}  ({model.STATE_LABELS[n]})")
-        lines.append(f"  margin = {self.margin_pressure:.6e} Pa, swash angle = "
-                     f"{self.swash_angle:.6f} rad")
+        lines.append(
+            f"  margin = {self.margin_pressure:.6e} Pa, swash angle = {self.swash_angle:.6f} rad"
+        )
         lines.append("eigenvalues [rad/s]:")
         for e in self.eigenvalues:
             lines.append(f"  {e.real: .4f} {'+' if e.imag >= 0 else '-'} {abs(e.imag):.4f}j")
@@ -138,17 +150,24 @@ def _sorted_eigs(J: np.ndarray) -> np.ndarray:
     return ev[np.lexsort((ev.imag, np.abs(ev.imag)))]
 
 
-def _newton(p: Parameters, x0: np.ndarray, u: np.ndarray, *, tol: float = 1e-12,
-            max_iter: int = 40) -> tuple[np.ndarray, float, int]:
+def _newton(
+    p: Parameters, x0: np.ndarray, u: np.ndarray, *, tol: float = 1e-12, max_iter: int = 40
+) -> tuple[np.ndarray, float, int]:
     """Damped Newton on f(x, u) = 0 with the exact Jacobian, in state-scale units."""
     m = model.compiled(p.load_model)
     c = model.constants(p)
     xs = model.state_scale(p)
     x0 = np.array(x0, dtype=float)
     w = 1.0 / np.maximum(np.abs(np.asarray(m.jac_x(x0, u, c))) @ xs, 1e-300)  # residual rows
-    return damped_newton(lambda x: w * np.asarray(m.f(x, u, c)).ravel(),
-                         lambda x: w[:, None] * np.asarray(m.jac_x(x, u, c)), x0, xs, tol=tol,
-                         max_iter=max_iter, what="operating point")
+    return damped_newton(
+        lambda x: w * np.asarray(m.f(x, u, c)).ravel(),
+        lambda x: w[:, None] * np.asarray(m.jac_x(x, u, c)),
+        x0,
+        xs,
+        tol=tol,
+        max_iter=max_iter,
+        what="operating point",
+    )
 
 
 def check_inputs(p: Parameters, u) -> np.ndarray:
@@ -161,18 +180,23 @@ def check_inputs(p: Parameters, u) -> np.ndarray:
     try:
         arr = np.asarray(u, dtype=float)
     except (TypeError, ValueError):
-        raise LspumpTypeError(f"inputs u must be 3 numbers (A_o [m^2], omega_p [rad/s], "
-                              f"p_load [Pa]), got {u!r}") from None
+        raise LspumpTypeError(
+            f"inputs u must be 3 numbers (A_o [m^2], omega_p [rad/s], p_load [Pa]), got {u!r}"
+        ) from None
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise LspumpError(f"inputs u must be 3 finite numbers (A_o [m^2], omega_p [rad/s], "
-                          f"p_load [Pa]), got {u!r}")
+        raise LspumpError(
+            f"inputs u must be 3 finite numbers (A_o [m^2], omega_p [rad/s], "
+            f"p_load [Pa]), got {u!r}"
+        )
     for v, (name, (lo, hi)) in zip(arr, INPUT_LIMITS.items()):
         if not lo <= v <= hi:
-            raise LspumpError(f"input {name} = {v:g} is outside {lo:g} .. {hi:g} "
-                              f"{model.INPUT_UNITS[name]}")
+            raise LspumpError(
+                f"input {name} = {v:g} is outside {lo:g} .. {hi:g} {model.INPUT_UNITS[name]}"
+            )
     if arr[1] <= 0:
-        raise LspumpError("input omega_p must be > 0 rad/s for an equilibrium (a stopped pump "
-                          "delivers no flow)")
+        raise LspumpError(
+            "input omega_p must be > 0 rad/s for an equilibrium (a stopped pump delivers no flow)"
+        )
     return arr
 
 
@@ -190,15 +214,22 @@ def _classify(p: Parameters, x: np.ndarray) -> tuple[str, str | None, list[str]]
     elif d["x4"] > p.x4_max:
         on_stop = on_stop or "spool-high"
     if d["x2"] < p.P_tank - 1.0:
-        problems.append(f"control pressure x2 = {d['x2']:.4g} Pa below tank pressure "
-                        f"{p.P_tank:.4g} Pa")
+        problems.append(
+            f"control pressure x2 = {d['x2']:.4g} Pa below tank pressure {p.P_tank:.4g} Pa"
+        )
     if d["x1"] < p.P_tank - 1.0:
         problems.append(f"discharge pressure x1 = {d['x1']:.4g} Pa below tank pressure")
     return branch, on_stop, problems
 
 
-def trim(p: Parameters | ParameterSet, u=None, *, x0=None, branch: str | None = None,
-         all_branches: bool = False) -> OperatingPoint:
+def trim(
+    p: Parameters | ParameterSet,
+    u=None,
+    *,
+    x0=None,
+    branch: str | None = None,
+    all_branches: bool = False,
+) -> OperatingPoint:
     """Equilibrium of the model for parameter set ``p`` and constant inputs ``u``.
 
     Parameters
@@ -224,7 +255,7 @@ def trim(p: Parameters | ParameterSet, u=None, *, x0=None, branch: str | None = 
         raise LspumpError(f"trim: branch must be 'upper', 'lower' or None, got {branch!r}")
     if not isinstance(all_branches, bool):
         raise LspumpTypeError(f"trim: all_branches must be True or False, got {all_branches!r}")
-    candidates: list[tuple[str, np.ndarray]] = []
+    candidates: list[tuple[str, np.ndarray | None]] = []  # None: a guess built when needed
     if x0 is not None:
         candidates.append(("given", model.check_state(p, x0, "x0")))
     notes: list[str] = []
@@ -237,7 +268,8 @@ def trim(p: Parameters | ParameterSet, u=None, *, x0=None, branch: str | None = 
                 f"upper (regulating) branch: holding the actuator (Eq. 21) at margin "
                 f"{p.margin:.4g} Pa needs control pressure x2 = {x2_needed:.4g} Pa, below tank "
                 f"pressure {p.P_tank:.4g} Pa: the bias force is too weak, no equilibrium with "
-                "the control chamber pressurised")
+                "the control chamber pressurised"
+            )
     if branch in (None, BRANCH_LOWER):
         candidates.append((BRANCH_LOWER, None))  # guess built only if needed
         candidates.append(("full-stroke", None))
@@ -250,12 +282,15 @@ def trim(p: Parameters | ParameterSet, u=None, *, x0=None, branch: str | None = 
         try:
             x, res, it = _newton(p, g, u)
         except SolverError:
-            notes.append(f"{label} branch: Newton met a singular Jacobian from its closed-form "
-                         "start")
+            notes.append(
+                f"{label} branch: Newton met a singular Jacobian from its closed-form start"
+            )
             continue
         if not np.all(np.isfinite(x)) or res > 1e-8:
-            notes.append(f"{label} branch: no root found from its closed-form start "
-                         f"(Newton stalled at scaled residual {res:.2e})")
+            notes.append(
+                f"{label} branch: no root found from its closed-form start "
+                f"(Newton stalled at scaled residual {res:.2e})"
+            )
             continue
         br, on_stop, problems = _classify(p, x)
         if branch is not None and br != branch:
@@ -274,12 +309,24 @@ def trim(p: Parameters | ParameterSet, u=None, *, x0=None, branch: str | None = 
             "no equilibrium inside the physical limits: " + ("; ".join(notes) or "no candidate")
         )
     if p.load_model == "motor" and found[0].branch == BRANCH_LOWER:
-        notes.append("regulating (upper) branch has no admissible equilibrium; the control "
-                     "chamber is vented to tank")
+        notes.append(
+            "regulating (upper) branch has no admissible equilibrium; the control "
+            "chamber is vented to tank"
+        )
     best = found[0]
     if len(found) > 1:
         others = ", ".join(f"{f.branch} (x1={f.as_dict()['x1']:.4g} Pa)" for f in found[1:])
         notes.append(f"other admissible equilibria: {others}")
-    return OperatingPoint(best.params, best.state, best.inputs, best.branch, best.eigenvalues,
-                          best.stable, best.on_stop, best.residual, best.iterations, tuple(notes),
-                          set_name)
+    return OperatingPoint(
+        best.params,
+        best.state,
+        best.inputs,
+        best.branch,
+        best.eigenvalues,
+        best.stable,
+        best.on_stop,
+        best.residual,
+        best.iterations,
+        tuple(notes),
+        set_name,
+    )

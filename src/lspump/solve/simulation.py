@@ -49,20 +49,24 @@ def check_time_grid(t_end, dt_save, *, what_t: str = "t_end", what_dt: str = "dt
     for v, what in ((t_end, what_t), (dt_save, what_dt)):
         if isinstance(v, bool) or not isinstance(v, numbers.Real):
             raise LspumpTypeError(f"{what} must be a number of seconds, got {v!r}")
-        if not (math.isfinite(v) and v > 0):
+        if not (math.isfinite(v) and float(v) > 0):
             raise LspumpError(f"{what} must be a positive number of seconds, got {v!r}")
     if dt_save > t_end:
         raise LspumpError(f"{what_dt} = {dt_save:g} s is longer than {what_t} = {t_end:g} s")
     ratio = t_end / dt_save
     if ratio > MAX_SAMPLES:
-        raise LspumpError(f"{what_t} = {t_end:g} s saved every {what_dt} = {dt_save:g} s would "
-                          f"store {ratio:.3g} samples (limit {MAX_SAMPLES:.0e}); use a larger "
-                          f"{what_dt} or a shorter {what_t}")
+        raise LspumpError(
+            f"{what_t} = {t_end:g} s saved every {what_dt} = {dt_save:g} s would "
+            f"store {ratio:.3g} samples (limit {MAX_SAMPLES:.0e}); use a larger "
+            f"{what_dt} or a shorter {what_t}"
+        )
     n = int(round(ratio))
     if abs(n * dt_save - t_end) > 1e-9 * t_end:
-        raise LspumpError(f"{what_t} = {t_end:g} s is not a whole number of {what_dt} = "
-                          f"{dt_save:g} s steps; the nearest are {n * dt_save:g} s or "
-                          f"{(n + 1) * dt_save:g} s")
+        raise LspumpError(
+            f"{what_t} = {t_end:g} s is not a whole number of {what_dt} = "
+            f"{dt_save:g} s steps; the nearest are {n * dt_save:g} s or "
+            f"{(n + 1) * dt_save:g} s"
+        )
     return n
 
 
@@ -100,8 +104,9 @@ class SimulationResult(Result):
         """Swash angle (Eq. 7), margin, pump flow (Eq. 5), FCV flow (Eq. 6), PDFCV flow
         (Eq. 9), flow force (Eq. 13), swivel torque (Eq. 17) along the trajectory."""
         if self._outputs is None:
-            self._outputs = model.outputs_numpy(self.x, self.u, model.constants(self.params),
-                                                self.params.load_model)
+            self._outputs = model.outputs_numpy(
+                self.x, self.u, model.constants(self.params), self.params.load_model
+            )
         return self._outputs
 
     def signal(self, name: str) -> np.ndarray:
@@ -129,8 +134,10 @@ class SimulationResult(Result):
             t1 = self.t[-1]
         mask = (self.t >= t0 - 1e-12) & (self.t <= t1 + 1e-12)
         if mask.sum() < 2:
-            raise LspumpError(f"window [{t0}, {t1}] s holds fewer than 2 samples of the run "
-                              f"[{self.t[0]}, {self.t[-1]}] s")
+            raise LspumpError(
+                f"window [{t0}, {t1}] s holds fewer than 2 samples of the run "
+                f"[{self.t[0]}, {self.t[-1]}] s"
+            )
         return mask
 
     def metrics(self, signals=None, window: tuple[float | None, float | None] = (None, None)):
@@ -155,24 +162,47 @@ class SimulationResult(Result):
     def to_dict(self) -> dict[str, Any]:
         """The ``lspump simulate --json`` document: metrics over the second half of the run."""
         mask = self.window()
-        return {"parameter_set": self.parameter_set, "t_end": float(self.t[-1]),
-                "wall_seconds": self.solver.get("wall_seconds"),
-                "final_state": self.final_state,
-                "window": [float(self.t[mask][0]), float(self.t[mask][-1])],
-                "signals": self.metrics(), "solver": dict(self.solver)}
+        return {
+            "parameter_set": self.parameter_set,
+            "t_end": float(self.t[-1]),
+            "wall_seconds": self.solver.get("wall_seconds"),
+            "final_state": self.final_state,
+            "window": [float(self.t[mask][0]), float(self.t[mask][-1])],
+            "signals": self.metrics(),
+            "solver": dict(self.solver),
+        }
+
+    def provenance(self) -> dict[str, Any]:
+        """The provenance record of this run (:func:`lspump.provenance.provenance`): version,
+        date, the parameters (with sources when given a ``ParameterSet``) and the solver."""
+        from ..provenance import provenance
+
+        rec = provenance(self.params, self.solver)
+        if self.parameter_set:
+            rec["parameter_set"]["name"] = self.parameter_set
+        return rec
 
     def save(self, path: str | os.PathLike) -> Path:
-        """Write CSV or Parquet (by suffix) atomically: no half-written file on failure."""
+        """Write CSV or Parquet (by suffix) atomically: no half-written file on failure.
+        A Parquet file carries the run's provenance in its schema metadata
+        (:func:`lspump.provenance.read_provenance`)."""
         from ..io import atomic_write, check_output_path
 
         path = check_output_path(path, (".csv", ".parquet"), "output file")
-        return atomic_write(path, self.writer(path))
+        return atomic_write(path, self.writer(path, self.provenance()))
 
-    def writer(self, path: str | os.PathLike) -> Callable[[str], None]:
-        """``writer(tmp)`` writing the trajectory in the format of ``path``'s suffix."""
+    def writer(
+        self, path: str | os.PathLike, provenance: dict[str, Any] | None = None
+    ) -> Callable[[str], None]:
+        """``writer(tmp)`` writing the trajectory in the format of ``path``'s suffix (Parquet
+        with ``provenance`` in its metadata when given)."""
         df = self.to_frame()
         if Path(path).suffix.lower() == ".csv":
             return lambda tmp: df.to_csv(tmp, index=False)
+        if provenance is not None:
+            from ..provenance import parquet_writer
+
+            return parquet_writer(df, provenance)
         return lambda tmp: df.to_parquet(tmp, index=False)
 
     def plot(self, directory: str | os.PathLike | None = None) -> dict:
@@ -184,20 +214,24 @@ class SimulationResult(Result):
         if directory is not None:
             from ..plotting.common import save_figures
 
-            save_figures(figs, directory)
+            save_figures(figs, directory, provenance=self.provenance())
         return figs
 
     def summary(self) -> str:
         wall = self.solver.get("wall_seconds")
-        lines = [f"simulation of {self.parameter_set or 'parameters'}: t = {self.t[0]:g} .. "
-                 f"{self.t[-1]:g} s, {self.solver.get('integrator')} integrator"
-                 + (f", {wall:.3f} s wall" if wall is not None else "")]
+        lines = [
+            f"simulation of {self.parameter_set or 'parameters'}: t = {self.t[0]:g} .. "
+            f"{self.t[-1]:g} s, {self.solver.get('integrator')} integrator"
+            + (f", {wall:.3f} s wall" if wall is not None else "")
+        ]
         if self.solver.get("fallback"):
             lines.append(f"  note: {self.solver['fallback']}")
         for n, m in self.metrics().items():
             f = m["dominant_frequency_hz"]
-            lines.append(f"  {n:16s} mean {m['mean']: .5e}  p2p {m['peak_to_peak']:.4e}  "
-                         f"f {'-' if f is None else f'{f:.3f} Hz'}")
+            lines.append(
+                f"  {n:16s} mean {m['mean']: .5e}  p2p {m['peak_to_peak']:.4e}  "
+                f"f {'-' if f is None else f'{f:.3f} Hz'}"
+            )
         return "\n".join(lines)
 
 
@@ -212,29 +246,48 @@ def _cvodes(load_model: str, n_out: int, dt: float, solver: Solver, varying: boo
     points). Cached per process."""
     import casadi as ca
 
-    key = (load_model, n_out, dt, solver.rtol, solver.atol, solver.max_steps, solver.max_order,
-           varying)
+    key = (
+        load_model,
+        n_out,
+        dt,
+        solver.rtol,
+        solver.atol,
+        solver.max_steps,
+        solver.max_order,
+        varying,
+    )
     if key in _INTEGRATORS:
         return _INTEGRATORS[key]
     m = model.compiled(load_model)
     S = model.state_scale(load_model)
     tout = [dt * k for k in range(1, n_out + 1)]
+    dae: dict[str, Any]  # MX expressions (inputs from a table) or SX (constant inputs)
     if varying:
         lut = ca.interpolant("u_of_t", "linear", [[0.0] + tout], 3, {})
-        z = ca.MX.sym("z", m.n_x)
+        zm = ca.MX.sym("z", m.n_x)
         tt = ca.MX.sym("t")
         cc = ca.MX.sym("c", m.c.shape[0])
         table = ca.MX.sym("u_table", 3 * (n_out + 1))  # row-major (n_out+1, 3)
-        ode = m.f(z * S, lut(tt, table), cc) / S
-        dae = {"t": tt, "x": z, "p": ca.vertcat(cc, table), "ode": ode}
+        dae = {
+            "t": tt,
+            "x": zm,
+            "p": ca.vertcat(cc, table),
+            "ode": m.f(zm * S, lut(tt, table), cc) / S,
+        }
     else:
-        z = ca.SX.sym("z", m.n_x)
-        ode = ca.substitute(m.ode, m.x, z * S) / S
-        dae = {"x": z, "p": ca.vertcat(m.c, m.u), "ode": ode}
+        zs = ca.SX.sym("z", m.n_x)
+        dae = {"x": zs, "p": ca.vertcat(m.c, m.u), "ode": ca.substitute(m.ode, m.x, zs * S) / S}
     # dense sparse-QR on the 6x6/8x8 Newton matrix: ~10 % faster than CasADi's csparse LU here
-    opts = {"abstol": solver.atol, "reltol": solver.rtol, "max_num_steps": solver.max_steps,
-            "max_order": solver.max_order, "newton_scheme": "direct", "linear_solver": "qr",
-            "show_eval_warnings": False, "disable_internal_warnings": True}  # never prints
+    opts: dict[str, Any] = {
+        "abstol": solver.atol,
+        "reltol": solver.rtol,
+        "max_num_steps": solver.max_steps,
+        "max_order": solver.max_order,
+        "newton_scheme": "direct",
+        "linear_solver": "qr",
+        "show_eval_warnings": False,
+        "disable_internal_warnings": True,
+    }  # never prints
     F = ca.integrator("lspump_cvodes", "cvodes", dae, 0.0, tout, opts)
     if len(_INTEGRATORS) > 32:
         _INTEGRATORS.clear()
@@ -290,8 +343,10 @@ def simulate(
     if inputs is None:
         inputs = Inputs.from_params(params)
     elif not isinstance(inputs, Inputs):
-        raise LspumpTypeError(f"simulate: inputs must be lspump Inputs "
-                              f"(Inputs.from_params(p, ...)), got {type(inputs).__name__}")
+        raise LspumpTypeError(
+            f"simulate: inputs must be lspump Inputs "
+            f"(Inputs.from_params(p, ...)), got {type(inputs).__name__}"
+        )
     if progress is not None and not callable(progress):
         raise LspumpTypeError("simulate: progress must be a callable progress(fraction, t)")
     if isinstance(chunks, bool) or not isinstance(chunks, numbers.Integral) or chunks < 1:
@@ -305,16 +360,27 @@ def simulate(
     if integrator == "reference":
         X, info = _reference(params, t, x0, inputs, S, c, solver, progress)
     else:
-        X, info, fallback = _cvodes_run(params, t, x0, inputs, S, c, solver, progress, chunks,
-                                        dt_save, integrator == "native", fallback)
+        X, info, fallback = _cvodes_run(
+            params,
+            t,
+            x0,
+            inputs,
+            S,
+            c,
+            solver,
+            progress,
+            chunks,
+            dt_save,
+            integrator == "native",
+            fallback,
+        )
     if fallback:
         warn_fallback(fallback)
     info = {**solver.to_dict(), "requested": solver.integrator, **info, "fallback": fallback}
     return SimulationResult(params, t, X, U, info, str(parameter_set))
 
 
-def _cvodes_run(params, t, x0, inputs, S, c, solver, progress, chunks, dt, use_native,
-                fallback):
+def _cvodes_run(params, t, x0, inputs, S, c, solver, progress, chunks, dt, use_native, fallback):
     from . import native
 
     n_total = t.size - 1
@@ -334,8 +400,10 @@ def _cvodes_run(params, t, x0, inputs, S, c, solver, progress, chunks, dt, use_n
             native.library(lm)
         except (RuntimeError, OSError) as e:
             use_native = False
-            fallback = (f"native CVODES driver could not be built or loaded ({e}); using "
-                        "CasADi's CVODES interface (slower, no stability limit detection)")
+            fallback = (
+                f"native CVODES driver could not be built or loaded ({e}); using "
+                "CasADi's CVODES interface (slower, no stability limit detection)"
+            )
         build = time.perf_counter() - t0
     k = 0
     while k < n_total:
@@ -345,9 +413,19 @@ def _cvodes_run(params, t, x0, inputs, S, c, solver, progress, chunks, dt, use_n
         t0 = time.perf_counter()
         try:
             if use_native:
-                Z, st = native.run(lm, z, c, table, m, dt, solver.rtol, solver.atol,
-                                   solver.max_steps, stald=solver.stald,
-                                   max_order=solver.max_order)
+                Z, st = native.run(
+                    lm,
+                    z,
+                    c,
+                    table,
+                    m,
+                    dt,
+                    solver.rtol,
+                    solver.atol,
+                    solver.max_steps,
+                    stald=solver.stald,
+                    max_order=solver.max_order,
+                )
                 stald += st["stald_order_reductions"]
             else:
                 F = _cvodes(lm, m, dt, solver, varying)
@@ -355,24 +433,30 @@ def _cvodes_run(params, t, x0, inputs, S, c, solver, progress, chunks, dt, use_n
                 st = {"nsteps": int(F.stats().get("nsteps", 0))}
         except (RuntimeError, SolverError) as e:
             msg = native.explain(str(e).splitlines()[-1] if str(e) else "error")
-            hint = ("raise the solver's max_steps (CLI: --max-steps)" if "max_steps" in msg
-                    else "try a smaller rtol/atol (CLI: --rtol/--atol) or the reference "
-                         "integrator")
+            hint = (
+                "raise the solver's max_steps (CLI: --max-steps)"
+                if "max_steps" in msg
+                else "try a smaller rtol/atol (CLI: --rtol/--atol) or the reference integrator"
+            )
             raise SolverError(
                 f"CVODES ({'native' if use_native else 'CasADi'}) failed between t = "
-                f"{t[k]:.6g} s and {t[k + m]:.6g} s: {msg}; {hint}") from None
+                f"{t[k]:.6g} s and {t[k + m]:.6g} s: {msg}; {hint}"
+            ) from None
         wall += time.perf_counter() - t0
         if not np.all(np.isfinite(Z)):
             raise SolverError(f"CVODES produced NaN/inf after t = {t[k]:.6g} s")
-        X[k + 1:k + 1 + m] = Z * S
+        X[k + 1 : k + 1 + m] = Z * S
         z = Z[-1]
         steps += st["nsteps"]
         k += m
         if progress is not None:
             progress(k / n_total, float(t[k]))
     if use_native:
-        info = {"integrator": "native", "method": "CVODES BDF, stability limit detection, "
-                "native driver, exact AD Jacobian", "stald_order_reductions": stald}
+        info = {
+            "integrator": "native",
+            "method": "CVODES BDF, stability limit detection, native driver, exact AD Jacobian",
+            "stald_order_reductions": stald,
+        }
     else:
         info = {"integrator": "casadi", "method": "CVODES BDF via CasADi, exact AD Jacobian"}
     info.update(steps=steps, wall_seconds=wall, build_seconds=build)
@@ -393,13 +477,26 @@ def _reference(params, t, x0, inputs, S, c, solver, progress):
         return np.asarray(mc.jac_x(x, inputs.at(float(tt)), c))
 
     t0 = time.perf_counter()
-    sol = solve_ivp(f, (t[0], t[-1]), x0, method="BDF", jac=jac, t_eval=t, rtol=solver.rtol,
-                    atol=solver.atol * S)
+    sol = solve_ivp(
+        f,
+        (t[0], t[-1]),
+        x0,
+        method="BDF",
+        jac=jac,
+        t_eval=t,
+        rtol=solver.rtol,
+        atol=solver.atol * S,
+    )
     wall = time.perf_counter() - t0
     if sol.status != 0:
         raise SolverError(f"reference integrator (SciPy BDF) failed: {sol.message}")
     if progress is not None:
         progress(1.0, float(t[-1]))
-    info = {"integrator": "reference", "method": "SciPy solve_ivp BDF, plain-Python RHS",
-            "nfev": int(sol.nfev), "njev": int(sol.njev), "wall_seconds": wall}
+    info = {
+        "integrator": "reference",
+        "method": "SciPy solve_ivp BDF, plain-Python RHS",
+        "nfev": int(sol.nfev),
+        "njev": int(sol.njev),
+        "wall_seconds": wall,
+    }
     return sol.y.T.copy(), info

@@ -74,22 +74,26 @@ class Solver:
 
     def __post_init__(self) -> None:
         if not isinstance(self.integrator, str) or self.integrator not in INTEGRATORS:
-            raise LspumpError(f"solver integrator must be one of {', '.join(INTEGRATORS)}, got "
-                              f"{self.integrator!r}")
+            raise LspumpError(
+                f"solver integrator must be one of {', '.join(INTEGRATORS)}, got "
+                f"{self.integrator!r}"
+            )
         for name in ("rtol", "atol"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, numbers.Real):
                 raise LspumpTypeError(f"solver {name} must be a number, got {v!r}")
-            if not (math.isfinite(v) and 1e-14 <= v <= 0.1):
+            fv = float(v)
+            if not (math.isfinite(fv) and 1e-14 <= fv <= 0.1):
                 raise LspumpError(f"solver {name} must be in [1e-14, 0.1], got {v!r}")
-            object.__setattr__(self, name, float(v))
+            object.__setattr__(self, name, fv)
         for name, lo, hi in (("max_steps", 1, 10**12), ("max_order", 1, 5)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, numbers.Integral):
                 raise LspumpTypeError(f"solver {name} must be a whole number, got {v!r}")
-            if not lo <= v <= hi:
+            iv = int(v)
+            if not lo <= iv <= hi:
                 raise LspumpError(f"solver {name} must be in {lo}..{hi}, got {v}")
-            object.__setattr__(self, name, int(v))
+            object.__setattr__(self, name, iv)
         if not isinstance(self.stald, bool):
             raise LspumpTypeError(f"solver stald must be True or False, got {self.stald!r}")
 
@@ -110,8 +114,11 @@ class Solver:
         why = unavailable_reason()
         if why is None:
             return "native", None
-        return "casadi", f"native CVODES driver not available ({why}); using CasADi's CVODES " \
-                         "interface (slower, no stability limit detection)"
+        return (
+            "casadi",
+            f"native CVODES driver not available ({why}); using CasADi's CVODES "
+            "interface (slower, no stability limit detection)",
+        )
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -123,8 +130,9 @@ def as_solver(solver: Solver | None, default: Solver | None = None) -> Solver:
     if solver is None:
         return default or Solver()
     if not isinstance(solver, Solver):
-        raise LspumpTypeError(f"solver must be a lspump Solver (lspump.Solver(rtol=...)), got "
-                              f"{type(solver).__name__}")
+        raise LspumpTypeError(
+            f"solver must be a lspump Solver (lspump.Solver(rtol=...)), got {type(solver).__name__}"
+        )
     return solver
 
 

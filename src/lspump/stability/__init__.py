@@ -14,7 +14,20 @@ from .loop import LoopTransfer, loop_transfer
 from .sweeps import SweepResult, sweep
 from .verification import LinearComparison, Verification, compare_linear_nonlinear, verify
 
-__all__ = ["loop_transfer", "LoopTransfer", "analyze", "saturation_for", "Saturation",
-           "DeadZone", "StaticNonlinearity", "Intersection", "DescribingFunctionAnalysis",
-           "verify", "Verification", "compare_linear_nonlinear", "LinearComparison", "sweep",
-           "SweepResult"]
+__all__ = [
+    "loop_transfer",
+    "LoopTransfer",
+    "analyze",
+    "saturation_for",
+    "Saturation",
+    "DeadZone",
+    "StaticNonlinearity",
+    "Intersection",
+    "DescribingFunctionAnalysis",
+    "verify",
+    "Verification",
+    "compare_linear_nonlinear",
+    "LinearComparison",
+    "sweep",
+    "SweepResult",
+]

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable, Protocol
 
 import numpy as np
 from scipy.optimize import brentq
@@ -32,9 +32,20 @@ from ..errors import LspumpError, LspumpTypeError
 from ..results import Result
 from .loop import LoopTransfer, frequency_grid
 
-__all__ = ["Saturation", "DeadZone", "StaticNonlinearity", "Intersection",
-           "DescribingFunctionAnalysis", "analyze", "saturation_for", "frequency_grid",
-           "winding_number", "nyquist_closed_loop_stable", "filtering_metrics"]
+__all__ = [
+    "Nonlinearity",
+    "Saturation",
+    "DeadZone",
+    "StaticNonlinearity",
+    "Intersection",
+    "DescribingFunctionAnalysis",
+    "analyze",
+    "saturation_for",
+    "frequency_grid",
+    "winding_number",
+    "nyquist_closed_loop_stable",
+    "filtering_metrics",
+]
 
 
 def _sat_sym(A: np.ndarray, a: float, k: float) -> np.ndarray:
@@ -42,6 +53,27 @@ def _sat_sym(A: np.ndarray, a: float, k: float) -> np.ndarray:
     A = np.asarray(A, dtype=float)
     r = np.clip(a / np.maximum(A, 1e-300), 0.0, 1.0)
     return np.where(A <= a, k, 2 * k / np.pi * (np.arcsin(r) + r * np.sqrt(1 - r * r)))
+
+
+class Nonlinearity(Protocol):
+    """What :func:`analyze` needs of a static nonlinearity (:class:`Saturation`,
+    :class:`DeadZone`, :class:`StaticNonlinearity`)."""
+
+    @property
+    def label(self) -> str: ...
+
+    @property
+    def a_min(self) -> float:
+        """The amplitude below which N(A) is constant [units of the input]."""
+        ...
+
+    def __call__(self, x: Any) -> Any: ...
+
+    def N(self, A: Any) -> Any:
+        """The describing function N(A) [-] at amplitudes ``A``."""
+        ...
+
+    def derivative(self, x: Any) -> Any: ...
 
 
 @dataclass(frozen=True)
@@ -55,8 +87,10 @@ class Saturation:
 
     def __post_init__(self):
         if not (self.lo < 0 < self.hi) or not math.isfinite(self.lo + self.hi):
-            raise LspumpError(f"saturation limits must satisfy lo < 0 < hi, got ({self.lo}, "
-                              f"{self.hi}): the operating point lies outside its stops")
+            raise LspumpError(
+                f"saturation limits must satisfy lo < 0 < hi, got ({self.lo}, "
+                f"{self.hi}): the operating point lies outside its stops"
+            )
         if not self.k > 0:
             raise LspumpError(f"saturation slope k must be > 0, got {self.k}")
 
@@ -162,9 +196,15 @@ class Intersection:
         return self.omega / (2 * math.pi)
 
     def to_dict(self) -> dict:
-        return {"omega": self.omega, "frequency_hz": self.frequency_hz,
-                "amplitude": self.amplitude, "N": self.N, "stable": self.stable,
-                "stable_nyquist": self.stable_nyquist, "encirclements": self.encirclements}
+        return {
+            "omega": self.omega,
+            "frequency_hz": self.frequency_hz,
+            "amplitude": self.amplitude,
+            "N": self.N,
+            "stable": self.stable,
+            "stable_nyquist": self.stable_nyquist,
+            "encirclements": self.encirclements,
+        }
 
 
 @dataclass
@@ -172,7 +212,7 @@ class DescribingFunctionAnalysis(Result):
     """Result of :func:`analyze`: G(s), N(A), intersections, Nyquist and filtering verdicts."""
 
     G: LoopTransfer
-    nonlinearity: object
+    nonlinearity: Nonlinearity
     intersections: list[Intersection]
     open_loop_rhp_poles: int
     closed_loop_stable: bool  # Nyquist verdict for the linearized loop (N = 1)
@@ -187,46 +227,67 @@ class DescribingFunctionAnalysis(Result):
 
     def to_dict(self) -> dict:
         """The ``lspump df --json`` contract (without ``parameter_set`` and ``jacobian``)."""
-        return {"case": self.case, "saturated_state": self.G.state,
-                "routed_entries": [f"df{r[1:]}/d{self.G.state}" for r in self.G.routed],
-                "nonlinearity": self.nonlinearity.label, "G": self.G.to_dict(),
-                "G_zpk": self.G.zpk_string(),
-                "open_loop_rhp_poles": self.open_loop_rhp_poles,
-                "closed_loop_stable": self.closed_loop_stable,
-                "closed_loop_stable_eigenvalues": self.closed_loop_stable_eig,
-                "intersections": [i.to_dict() for i in self.intersections],
-                "filtering": self.filtering}
+        return {
+            "case": self.case,
+            "saturated_state": self.G.state,
+            "routed_entries": [f"df{r[1:]}/d{self.G.state}" for r in self.G.routed],
+            "nonlinearity": self.nonlinearity.label,
+            "G": self.G.to_dict(),
+            "G_zpk": self.G.zpk_string(),
+            "open_loop_rhp_poles": self.open_loop_rhp_poles,
+            "closed_loop_stable": self.closed_loop_stable,
+            "closed_loop_stable_eigenvalues": self.closed_loop_stable_eig,
+            "intersections": [i.to_dict() for i in self.intersections],
+            "filtering": self.filtering,
+        }
 
     def summary(self) -> str:
-        lines = [f"{self.case} saturation ({self.G.state}); G(s) = {self.G.zpk_string()}",
-                 f"  open-loop RHP poles: {self.open_loop_rhp_poles}; closed loop (Nyquist) "
-                 f"stable: {self.closed_loop_stable}; eigenvalues agree: "
-                 f"{self.closed_loop_stable == self.closed_loop_stable_eig}",
-                 f"  nonlinearity: {self.nonlinearity.label}"]
+        lines = [
+            f"{self.case} saturation ({self.G.state}); G(s) = {self.G.zpk_string()}",
+            f"  open-loop RHP poles: {self.open_loop_rhp_poles}; closed loop (Nyquist) "
+            f"stable: {self.closed_loop_stable}; eigenvalues agree: "
+            f"{self.closed_loop_stable == self.closed_loop_stable_eig}",
+            f"  nonlinearity: {self.nonlinearity.label}",
+        ]
         if not self.intersections:
             lines.append("  no intersection: no limit cycle predicted")
         for i in self.intersections:
-            lines.append(f"  intersection: ω = {i.omega:.4g} rad/s ({i.frequency_hz:.4g} Hz), "
-                         f"A = {i.amplitude:.4g}, N = {i.N:.4g}, "
-                         f"{'stable' if i.stable else 'unstable'} limit cycle")
+            lines.append(
+                f"  intersection: ω = {i.omega:.4g} rad/s ({i.frequency_hz:.4g} Hz), "
+                f"A = {i.amplitude:.4g}, N = {i.N:.4g}, "
+                f"{'stable' if i.stable else 'unstable'} limit cycle"
+            )
         f = self.filtering
-        lines.append(f"  filtering hypothesis {'holds' if f['holds'] else 'VIOLATED'}: "
-                     + ", ".join(f"{k} = {v:.3g}" for k, v in f.items()
-                                 if isinstance(v, float) and k != "omega_star"))
+        lines.append(
+            f"  filtering hypothesis {'holds' if f['holds'] else 'VIOLATED'}: "
+            + ", ".join(
+                f"{k} = {v:.3g}" for k, v in f.items() if isinstance(v, float) and k != "omega_star"
+            )
+        )
         return "\n".join(lines)
 
     def to_frame(self):
         """One row per intersection (empty when none)."""
         import pandas as pd
 
-        cols = ["omega", "frequency_hz", "amplitude", "N", "stable", "stable_nyquist",
-                "encirclements"]
+        cols = [
+            "omega",
+            "frequency_hz",
+            "amplitude",
+            "N",
+            "stable",
+            "stable_nyquist",
+            "encirclements",
+        ]
         return pd.DataFrame([i.to_dict() for i in self.intersections], columns=cols)
 
     def plot(self) -> dict:
         """``{"nyquist", "bode", "describing_function"}`` figures."""
-        return {"nyquist": self.plot_nyquist(), "bode": self.plot_bode(),
-                "describing_function": self.plot_N()}
+        return {
+            "nyquist": self.plot_nyquist(),
+            "bode": self.plot_bode(),
+            "describing_function": self.plot_N(),
+        }
 
     def plot_nyquist(self, ax=None):
         """The thesis's picture (Figs. 42-44, 47, 50): −G(jω) and −1/N(A)."""
@@ -265,8 +326,13 @@ def nyquist_closed_loop_stable(G: LoopTransfer, gain: float, Gw: np.ndarray) -> 
     return (P - Nccw) == 0
 
 
-def filtering_metrics(G: LoopTransfer, omega_star: float | None, *,
-                      harmonic_limit: float = 0.2, peak_limit: float = 0.1) -> dict:
+def filtering_metrics(
+    G: LoopTransfer,
+    omega_star: float | None,
+    *,
+    harmonic_limit: float = 0.2,
+    peak_limit: float = 0.1,
+) -> dict:
     """The filtering hypothesis (Ch. 6.2) as numbers.
 
     Resonances are the lightly damped pole pairs of G (damping ratio < 0.3); their peak is
@@ -281,22 +347,28 @@ def filtering_metrics(G: LoopTransfer, omega_star: float | None, *,
     ``freqresp``.
     """
     g0 = abs(G.freqresp(np.array([0.0]))[0])
-    res = [abs(p.imag) for p in G.poles
-           if p.imag > 0 and -p.real / abs(p) < 0.3]
+    res = [abs(p.imag) for p in G.poles if p.imag > 0 and -p.real / abs(p) < 0.3]
     lo = omega_star * 1.5 if omega_star else 0.0
     cand = [(abs(G.freqresp(np.array([w]))[0]), w) for w in res if w > lo]
     peak, w_peak = max(cand, default=(0.0, None))
-    out: dict = {"omega_star": omega_star, "harmonic_3": None, "harmonic_5": None,
-                 "peak_ratio": None, "peak_omega": w_peak,
-                 "peak_to_dc": float(peak / g0) if g0 > 0 else math.inf}
+    out: dict = {
+        "omega_star": omega_star,
+        "harmonic_3": None,
+        "harmonic_5": None,
+        "peak_ratio": None,
+        "peak_omega": w_peak,
+        "peak_to_dc": float(peak / g0) if g0 > 0 else math.inf,
+    }
     if omega_star:
         gs = abs(G.freqresp(np.array([omega_star]))[0])
         out["harmonic_3"] = float(abs(G.freqresp(np.array([3 * omega_star]))[0]) / gs)
         out["harmonic_5"] = float(abs(G.freqresp(np.array([5 * omega_star]))[0]) / gs)
         out["peak_ratio"] = float(peak / gs)
-        out["holds"] = bool(out["harmonic_3"] < harmonic_limit
-                            and out["harmonic_5"] < harmonic_limit
-                            and out["peak_ratio"] < peak_limit)
+        out["holds"] = bool(
+            out["harmonic_3"] < harmonic_limit
+            and out["harmonic_5"] < harmonic_limit
+            and out["peak_ratio"] < peak_limit
+        )
     else:
         out["holds"] = bool(out["peak_to_dc"] < peak_limit)
     return out
@@ -308,23 +380,29 @@ def _loeb_stable(G: LoopTransfer, nl, A: float, omega: float) -> bool:
     lam_lo = G.closed_loop_poles(float(nl.N(A * 0.98)))
     near_hi = lam_hi[np.argmin(np.abs(lam_hi - 1j * omega))]
     near_lo = lam_lo[np.argmin(np.abs(lam_lo - 1j * omega))]
-    return bool(near_hi.real < 0 and near_lo.real > 0 or near_hi.real < near_lo.real
-                and near_hi.real < 0)
+    return bool(
+        near_hi.real < 0 and near_lo.real > 0 or near_hi.real < near_lo.real and near_hi.real < 0
+    )
 
 
-def analyze(G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2,
-            w_max: float = 1e6) -> DescribingFunctionAnalysis:
+def analyze(
+    G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2, w_max: float = 1e6
+) -> DescribingFunctionAnalysis:
     """Describing-function analysis of the positive loop G(s) with ``nonlinearity``.
 
     Returns every intersection of G(jω) with 1/N(A) (possibly none), the predicted amplitude
     [units of the saturated quantity] and frequency, and the limit cycle's stability.
     """
     if not all(hasattr(G, a) for a in ("freqresp", "poles", "zeros", "closed_loop_poles")):
-        raise LspumpTypeError(f"analyze: G must be a LoopTransfer (lspump.loop_transfer(op, "
-                              f"case)), got {type(G).__name__}")
+        raise LspumpTypeError(
+            f"analyze: G must be a LoopTransfer (lspump.loop_transfer(op, "
+            f"case)), got {type(G).__name__}"
+        )
     if not (hasattr(nonlinearity, "N") and hasattr(nonlinearity, "a_min")):
-        raise LspumpTypeError(f"analyze: nonlinearity must be a Saturation, DeadZone or "
-                              f"StaticNonlinearity, got {type(nonlinearity).__name__}")
+        raise LspumpTypeError(
+            f"analyze: nonlinearity must be a Saturation, DeadZone or "
+            f"StaticNonlinearity, got {type(nonlinearity).__name__}"
+        )
     if not (0 < w_min < w_max):
         raise LspumpError(f"analyze: need 0 < w_min < w_max, got {w_min!r}, {w_max!r}")
     w = frequency_grid(G, w_min, w_max)
@@ -335,8 +413,9 @@ def analyze(G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2,
     A_grid = np.geomspace(a0 * 1e-3, a0 * 1e6, 600)
     N_grid = np.asarray(nonlinearity.N(A_grid), dtype=float)
     for i in np.nonzero(np.sign(im[:-1]) * np.sign(im[1:]) < 0)[0]:
-        wi = brentq(lambda x: G.freqresp(np.array([x]))[0].imag, w[i], w[i + 1], xtol=1e-12,
-                    rtol=1e-12)
+        wi = brentq(
+            lambda x: G.freqresp(np.array([x]))[0].imag, w[i], w[i + 1], xtol=1e-12, rtol=1e-12
+        )
         g = G.freqresp(np.array([wi]))[0].real
         if g <= 0:
             continue
@@ -344,8 +423,13 @@ def analyze(G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2,
         # every amplitude with N(A) = n_star (N may rise, fall, or do both)
         d = N_grid - n_star
         for j in np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)[0]:
-            A = brentq(lambda a, n=n_star: float(nonlinearity.N(a)) - n, A_grid[j],
-                       A_grid[j + 1], xtol=1e-15, rtol=1e-12)
+            A = brentq(
+                lambda a, n=n_star: float(nonlinearity.N(a)) - n,
+                A_grid[j],
+                A_grid[j + 1],
+                xtol=1e-15,
+                rtol=1e-12,
+            )
             stable = _loeb_stable(G, nonlinearity, A, wi)
             P = G.open_loop_rhp_poles
             n_hi = winding_number(1.0 / float(nonlinearity.N(A * 1.02)), Gw)
@@ -353,16 +437,16 @@ def analyze(G: LoopTransfer, nonlinearity, *, w_min: float = 1e-2,
             # Slotine & Li's rule with P open-loop RHP poles: the quasi-linear loop must be
             # stable just above the amplitude (Z = P - N_ccw = 0) and unstable just below
             stable_nyq = (P - n_hi) == 0 and (P - n_lo) != 0
-            out.append(Intersection(float(wi), float(A), float(n_star), stable, stable_nyq,
-                                    n_hi))
+            out.append(Intersection(float(wi), float(A), float(n_star), stable, stable_nyq, n_hi))
     # the linearized loop itself (N = 1): the model's Jacobian for the physical cases
     cl = nyquist_closed_loop_stable(G, 1.0, Gw)
     eig_stable = bool(np.all(np.linalg.eigvals(G.A + G.B @ G.C).real < 0))
     stable_lc = [i for i in out if i.stable]
     star = max(stable_lc, key=lambda i: i.amplitude).omega if stable_lc else None
     filt = filtering_metrics(G, star)
-    return DescribingFunctionAnalysis(G, nonlinearity, out, G.open_loop_rhp_poles, cl,
-                                      eig_stable, filt, w, Gw)
+    return DescribingFunctionAnalysis(
+        G, nonlinearity, out, G.open_loop_rhp_poles, cl, eig_stable, filt, w, Gw
+    )
 
 
 def saturation_for(G: LoopTransfer, *, form: str = "biased") -> Saturation:
@@ -372,8 +456,10 @@ def saturation_for(G: LoopTransfer, *, form: str = "biased") -> Saturation:
     ``form="symmetric"`` uses Eq. 29 with the range to the nearer limit.
     """
     if not isinstance(G, LoopTransfer) or G.op is None:
-        raise LspumpTypeError(f"saturation_for: G must be a LoopTransfer of an operating point, "
-                              f"got {type(G).__name__}")
+        raise LspumpTypeError(
+            f"saturation_for: G must be a LoopTransfer of an operating point, "
+            f"got {type(G).__name__}"
+        )
     p = G.op.params
     x = G.op.as_dict()[G.state]
     if G.state == "x6":
@@ -385,7 +471,8 @@ def saturation_for(G: LoopTransfer, *, form: str = "biased") -> Saturation:
         raise LspumpError(
             f"the {G.case} case has no linear range: at the operating point {G.state} = "
             f"{x:.6g} m rests on its {side} stop (limits {x + lo:.6g} .. {x + hi:.6g} m), i.e. "
-            "it is saturated at equilibrium; no describing-function analysis for this case")
+            "it is saturated at equilibrium; no describing-function analysis for this case"
+        )
     if form == "symmetric":
         return Saturation.centered(min(hi, -lo)) if lo < 0 < hi else Saturation(lo, hi)
     if form != "biased":

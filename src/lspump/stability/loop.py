@@ -30,17 +30,31 @@ from ..solve.operating_point import OperatingPoint
 
 __all__ = ["CASES", "LoopTransfer", "loop_transfer", "frequency_grid"]
 
-CASES = {"actuator": ("x6", {"motor": ["x1"], "testbed": ["x1"]}),
-         "spool": ("x4", {"motor": ["x2"], "testbed": ["x2"]})}
+CASES = {
+    "actuator": ("x6", {"motor": ["x1"], "testbed": ["x1"]}),
+    "spool": ("x4", {"motor": ["x2"], "testbed": ["x2"]}),
+}
 
 
 @dataclass(frozen=True)
 class LoopTransfer(Result):
     """G(s) of one saturation case: state space (A', B, C, 0) and its zpk form.
 
-    ``A``, ``B``, ``C`` are in SI units (entries span 1e-3 .. 1e13); :attr:`ss` is the same
-    transfer function on the state-scaled realisation (``x / STATE_SCALE``), which is what
-    numerical routines (python-control's ``zeros``, ``bode``, ...) should be given."""
+    ``A``, ``B``, ``C`` are in SI units (entries span 1e-3 .. 1e13). The python-control objects
+    are the same G(s) in forms that python-control's own functions handle to full accuracy
+    (tested for every scenario and case, tests/stability/test_python_control.py; table in
+    docs/python_control.md):
+
+    * :attr:`ss`: the state-scaled realisation (states ``x / STATE_SCALE``, named
+      ``x1_scaled``..; input and output in SI) for ``poles``, ``zeros``, ``dcgain``,
+      ``frequency_response``, ``bode_plot``, ``nyquist_response``, ``feedback``,
+      ``step_response``, ``stability_margins``, ...;
+    * :attr:`tf`: the zpk form with exactly conjugate pole and zero pairs (real
+      polynomials).
+
+    Sign: G is the *positive*-feedback loop (module docstring): ``control.feedback(G.ss, 1,
+    sign=+1)`` has the Jacobian's eigenvalues as poles, and python-control's negative-feedback
+    criteria (``nyquist_response``, ``stability_margins``) apply to ``-G``."""
 
     case: str
     state: str
@@ -52,12 +66,26 @@ class LoopTransfer(Result):
 
     @property
     def ss(self):
-        """A :class:`control.StateSpace` of G on the state-scaled realisation."""
+        """A :class:`control.StateSpace` of G on the state-scaled realisation: states
+        ``z = x / STATE_SCALE`` (named ``x1_scaled``, ...), input ``u`` (the routed
+        ``state``, SI) and output the saturated state (SI); the same G(s) as ``(A, B, C)``."""
         import control
 
         T = self._scale
-        return control.ss(self.A * T[None, :] / T[:, None], self.B / T[:, None],
-                          self.C * T[None, :], np.zeros((1, 1)))
+        names = (
+            model.state_names(self.op.params)
+            if self.op is not None
+            else tuple(f"x{i + 1}" for i in range(self.A.shape[0]))
+        )
+        return control.ss(
+            self.A * T[None, :] / T[:, None],
+            self.B / T[:, None],
+            self.C * T[None, :],
+            np.zeros((1, 1)),
+            states=[f"{n}_scaled" for n in names],
+            inputs=[f"{self.state}_in"],
+            outputs=[self.state],
+        )
 
     @property
     def poles(self) -> np.ndarray:
@@ -90,10 +118,19 @@ class LoopTransfer(Result):
 
     @property
     def tf(self):
-        """A :class:`control.TransferFunction` built from the zpk form (well conditioned)."""
+        """A :class:`control.TransferFunction` k Π(s − z) / Π(s − p) of the zpk form, with the
+        numerical roots made exactly conjugate-symmetric first (complex pairs averaged, real
+        roots' round-off imaginary parts dropped) so that the polynomials are real (SciPy's
+        ``zpk2tf`` returns complex coefficients otherwise, which python-control rejects)."""
         import control
 
-        return control.zpk(self.zeros, self.poles, self.gain)
+        return control.zpk(
+            _conjugate_symmetric(self.zeros),
+            _conjugate_symmetric(self.poles),
+            self.gain,
+            inputs=[f"{self.state}_in"],
+            outputs=[self.state],
+        )
 
     def freqresp(self, w: np.ndarray, s: bool = False) -> np.ndarray:
         """G(jω) for an array of ω [rad/s] (or G(s) for complex s with ``s=True``), evaluated
@@ -107,7 +144,9 @@ class LoopTransfer(Result):
         # (nearly) defective A: modal sums lose accuracy; solve (sI - A) x = B per frequency
         n = self.A.shape[0]
         M = sv[:, None, None] * np.eye(n)[None] - self.A[None]
-        x = np.linalg.solve(M, np.broadcast_to(self.B[:, 0].astype(complex), (sv.size, n))[..., None])
+        x = np.linalg.solve(
+            M, np.broadcast_to(self.B[:, 0].astype(complex), (sv.size, n))[..., None]
+        )
         return x[..., 0] @ self.C[0]
 
     @cached_property
@@ -141,14 +180,18 @@ class LoopTransfer(Result):
 
     def to_dict(self) -> dict:
         """``gain`` and ``zeros``/``poles`` as ``[re, im]`` [rad/s] (the ``df --json`` ``G``)."""
-        return {"gain": self.gain,
-                "zeros": [[float(z.real), float(z.imag)] for z in self.zeros],
-                "poles": [[float(p.real), float(p.imag)] for p in self.poles]}
+        return {
+            "gain": self.gain,
+            "zeros": [[float(z.real), float(z.imag)] for z in self.zeros],
+            "poles": [[float(p.real), float(p.imag)] for p in self.poles],
+        }
 
     def summary(self) -> str:
-        return (f"G(s), {self.case} case ({self.state} in and out, entries "
-                f"{', '.join(f'df{r[1:]}/d{self.state}' for r in self.routed)} routed): "
-                f"{self.zpk_string()}; open-loop RHP poles {self.open_loop_rhp_poles}")
+        return (
+            f"G(s), {self.case} case ({self.state} in and out, entries "
+            f"{', '.join(f'df{r[1:]}/d{self.state}' for r in self.routed)} routed): "
+            f"{self.zpk_string()}; open-loop RHP poles {self.open_loop_rhp_poles}"
+        )
 
     def to_frame(self):
         """Poles and zeros with frequency [Hz] and damping ratio."""
@@ -158,9 +201,15 @@ class LoopTransfer(Result):
         for kind, roots in (("pole", self.poles), ("zero", self.zeros)):
             for r in roots:
                 mag = abs(r)
-                rows.append({"kind": kind, "re [rad/s]": float(r.real), "im [rad/s]": float(r.imag),
-                             "f [Hz]": float(abs(r.imag) / (2 * np.pi)),
-                             "damping [-]": float(-r.real / mag) if mag > 0 else None})
+                rows.append(
+                    {
+                        "kind": kind,
+                        "re [rad/s]": float(r.real),
+                        "im [rad/s]": float(r.imag),
+                        "f [Hz]": float(abs(r.imag) / (2 * np.pi)),
+                        "damping [-]": float(-r.real / mag) if mag > 0 else None,
+                    }
+                )
         return pd.DataFrame(rows)
 
     def plot(self):
@@ -179,6 +228,30 @@ class LoopTransfer(Result):
         for ax in (a1, a2):
             ax.grid(True, which="both", alpha=0.3)
         return fig
+
+
+def _conjugate_symmetric(roots: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Roots of a real polynomial with exact symmetry: a root within ``tol`` (relative) of the
+    real axis becomes real; every other root is paired with its nearest conjugate and both are
+    replaced by their mean (an unpaired complex root is an error)."""
+    r = np.asarray(roots, dtype=complex)
+    out: list[complex] = []
+    used = np.zeros(r.size, bool)
+    for i, x in enumerate(r):
+        if used[i]:
+            continue
+        used[i] = True
+        if abs(x.imag) <= tol * max(1.0, abs(x)):
+            out.append(complex(x.real, 0.0))
+            continue
+        d = np.where(used, np.inf, np.abs(r - x.conjugate()))
+        j = int(np.argmin(d))
+        if not np.isfinite(d[j]) or d[j] > 1e-6 * max(1.0, abs(x)):
+            raise LspumpError(f"root {x:.6g} has no conjugate partner: not a real system")
+        used[j] = True
+        m = 0.5 * (x + r[j].conjugate())
+        out += [m, m.conjugate()]
+    return np.array(out, dtype=complex)
 
 
 def _sort(v: np.ndarray) -> np.ndarray:
@@ -205,8 +278,13 @@ def _factors(roots: np.ndarray) -> str:
     return "".join(out) or "1"
 
 
-def loop_transfer(op: OperatingPoint, case: str = "actuator", *, routing: str = "thesis",
-                  A: np.ndarray | None = None) -> LoopTransfer:
+def loop_transfer(
+    op: OperatingPoint,
+    case: str = "actuator",
+    *,
+    routing: str = "thesis",
+    A: np.ndarray | None = None,
+) -> LoopTransfer:
     """Build G(s) for a saturation ``case`` at operating point ``op`` (Eq. 32).
 
     Parameters
@@ -220,13 +298,15 @@ def loop_transfer(op: OperatingPoint, case: str = "actuator", *, routing: str = 
         Jacobian to break (default: exact Jacobian at ``op``; pass the App. B one to compare).
     """
     if not isinstance(op, OperatingPoint):
-        raise LspumpTypeError(f"loop_transfer: op must be an OperatingPoint (lspump.trim(p)), got "
-                              f"{type(op).__name__}")
+        raise LspumpTypeError(
+            f"loop_transfer: op must be an OperatingPoint (lspump.trim(p)), got {type(op).__name__}"
+        )
     if case not in CASES:
         raise LspumpError(f"case must be one of {sorted(CASES)}, got {case!r}")
     if isinstance(routing, str) and routing not in ("thesis", "column"):
-        raise LspumpError(f"routing must be 'thesis', 'column' or a list of state names, got "
-                          f"{routing!r}")
+        raise LspumpError(
+            f"routing must be 'thesis', 'column' or a list of state names, got {routing!r}"
+        )
     p = op.params
     names = model.state_names(p)
     state, default_rows = CASES[case]

@@ -32,8 +32,15 @@ from ..solve.simulation import simulate
 from ..solve.solver import Solver, as_solver
 from .describing import DescribingFunctionAnalysis
 
-__all__ = ["Measured", "Verification", "verify", "measure", "simulate_loop",
-           "LinearComparison", "compare_linear_nonlinear"]
+__all__ = [
+    "Measured",
+    "Verification",
+    "verify",
+    "measure",
+    "simulate_loop",
+    "LinearComparison",
+    "compare_linear_nonlinear",
+]
 
 
 @dataclass(frozen=True)
@@ -46,8 +53,12 @@ class Measured:
     diverged: bool = False
 
     def to_dict(self) -> dict:
-        return {"sustained": self.sustained, "frequency_hz": self.frequency_hz,
-                "amplitude": self.amplitude, "diverged": self.diverged}
+        return {
+            "sustained": self.sustained,
+            "frequency_hz": self.frequency_hz,
+            "amplitude": self.amplitude,
+            "diverged": self.diverged,
+        }
 
 
 @dataclass
@@ -73,8 +84,11 @@ class Verification(Result):
         if pred is None:
             if m.diverged:
                 return "diverges, no stable limit cycle predicted"
-            return "oscillation without prediction" if m.sustained else \
-                "no oscillation, no stable limit cycle predicted"
+            return (
+                "oscillation without prediction"
+                if m.sustained
+                else "no oscillation, no stable limit cycle predicted"
+            )
         if m.diverged:
             return "refuted (diverges)"
         if not m.sustained or m.frequency_hz is None:
@@ -85,13 +99,19 @@ class Verification(Result):
     def rows(self) -> list[dict]:
         pred = self.prediction
         out = []
-        for label, m in (("loop (G(s) + nonlinearity)", self.loop),
-                         ("nonlinear model", self.nonlinear)):
-            row = {"simulation": label, "predicted_hz": pred.frequency_hz if pred else None,
-                   "measured_hz": m.frequency_hz,
-                   "predicted_amplitude": pred.amplitude if pred else None,
-                   "measured_amplitude": m.amplitude, "sustained": m.sustained,
-                   "verdict": self.verdict(m)}
+        for label, m in (
+            ("loop (G(s) + nonlinearity)", self.loop),
+            ("nonlinear model", self.nonlinear),
+        ):
+            row = {
+                "simulation": label,
+                "predicted_hz": pred.frequency_hz if pred else None,
+                "measured_hz": m.frequency_hz,
+                "predicted_amplitude": pred.amplitude if pred else None,
+                "measured_amplitude": m.amplitude,
+                "sustained": m.sustained,
+                "verdict": self.verdict(m),
+            }
             if pred and m.frequency_hz:
                 row["frequency_error"] = (m.frequency_hz - pred.frequency_hz) / pred.frequency_hz
                 row["amplitude_error"] = (m.amplitude - pred.amplitude) / pred.amplitude
@@ -104,15 +124,21 @@ class Verification(Result):
         return pd.DataFrame(self.rows())
 
     def to_dict(self) -> dict:
-        return {"case": self.analysis.case, "rows": self.rows(),
-                "loop": self.loop.to_dict(), "nonlinear": self.nonlinear.to_dict()}
+        return {
+            "case": self.analysis.case,
+            "rows": self.rows(),
+            "loop": self.loop.to_dict(),
+            "nonlinear": self.nonlinear.to_dict(),
+        }
 
     def summary(self) -> str:
         lines = [f"verification of the {self.analysis.case}-case prediction"]
         for r in self.rows():
             mh = r["measured_hz"]
-            lines.append(f"  {r['simulation']}: measured {'-' if mh is None else f'{mh:.4g} Hz'}"
-                         f", amplitude {r['measured_amplitude']:.3g}: {r['verdict']}")
+            lines.append(
+                f"  {r['simulation']}: measured {'-' if mh is None else f'{mh:.4g} Hz'}"
+                f", amplitude {r['measured_amplitude']:.3g}: {r['verdict']}"
+            )
         return "\n".join(lines)
 
     def plot(self):
@@ -132,7 +158,7 @@ def measure(t: np.ndarray, y: np.ndarray, scale: float, *, tail: float = 0.3) ->
     """
     n = y.size
     k = max(8, int(n * tail))
-    last, prev = y[-k:], y[-2 * k:-k]
+    last, prev = y[-k:], y[-2 * k : -k]
     if not np.all(np.isfinite(y)):
         return Measured(False, None, math.inf, True)
     p_last, p_prev = float(np.ptp(last)), float(np.ptp(prev))
@@ -142,8 +168,9 @@ def measure(t: np.ndarray, y: np.ndarray, scale: float, *, tail: float = 0.3) ->
     return Measured(bool(sustained), f, p_last / 2, bool(diverged))
 
 
-def simulate_loop(analysis: DescribingFunctionAnalysis, x0: np.ndarray, t_end: float,
-                  dt: float = 2e-4):
+def simulate_loop(
+    analysis: DescribingFunctionAnalysis, x0: np.ndarray, t_end: float, dt: float = 2e-4
+):
     """ẋ = A' x + B N(C x) from ``x0`` (deviations) with CVODES (saturation, dead zone) or
     SciPy BDF (any other static nonlinearity), both with the exact piecewise Jacobian."""
     from .describing import DeadZone, Saturation
@@ -163,8 +190,14 @@ def simulate_loop(analysis: DescribingFunctionAnalysis, x0: np.ndarray, t_end: f
         else:
             w = nl.k * (ca.fmax(0, y - nl.delta) + ca.fmin(0, y + nl.delta))
         ode = (ca.mtimes(ca.DM(A), x) + ca.DM(b) * w) / S
-        F = ca.integrator("loop", "cvodes", {"x": z, "ode": ode}, 0.0, list(t_eval[1:]),
-                          {"abstol": 1e-8, "reltol": 1e-8, "max_num_steps": 10**7})
+        F = ca.integrator(
+            "loop",
+            "cvodes",
+            {"x": z, "ode": ode},
+            0.0,
+            list(t_eval[1:]),
+            {"abstol": 1e-8, "reltol": 1e-8, "max_num_steps": 10**7},
+        )
         try:
             Z = np.asarray(F(x0=x0 / S)["xf"]).T * S
         except RuntimeError as e:
@@ -179,8 +212,9 @@ def simulate_loop(analysis: DescribingFunctionAnalysis, x0: np.ndarray, t_end: f
     def jac(_t, x):
         return A + np.outer(b, c) * float(nl.derivative(c @ x))
 
-    sol = solve_ivp(f, (0.0, t_end), x0, method="BDF", jac=jac, t_eval=t_eval, rtol=1e-7,
-                    atol=1e-9 * S)
+    sol = solve_ivp(
+        f, (0.0, t_end), x0, method="BDF", jac=jac, t_eval=t_eval, rtol=1e-7, atol=1e-9 * S
+    )
     if sol.status != 0:
         raise SolverError(f"loop simulation failed: {sol.message}")
     return sol.t, sol.y.T @ c
@@ -193,9 +227,14 @@ def _scales(G):
 _DT_NL = 5e-4  # output step of the nonlinear verification run [s]
 
 
-def verify(analysis: DescribingFunctionAnalysis, *, t_end: float | None = None,
-           perturbation: float = 1e-3, freq_tol: float = 0.15,
-           solver: Solver | None = None) -> Verification:
+def verify(
+    analysis: DescribingFunctionAnalysis,
+    *,
+    t_end: float | None = None,
+    perturbation: float = 1e-3,
+    freq_tol: float = 0.15,
+    solver: Solver | None = None,
+) -> Verification:
     """Run both simulations and compare with ``analysis``'s prediction.
 
     ``t_end`` [s] defaults to 40 periods of the predicted frequency (at least 2 s, at most 8 s),
@@ -204,8 +243,10 @@ def verify(analysis: DescribingFunctionAnalysis, *, t_end: float | None = None,
     CasADi's CVODES at 1e-8).
     """
     if not isinstance(analysis, DescribingFunctionAnalysis):
-        raise LspumpTypeError(f"verify: analysis must be a DescribingFunctionAnalysis "
-                              f"(lspump.analyze(G, sat)), got {type(analysis).__name__}")
+        raise LspumpTypeError(
+            f"verify: analysis must be a DescribingFunctionAnalysis "
+            f"(lspump.analyze(G, sat)), got {type(analysis).__name__}"
+        )
     solver = as_solver(solver)
     for v, what in ((perturbation, "perturbation"), (freq_tol, "freq_tol")):
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < 1:
@@ -226,8 +267,9 @@ def verify(analysis: DescribingFunctionAnalysis, *, t_end: float | None = None,
     tl, yl = simulate_loop(analysis, dx0, t_end)
     res = simulate(op.params, t_end=t_end, x0=op.state + dx0, dt_save=_DT_NL, solver=solver)
     ynl = res.signal(G.state) - op.state[k]
-    return Verification(analysis, measure(tl, yl, span), measure(res.t, ynl, span), tl, yl,
-                        res.t, ynl, freq_tol)
+    return Verification(
+        analysis, measure(tl, yl, span), measure(res.t, ynl, span), tl, yl, res.t, ynl, freq_tol
+    )
 
 
 # ---------------------------------------------------------------------- linear vs nonlinear
@@ -262,10 +304,17 @@ class LinearComparison(Result):
             nrms = float(np.sqrt(np.mean((a[win] - b[win]) ** 2)) / span)
             fin = abs(a[-1] - b[-1]) / span
             ok = sl < self.tol_slope and nrms < self.tol_transient and fin < self.tol_final
-            out.append({"state": n, "slope_linear": float(self.slope_lin[i]),
-                        "slope_nonlinear": float(self.slope_nl[i]), "slope_rel_diff": float(sl),
-                        "transient_nrms": nrms, "final_diff": float(fin),
-                        "verdict": "match" if ok else "differs"})
+            out.append(
+                {
+                    "state": n,
+                    "slope_linear": float(self.slope_lin[i]),
+                    "slope_nonlinear": float(self.slope_nl[i]),
+                    "slope_rel_diff": float(sl),
+                    "transient_nrms": nrms,
+                    "final_diff": float(fin),
+                    "verdict": "match" if ok else "differs",
+                }
+            )
         return out
 
     def to_frame(self):
@@ -280,9 +329,11 @@ class LinearComparison(Result):
         rows = self.rows()
         bad = [r["state"] for r in rows if r["verdict"] != "match"]
         worst = max(r["transient_nrms"] for r in rows)
-        return (f"linear against nonlinear (Ch. 4.2): {len(rows) - len(bad)} of {len(rows)} "
-                f"signals match (largest transient NRMS {worst:.2g})"
-                + (f"; differ: {', '.join(bad)}" if bad else ""))
+        return (
+            f"linear against nonlinear (Ch. 4.2): {len(rows) - len(bad)} of {len(rows)} "
+            f"signals match (largest transient NRMS {worst:.2g})"
+            + (f"; differ: {', '.join(bad)}" if bad else "")
+        )
 
     def plot(self):
         """Linear and nonlinear response per state (Figs. 34-37)."""
@@ -291,17 +342,23 @@ class LinearComparison(Result):
         return plot_linear_comparison(self)
 
 
-def compare_linear_nonlinear(op: OperatingPoint, *, perturbation: float = 1e-3,
-                             t_end: float = 2.0, dt: float = 1e-4,
-                             solver: Solver | None = None) -> LinearComparison:
+def compare_linear_nonlinear(
+    op: OperatingPoint,
+    *,
+    perturbation: float = 1e-3,
+    t_end: float = 2.0,
+    dt: float = 1e-4,
+    solver: Solver | None = None,
+) -> LinearComparison:
     """Perturb ``op`` by ``perturbation`` of each state (zero states by that fraction of their
     typical scale) and simulate the linear and the nonlinear model (Ch. 4.2). The nonlinear run
     uses ``solver`` (default ``Solver(rtol=1e-8, atol=1e-8)``)."""
     from scipy.linalg import expm
 
     if not isinstance(op, OperatingPoint):
-        raise LspumpTypeError(f"compare_linear_nonlinear: op must be an OperatingPoint, got "
-                              f"{type(op).__name__}")
+        raise LspumpTypeError(
+            f"compare_linear_nonlinear: op must be an OperatingPoint, got {type(op).__name__}"
+        )
     solver = as_solver(solver, Solver(rtol=1e-8, atol=1e-8))
     p = op.params
     names = model.state_names(p)
@@ -322,9 +379,10 @@ def compare_linear_nonlinear(op: OperatingPoint, *, perturbation: float = 1e-3,
     # swash angle and margin (Figs. 34-37 show them too): linear rows of C, nonlinear outputs
     from ..solve.linearization import linearize
 
-    C_out = linearize(p, op).C[len(names):]
-    out0 = model.outputs_numpy(op.state[None, :], op.inputs[None, :], model.constants(p),
-                               p.load_model)
+    C_out = linearize(p, op).C[len(names) :]
+    out0 = model.outputs_numpy(
+        op.state[None, :], op.inputs[None, :], model.constants(p), p.load_model
+    )
     extra = ("swash_angle", "margin_pressure")
     X = np.hstack([X, X @ C_out.T])
     Xn = np.hstack([Xn, np.column_stack([res.outputs[k] - out0[k][0] for k in extra])])

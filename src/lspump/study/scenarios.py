@@ -1,6 +1,7 @@
 """The three scenarios of Ch. 6 as one chain: operating point, eigenvalues, G(s) for both
-saturation cases, N(A), intersections, verdicts, filtering, verification by simulation, and
-a comparison with what the thesis reports. :func:`run_study` returns a :class:`Study`;
+saturation cases, N(A), intersections, verdicts, filtering, verification by simulation, the
+exact periodic orbit of the full model (or why there is none) beside each DF case, and a
+comparison with what the thesis reports. :func:`run_study` returns a :class:`Study`;
 :func:`lspump.report.write_report` turns it into one self-contained HTML file."""
 
 from __future__ import annotations
@@ -8,8 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable
 
-from ..errors import LspumpError
-from ..model.sets import load_set
+from ..errors import LspumpError, NoCycleError, SolverError
+from ..model.sets import ParameterSet, load_set
+from ..orbits.shooting import PeriodicOrbit, find_orbit
 from ..results import Result
 from ..solve.linearization import appendix_b_jacobian
 from ..solve.operating_point import OperatingPoint, trim
@@ -26,22 +28,25 @@ from ..stability.verification import (
 
 __all__ = ["SCENARIOS", "THESIS", "CaseResult", "Study", "run_study"]
 
-SCENARIOS = {"scenario1": "thesis", "scenario2": "thesis-scenario2",
-             "scenario3": "thesis-scenario3"}
+SCENARIOS = {
+    "scenario1": "thesis",
+    "scenario2": "thesis-scenario2",
+    "scenario3": "thesis-scenario3",
+}
 
 # What Ch. 6 reports, per scenario and case (for the comparison table).
 THESIS = {
     "scenario1": {
         "actuator": "no intersection: no limit cycle (Fig. 42), correct",
         "spool": "one intersection: a false limit-cycle prediction (Fig. 43); blamed on the "
-                 "filtering hypothesis (two resonant peaks near the low-frequency gain, Fig. 54)",
+        "filtering hypothesis (two resonant peaks near the low-frequency gain, Fig. 54)",
         "simulation": "stable (Figs. 16-20, 34-37)",
     },
     "scenario2": {
         "actuator": "one intersection, stable limit cycle near 278 rad/s (44 Hz), 19 mm (Fig. 44)",
         "spool": "not reported",
         "simulation": "NL simulation: a 40-50 Hz component and a saturated ~20 Hz one (Fig. 46); "
-                      "loop simulation close to 44 Hz (Fig. 45)",
+        "loop simulation close to 44 Hz (Fig. 45)",
     },
     "scenario3": {
         "actuator": "one intersection, stable limit cycle near 17.1 rad/s (3 Hz), 80 mm (Fig. 47)",
@@ -61,8 +66,11 @@ class CaseResult:
     reason: str | None = None
 
     def to_dict(self) -> dict:
-        d = {"case": self.case, "analysis": self.analysis.to_dict() if self.analysis else None,
-             "verification": self.verification.to_dict() if self.verification else None}
+        d = {
+            "case": self.case,
+            "analysis": self.analysis.to_dict() if self.analysis else None,
+            "verification": self.verification.to_dict() if self.verification else None,
+        }
         if self.reason:
             d["reason"] = self.reason
         return d
@@ -77,20 +85,78 @@ class Study(Result):
     simulation: SimulationResult
     linear_check: LinearComparison | None = None
     thesis: dict = field(default_factory=dict)
+    orbit: PeriodicOrbit | None = None
+    orbit_reason: str | None = None
+    orbit_kind: str | None = None  # NoCycleError.kind, or "not converged"
+    param_set: ParameterSet | None = None  # the set with the source of every value
+
+    def exact_rows(self) -> list[dict]:
+        """Per saturation case: the DF prediction beside the exact orbit: existence right or
+        wrong, frequency and amplitude errors (amplitude: the DF's A against half the exact
+        peak-to-peak of the saturated state), and which saturation the orbit engages."""
+        from .scoreboard import dominant_saturation, score_case
+
+        rows = []
+        hunts = self.orbit is not None or self.orbit_kind == "irregular"
+        decided = hunts or self.orbit_kind == "settles"
+        for c in self.cases:
+            sc = score_case(c.analysis, self.orbit, reason=c.reason)
+            row = {"case": c.case, "thesis": self.thesis.get(c.case, "")}
+            if c.analysis is None:
+                row["df"] = f"not analysed: {c.reason}"
+            elif sc["df_cycle"]:
+                row["df"] = (
+                    f"stable limit cycle {sc['df_hz']:.4g} Hz, A = "
+                    f"{sc['df_amplitude']:.3g} {_UNITS[c.case]}"
+                )
+            else:
+                row["df"] = "no stable limit cycle"
+            if self.orbit is not None:
+                o = self.orbit
+                row["exact"] = (
+                    f"{'stable' if o.stable else 'unstable'} cycle "
+                    f"{o.frequency_hz:.5g} Hz (max |mu| {o.max_multiplier:.3g})"
+                )
+                row["saturation_engaged"] = dominant_saturation(o)
+            else:
+                row["exact"] = f"no cycle: {self.orbit_reason}"
+                row["saturation_engaged"] = None
+            row["existence"] = (
+                None
+                if c.analysis is None or not decided
+                else "right"
+                if bool(sc["df_cycle"]) == hunts
+                else "wrong"
+            )
+            row["frequency_error"] = sc.get("frequency_error")
+            row["amplitude_error"] = sc.get("amplitude_error")
+            rows.append(row)
+        return rows
 
     def to_dict(self) -> dict:
         """The ``lspump study --json`` contract."""
         sim = self.simulation.metrics(["x1", "x4", "x6"])
-        return {"scenario": self.scenario, "parameter_set": self.parameter_set,
-                "operating_point": self.op.to_dict(),
-                "cases": [c.to_dict() for c in self.cases],
-                "simulation_from_rest": {"t_end": float(self.simulation.t[-1]), "signals": sim},
-                "linear_vs_nonlinear": self.linear_check.rows() if self.linear_check else None,
-                "thesis": self.thesis}
+        return {
+            "scenario": self.scenario,
+            "parameter_set": self.parameter_set,
+            "operating_point": self.op.to_dict(),
+            "cases": [c.to_dict() for c in self.cases],
+            "simulation_from_rest": {"t_end": float(self.simulation.t[-1]), "signals": sim},
+            "linear_vs_nonlinear": self.linear_check.rows() if self.linear_check else None,
+            "exact_orbit": (
+                self.orbit.to_dict()
+                if self.orbit is not None
+                else {"converged": False, "kind": self.orbit_kind, "reason": self.orbit_reason}
+            ),
+            "exact_comparison": self.exact_rows(),
+            "thesis": self.thesis,
+        }
 
     def summary(self) -> str:
-        lines = [f"{self.scenario} ({self.parameter_set}): operating point {self.op.branch} "
-                 f"branch, {'stable' if self.op.stable else 'unstable'}"]
+        lines = [
+            f"{self.scenario} ({self.parameter_set}): operating point {self.op.branch} "
+            f"branch, {'stable' if self.op.stable else 'unstable'}"
+        ]
         for c in self.cases:
             lines.append(f"[{c.case}] thesis: {self.thesis.get(c.case, '')}")
             if c.analysis is None:
@@ -100,14 +166,31 @@ class Study(Result):
             if c.verification is not None:
                 for r in c.verification.rows():
                     mh = r["measured_hz"]
-                    lines.append(f"  {r['simulation']}: measured "
-                                 f"{'-' if mh is None else f'{mh:.4g} Hz'}, amplitude "
-                                 f"{r['measured_amplitude']:.3g}: {r['verdict']}")
+                    lines.append(
+                        f"  {r['simulation']}: measured "
+                        f"{'-' if mh is None else f'{mh:.4g} Hz'}, amplitude "
+                        f"{r['measured_amplitude']:.3g}: {r['verdict']}"
+                    )
+        if self.orbit is not None:
+            lines.append(
+                "exact orbit: " + self.orbit.summary().split("\n", 1)[1].strip().split("\n")[0]
+            )
+        elif self.orbit_reason:
+            lines.append(f"exact orbit: none ({self.orbit_reason})")
+        for r in self.exact_rows():
+            fe = r["frequency_error"]
+            lines.append(
+                f"[{r['case']}] DF {r['df']}; exact {r['exact']}; existence "
+                f"{r['existence'] or '-'}"
+                + (f", frequency error {100 * fe:+.1f} %" if fe is not None else "")
+            )
         m = self.simulation.metrics(["x6"])["x6"]
         f = m["dominant_frequency_hz"]
-        lines.append(f"NL simulation from rest: x6 p2p {m['peak_to_peak']:.4g} m, dominant "
-                     f"{'-' if f is None else f'{f:.4g} Hz'}; thesis: "
-                     f"{self.thesis.get('simulation', '')}")
+        lines.append(
+            f"NL simulation from rest: x6 p2p {m['peak_to_peak']:.4g} m, dominant "
+            f"{'-' if f is None else f'{f:.4g} Hz'}; thesis: "
+            f"{self.thesis.get('simulation', '')}"
+        )
         return "\n".join(lines)
 
     def to_frame(self):
@@ -116,14 +199,20 @@ class Study(Result):
 
         rows = []
         for c in self.cases:
-            row = {"case": c.case, "thesis": self.thesis.get(c.case, ""),
-                   "analysed": c.analysis is not None, "reason": c.reason or ""}
+            row = {
+                "case": c.case,
+                "thesis": self.thesis.get(c.case, ""),
+                "analysed": c.analysis is not None,
+                "reason": c.reason or "",
+            }
             if c.verification is not None:
                 for r in c.verification.rows():
                     key = "loop" if r["simulation"].startswith("loop") else "nonlinear"
                     row[f"{key}_verdict"] = r["verdict"]
                     row[f"{key}_measured_hz"] = r["measured_hz"]
                     row["predicted_hz"] = r["predicted_hz"]
+            ex = next(r for r in self.exact_rows() if r["case"] == c.case)
+            row.update({f"exact_{k}": v for k, v in ex.items() if k not in ("case", "thesis")})
             rows.append(row)
         return pd.DataFrame(rows)
 
@@ -140,20 +229,33 @@ class Study(Result):
                 figs[f"{c.case}_verification"] = c.verification.plot()
         for k, f in self.simulation.plot().items():
             figs[f"simulation_{k}"] = f
+        if self.orbit is not None:
+            for k, f in self.orbit.plot().items():
+                figs[f"orbit_{k}"] = f
         return figs
 
 
-def run_study(scenario: str, *, overrides=None, t_end: float = 6.0, jacobian: str = "exact",
-              solver: Solver | None = None,
-              progress: Callable[[float, str], None] | None = None) -> Study:
+def run_study(
+    scenario: str,
+    *,
+    overrides=None,
+    t_end: float = 6.0,
+    jacobian: str = "exact",
+    solver: Solver | None = None,
+    orbit: bool = True,
+    progress: Callable[[float, str], None] | None = None,
+) -> Study:
     """Run the whole chain for ``scenario`` (``scenario1``..``3`` or any parameter set name).
 
     ``jacobian="appendix-b"`` breaks the loops of the App. B partials as printed instead of the
     exact Jacobian (to compare with the thesis's Eq. 30; the verification still simulates the
-    exact model). ``solver`` integrates every simulation of the study."""
+    exact model). ``solver`` integrates every simulation of the study. ``orbit`` computes the
+    exact periodic orbit (:func:`lspump.orbits.find_orbit`, its own tolerances) and sets it
+    beside each DF case (:meth:`Study.exact_rows`)."""
     if not isinstance(scenario, str):
-        raise LspumpError(f"scenario must be scenario1..3 or a parameter set name, got "
-                          f"{scenario!r}")
+        raise LspumpError(
+            f"scenario must be scenario1..3 or a parameter set name, got {scenario!r}"
+        )
     if jacobian not in ("exact", "appendix-b"):
         raise LspumpError(f"jacobian must be 'exact' or 'appendix-b', got {jacobian!r}")
     solver = as_solver(solver)
@@ -183,10 +285,26 @@ def run_study(scenario: str, *, overrides=None, t_end: float = 6.0, jacobian: st
         step(0.2 + 0.3 * i, f"{case} case: verification by simulation")
         cases.append(CaseResult(case, a, verify(a, solver=solver)))
     step(0.6, "linear against nonlinear (Ch. 4.2)")
-    lin = compare_linear_nonlinear(op, t_end=1.0,
-                                   solver=solver.replace(rtol=min(solver.rtol, 1e-8),
-                                                         atol=min(solver.atol, 1e-8)))
+    lin = compare_linear_nonlinear(
+        op,
+        t_end=1.0,
+        solver=solver.replace(rtol=min(solver.rtol, 1e-8), atol=min(solver.atol, 1e-8)),
+    )
     step(0.7, "nonlinear simulation from rest")
     sim = simulate(ps, t_end=t_end, solver=solver)
+    cycle, why, kind = None, None, None
+    if orbit:
+        step(0.85, "exact periodic orbit")
+        try:
+            cycle = find_orbit(ps)
+        except NoCycleError as e:
+            why, kind = str(e).removeprefix("no cycle: "), e.kind
+        except SolverError as e:
+            why, kind = str(e), "not converged"
     step(1.0, "done")
-    return Study(scenario, ps.name, op, cases, sim, lin, THESIS.get(scenario, {}))
+    return Study(
+        scenario, ps.name, op, cases, sim, lin, THESIS.get(scenario, {}), cycle, why, kind, ps
+    )
+
+
+_UNITS = {"actuator": "m (x6)", "spool": "m (x4)"}

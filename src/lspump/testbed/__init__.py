@@ -9,6 +9,19 @@ from .profiles import fcv_area_for_flow, make_test_inputs
 from .simulation import TestSimulation, simulate_test
 from .synthetic import make_synthetic, synthetic_path
 
-__all__ = ["TestData", "load_test_data", "save_test_data", "TestSimulation", "simulate_test",
-           "ValidationResult", "validate", "table3", "fcv_area_for_flow", "make_test_inputs",
-           "make_synthetic", "synthetic_path", "CalibrationResult", "calibrate"]
+__all__ = [
+    "TestData",
+    "load_test_data",
+    "save_test_data",
+    "TestSimulation",
+    "simulate_test",
+    "ValidationResult",
+    "validate",
+    "table3",
+    "fcv_area_for_flow",
+    "make_test_inputs",
+    "make_synthetic",
+    "synthetic_path",
+    "CalibrationResult",
+    "calibrate",
+]

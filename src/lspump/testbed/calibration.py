@@ -89,32 +89,58 @@ class CalibrationResult(Result):
 
     def to_dict(self) -> dict:
         return {
-            "estimates": {k: {"value": self.values[k], "ci_low": self.ci_low[k],
-                              "ci_high": self.ci_high[k], "start": self.start[k],
-                              "std": self.std[k], "at_bound": self.at_bound.get(k)}
-                          for k in self.keys},
-            "correlation": {"keys": self.keys,
-                            "matrix": [[float(x) for x in row] for row in self.correlation]},
-            "rmse_before_pa": self.rmse_before, "rmse_after_pa": self.rmse_after,
-            "n_residuals": self.n_residuals, "nfev": self.nfev, "message": self.message,
-            "base": self.base_name, "overrides": dict(self.overrides),
+            "estimates": {
+                k: {
+                    "value": self.values[k],
+                    "ci_low": self.ci_low[k],
+                    "ci_high": self.ci_high[k],
+                    "start": self.start[k],
+                    "std": self.std[k],
+                    "at_bound": self.at_bound.get(k),
+                }
+                for k in self.keys
+            },
+            "correlation": {
+                "keys": self.keys,
+                "matrix": [[float(x) for x in row] for row in self.correlation],
+            },
+            "rmse_before_pa": self.rmse_before,
+            "rmse_after_pa": self.rmse_after,
+            "n_residuals": self.n_residuals,
+            "nfev": self.nfev,
+            "message": self.message,
+            "base": self.base_name,
+            "overrides": dict(self.overrides),
             "notes": list(self.notes),
         }
 
     def to_frame(self):
         import pandas as pd
 
-        return pd.DataFrame([{"key": k, "start": self.start[k], "value": self.values[k],
-                              "ci_low": self.ci_low[k], "ci_high": self.ci_high[k]}
-                             for k in self.keys])
+        return pd.DataFrame(
+            [
+                {
+                    "key": k,
+                    "start": self.start[k],
+                    "value": self.values[k],
+                    "ci_low": self.ci_low[k],
+                    "ci_high": self.ci_high[k],
+                }
+                for k in self.keys
+            ]
+        )
 
     def summary(self) -> str:
-        lines = [f"calibration of {', '.join(self.keys)} against {self.n_residuals} residuals: "
-                 f"RMSE {from_si(self.rmse_before, 'kPa'):.1f} kPa -> {from_si(self.rmse_after, 'kPa'):.1f} kPa"]
+        lines = [
+            f"calibration of {', '.join(self.keys)} against {self.n_residuals} residuals: "
+            f"RMSE {from_si(self.rmse_before, 'kPa'):.1f} kPa -> {from_si(self.rmse_after, 'kPa'):.1f} kPa"
+        ]
         for k in self.keys:
             flag = f"  (at its {self.at_bound[k]} bound)" if self.at_bound.get(k) else ""
-            lines.append(f"  {k:8s} {self.start[k]:.5g} -> {self.values[k]:.5g}  "
-                         f"95% CI [{self.ci_low[k]:.5g}, {self.ci_high[k]:.5g}]{flag}")
+            lines.append(
+                f"  {k:8s} {self.start[k]:.5g} -> {self.values[k]:.5g}  "
+                f"95% CI [{self.ci_low[k]:.5g}, {self.ci_high[k]:.5g}]{flag}"
+            )
         return "\n".join(lines)
 
     def plot(self):
@@ -123,9 +149,10 @@ class CalibrationResult(Result):
 
         return plot_correlation(self.keys, self.correlation)
 
-    def toml_text(self, name: str) -> str:
+    def toml_text(self, name: str, provenance: Mapping[str, Any] | None = None) -> str:
         """The calibrated set as TOML: ``[meta] base = <original>``, the ``--set`` overrides it
-        was calibrated with and the fitted values, with units and sources."""
+        was calibrated with and the fitted values, with units and sources; ``provenance``
+        (:func:`lspump.provenance.provenance`) as comment lines at the top."""
         fields = {f.name: f for f in dataclasses.fields(Parameters)}
         params: dict[str, Any] = {}
         for k, v in self.overrides.items():
@@ -133,25 +160,42 @@ class CalibrationResult(Result):
                 continue
             unit = fields[k].metadata["unit"] or "-"
             val = getattr(self.params, k)
-            params[k] = val if k == "load_model" else {
-                "value": float(val), "unit": unit,
-                "source": f"--set {k}={v} when calibrating"}
+            params[k] = (
+                val
+                if k == "load_model"
+                else {
+                    "value": float(val),
+                    "unit": unit,
+                    "source": f"--set {k}={v} when calibrating",
+                }
+            )
         for k in self.keys:
-            params[k] = {"value": float(self.values[k]), "unit": fields[k].metadata["unit"] or "-",
-                         "source": f"calibrated, 95% CI [{self.ci_low[k]:.6g}, "
-                                   f"{self.ci_high[k]:.6g}]"}
-        meta: dict[str, Any] = {"name": name, "base": self.base_name,
-                                "title": f"{self.base_name} calibrated by lspump calibrate",
-                                "source": "lspump.calibration least squares",
-                                "load_model": "testbed",
-                                "notes": f"RMSE {self.rmse_before:.6g} Pa -> "
-                                         f"{self.rmse_after:.6g} Pa"}
-        return dumps_toml({"meta": meta, "parameters": params})
+            params[k] = {
+                "value": float(self.values[k]),
+                "unit": fields[k].metadata["unit"] or "-",
+                "source": f"calibrated, 95% CI [{self.ci_low[k]:.6g}, {self.ci_high[k]:.6g}]",
+            }
+        meta: dict[str, Any] = {
+            "name": name,
+            "base": self.base_name,
+            "title": f"{self.base_name} calibrated by lspump calibrate",
+            "source": "lspump.calibration least squares",
+            "load_model": "testbed",
+            "notes": f"RMSE {self.rmse_before:.6g} Pa -> {self.rmse_after:.6g} Pa",
+        }
+        head = ""
+        if provenance is not None:
+            from ..provenance import provenance_comment
 
-    def write_toml(self, path: str | os.PathLike) -> Path:
+            head = provenance_comment(provenance)
+        return head + dumps_toml({"meta": meta, "parameters": params})
+
+    def write_toml(
+        self, path: str | os.PathLike, provenance: Mapping[str, Any] | None = None
+    ) -> Path:
         """Write :meth:`toml_text` atomically; :func:`lspump.model.sets.load_set` reads it."""
         path = check_output_path(path, (".toml",), "calibrated set")
-        text = self.toml_text(path.stem)
+        text = self.toml_text(path.stem, provenance)
         return atomic_write(path, text_writer(text))
 
 
@@ -171,11 +215,14 @@ def _identifiability(J: np.ndarray, keys: list[str]) -> None:
             f"calibrate: {', '.join(dead)} {'does' if len(dead) == 1 else 'do'} not change the "
             "discharge pressure of these runs (zero sensitivity; in the test-bed mode the load "
             "dynamics J_m, b_m, V_L, V_m are not part of the model): remove "
-            f"{'it' if len(dead) == 1 else 'them'} from --fit")
+            f"{'it' if len(dead) == 1 else 'them'} from --fit"
+        )
     if "beta" in keys and all(v in keys for v in _VOLUMES):
-        raise LspumpError("calibrate: beta, V_pd and V_c cannot be told apart: the model "
-                          "contains them only as beta/V_pd and beta/V_c (Eqs. 4, 8), so "
-                          "scaling all three together changes nothing; fix one of them")
+        raise LspumpError(
+            "calibrate: beta, V_pd and V_c cannot be told apart: the model "
+            "contains them only as beta/V_pd and beta/V_c (Eqs. 4, 8), so "
+            "scaling all three together changes nothing; fix one of them"
+        )
 
 
 def _weak_directions(J: np.ndarray, keys: list[str], limit: float = 0.05) -> str | None:
@@ -189,16 +236,26 @@ def _weak_directions(J: np.ndarray, keys: list[str], limit: float = 0.05) -> str
     if ratio >= limit:
         return None
     involved = [k for k, c in zip(keys, vt[-1]) if abs(c) > 0.2]
-    return (f"{', '.join(involved)} are poorly identifiable from these runs together "
-            f"(smallest/largest singular value of the sensitivities {ratio:.3g}): their "
-            "intervals are wide and strongly correlated")
+    return (
+        f"{', '.join(involved)} are poorly identifiable from these runs together "
+        f"(smallest/largest singular value of the sensitivities {ratio:.3g}): their "
+        "intervals are wide and strongly correlated"
+    )
 
 
-def calibrate(params: Parameters | ParameterSet, data: TestData | Sequence[TestData],
-              fit: Sequence[str], *, bounds: Mapping[str, tuple[float, float]] | None = None,
-              thin: int = 2, max_nfev: int = 30, diff_step: float = 1e-2,
-              base_name: str | None = None, solver: Solver | None = None,
-              progress: Callable[[int, float], None] | None = None) -> CalibrationResult:
+def calibrate(
+    params: Parameters | ParameterSet,
+    data: TestData | Sequence[TestData],
+    fit: Sequence[str],
+    *,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    thin: int = 2,
+    max_nfev: int = 30,
+    diff_step: float = 1e-2,
+    base_name: str | None = None,
+    solver: Solver | None = None,
+    progress: Callable[[int, float], None] | None = None,
+) -> CalibrationResult:
     """Least-squares estimate of the parameters ``fit`` against one or several runs.
 
     ``fit`` keys are :class:`Parameters` fields (beta, V_pd, V_c, margin, K_SVA, K_SV, K_AG,
@@ -216,12 +273,18 @@ def calibrate(params: Parameters | ParameterSet, data: TestData | Sequence[TestD
         overrides = dict(params.overrides)
         params = params.params
     elif not isinstance(params, Parameters):
-        raise LspumpTypeError(f"calibrate: params must be Parameters or a ParameterSet, got "
-                              f"{type(params).__name__}")
+        raise LspumpTypeError(
+            f"calibrate: params must be Parameters or a ParameterSet, got {type(params).__name__}"
+        )
     base_name = base_name or "table2"
     solver = as_solver(solver, CALIBRATION_SOLVER)
-    runs = [data] if isinstance(data, TestData) else list(data) if isinstance(
-        data, (list, tuple)) else None
+    runs = (
+        [data]
+        if isinstance(data, TestData)
+        else list(data)
+        if isinstance(data, (list, tuple))
+        else None
+    )
     if runs is None or not all(isinstance(r, TestData) for r in runs):
         raise LspumpTypeError("calibrate: data must be TestData or a list of TestData")
     if not runs:
@@ -231,8 +294,11 @@ def calibrate(params: Parameters | ParameterSet, data: TestData | Sequence[TestD
     for v, what, lo in ((thin, "thin", 1), (max_nfev, "max_nfev (--max-evals)", 1)):
         if isinstance(v, bool) or not isinstance(v, int) or v < lo:
             raise LspumpError(f"calibrate: {what} must be a whole number >= {lo}, got {v!r}")
-    if isinstance(diff_step, bool) or not isinstance(diff_step, float) or \
-            not 1e-6 <= diff_step <= 0.5:
+    if (
+        isinstance(diff_step, bool)
+        or not isinstance(diff_step, float)
+        or not 1e-6 <= diff_step <= 0.5
+    ):
         raise LspumpError(f"calibrate: diff_step must be in [1e-6, 0.5], got {diff_step!r}")
     keys = list(dict.fromkeys(fit))
     if not keys:
@@ -249,8 +315,9 @@ def calibrate(params: Parameters | ParameterSet, data: TestData | Sequence[TestD
     for k in keys:
         lo, hi = bnd[k]
         if not lo <= start[k] <= hi:
-            raise LspumpError(f"start value of {k} ({start[k]:g}) is outside its bounds "
-                              f"[{lo:g}, {hi:g}]")
+            raise LspumpError(
+                f"start value of {k} ({start[k]:g}) is outside its bounds [{lo:g}, {hi:g}]"
+            )
         for v in (lo, hi):  # bounds inside the physical range, checked before any work
             try:
                 params.replace(**{k: v})
@@ -259,8 +326,12 @@ def calibrate(params: Parameters | ParameterSet, data: TestData | Sequence[TestD
     ref = {k: (start[k] if start[k] != 0 else (bnd[k][1] - bnd[k][0])) for k in keys}
 
     def to_phys(z):
-        return {k: float(ref[k] * math.exp(z[i])) if log[k] else float(ref[k] * (1 + z[i])
-                if ref[k] != 0 else z[i]) for i, k in enumerate(keys)}
+        return {
+            k: float(ref[k] * math.exp(z[i]))
+            if log[k]
+            else float(ref[k] * (1 + z[i]) if ref[k] != 0 else z[i])
+            for i, k in enumerate(keys)
+        }
 
     def to_z(v):
         return np.array([math.log(v[k] / ref[k]) if log[k] else v[k] / ref[k] - 1 for k in keys])
@@ -283,12 +354,12 @@ def calibrate(params: Parameters | ParameterSet, data: TestData | Sequence[TestD
         res = np.concatenate(out)
         counter["n"] += 1
         if progress is not None:
-            progress(counter["n"], float(np.sqrt(np.mean(res ** 2)) * 1e5))
+            progress(counter["n"], float(np.sqrt(np.mean(res**2)) * 1e5))
         return res
 
     z0 = to_z(start)
     r0 = residual(z0)
-    rmse_before = float(np.sqrt(np.mean(r0 ** 2)) * 1e5)
+    rmse_before = float(np.sqrt(np.mean(r0**2)) * 1e5)
     cache: dict[bytes, np.ndarray] = {z0.tobytes(): r0}
     jcache: dict[bytes, np.ndarray] = {}
 
@@ -317,11 +388,20 @@ def calibrate(params: Parameters | ParameterSet, data: TestData | Sequence[TestD
         return J
 
     _identifiability(jac(z0), keys)  # before any fitting: a clear error, not a zero interval
-    sol = least_squares(fun, z0, jac=jac, bounds=(zlo, zhi), x_scale=1.0, xtol=1e-4,
-                        ftol=1e-6, max_nfev=max_nfev, method="trf")
-    n, k = sol.fun.size, len(keys)
-    rss = float(np.sum(sol.fun ** 2))
-    s2 = rss / max(n - k, 1)
+    sol = least_squares(
+        fun,
+        z0,
+        jac=jac,
+        bounds=(zlo, zhi),
+        x_scale=1.0,
+        xtol=1e-4,
+        ftol=1e-6,
+        max_nfev=max_nfev,
+        method="trf",
+    )
+    n, n_fit = sol.fun.size, len(keys)
+    rss = float(np.sum(sol.fun**2))
+    s2 = rss / max(n - n_fit, 1)
     J = sol.jac
     cov_z = s2 * np.linalg.pinv(J.T @ J)
     sd_z = np.sqrt(np.clip(np.diag(cov_z), 0, None))
@@ -330,7 +410,7 @@ def calibrate(params: Parameters | ParameterSet, data: TestData | Sequence[TestD
     corr = np.nan_to_num(corr, nan=0.0)
     from scipy.stats import t as student
 
-    q = float(student.ppf(0.975, max(n - k, 1)))
+    q = float(student.ppf(0.975, max(n - n_fit, 1)))
     values = to_phys(sol.x)
     dphys = np.array([values[kk] if log[kk] else ref[kk] for kk in keys])  # d phys / d z
     lo_z = to_phys(np.maximum(sol.x - q * sd_z, zlo))
@@ -346,9 +426,21 @@ def calibrate(params: Parameters | ParameterSet, data: TestData | Sequence[TestD
     if weak:
         warnings.warn(LspumpWarning(f"calibrate: {weak}"), stacklevel=2)
     return CalibrationResult(
-        keys=keys, start=start, values=values, ci_low=lo_z, ci_high=hi_z,
-        std={kk: float(abs(dphys[i]) * sd_z[i]) for i, kk in enumerate(keys)}, correlation=corr,
-        rmse_before=rmse_before, rmse_after=float(np.sqrt(np.mean(sol.fun ** 2)) * 1e5),
-        params=p_fit, base_name=base_name, n_residuals=n, nfev=counter["n"],
-        message=str(sol.message), overrides=overrides, at_bound=at_bound,
-        notes=[weak] if weak else [])
+        keys=keys,
+        start=start,
+        values=values,
+        ci_low=lo_z,
+        ci_high=hi_z,
+        std={kk: float(abs(dphys[i]) * sd_z[i]) for i, kk in enumerate(keys)},
+        correlation=corr,
+        rmse_before=rmse_before,
+        rmse_after=float(np.sqrt(np.mean(sol.fun**2)) * 1e5),
+        params=p_fit,
+        base_name=base_name,
+        n_residuals=n,
+        nfev=counter["n"],
+        message=str(sol.message),
+        overrides=overrides,
+        at_bound=at_bound,
+        notes=[weak] if weak else [],
+    )

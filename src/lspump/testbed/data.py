@@ -34,8 +34,18 @@ from ..model.inputs import INPUT_LIMITS
 from ..results import Result
 from ..units import canonical_unit, from_si, parse_quantity, to_si
 
-__all__ = ["SAMPLE_RATE", "REQUIRED", "OPTIONAL", "TestData", "load_test_data",
-           "save_test_data", "read_sidecar", "resample", "parse_speed", "parse_area"]
+__all__ = [
+    "SAMPLE_RATE",
+    "REQUIRED",
+    "OPTIONAL",
+    "TestData",
+    "load_test_data",
+    "save_test_data",
+    "read_sidecar",
+    "resample",
+    "parse_speed",
+    "parse_area",
+]
 
 SAMPLE_RATE = 1000.0  # Hz, the thesis's data rate (2001 points per 2 s set)
 GAUGE_FLOOR = -1e5  # Pa: a gauge pressure below -1 bar is impossible
@@ -44,9 +54,11 @@ REQUIRED = {"time": "s", "load_pressure": "Pa", "discharge_pressure": "Pa"}
 OPTIONAL = {"flow": "m^3/s"}
 #: Plausible magnitudes of a hydraulic test bed [SI]: the largest |value| of a column must lie
 #: in this range, else its unit label is wrong (a pressure in MPa labelled Pa peaks at ~20).
-MAGNITUDE = {"load_pressure": (1e3, 1e8, ["bar", "MPa", "kPa", "psi"]),
-             "discharge_pressure": (1e3, 1e8, ["bar", "MPa", "kPa", "psi"]),
-             "flow": (1e-7, 0.05, ["L/min", "m^3/s"])}
+MAGNITUDE = {
+    "load_pressure": (1e3, 1e8, ["bar", "MPa", "kPa", "psi"]),
+    "discharge_pressure": (1e3, 1e8, ["bar", "MPa", "kPa", "psi"]),
+    "flow": (1e-7, 0.05, ["L/min", "m^3/s"]),
+}
 #: Plausible sample spacing [s] of a test-bed recording (100 kHz .. 10 Hz)
 SAMPLE_SPACING = (1e-5, 0.1)
 _HEADER = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_ ]*?)\s*(?:\[\s*([^\]]*)\s*\])?\s*$")
@@ -86,30 +98,44 @@ class TestData(Result):
         if m.sum() < 2:
             raise LspumpError(f"{self.source}: window [{t0}, {t1}] s holds fewer than 2 samples")
         return dataclasses.replace(
-            self, t=self.t[m], load_pressure=self.load_pressure[m],
+            self,
+            t=self.t[m],
+            load_pressure=self.load_pressure[m],
             discharge_pressure=self.discharge_pressure[m],
-            flow=None if self.flow is None else self.flow[m])
+            flow=None if self.flow is None else self.flow[m],
+        )
 
     def to_frame(self):
         import pandas as pd
 
-        cols = {"time [s]": self.t, "load_pressure [Pa]": self.load_pressure,
-                "discharge_pressure [Pa]": self.discharge_pressure}
+        cols = {
+            "time [s]": self.t,
+            "load_pressure [Pa]": self.load_pressure,
+            "discharge_pressure [Pa]": self.discharge_pressure,
+        }
         if self.flow is not None:
             cols["flow [m^3/s]"] = self.flow
         return pd.DataFrame(cols)
 
     def to_dict(self) -> dict:
-        return {"source": self.source, "samples": self.n, "duration_s": self.duration,
-                "speed_rad_s": self.speed, "fcv_area_m2": self.fcv_area,
-                "synthetic": self.synthetic, "has_flow": self.flow is not None}
+        return {
+            "source": self.source,
+            "samples": self.n,
+            "duration_s": self.duration,
+            "speed_rad_s": self.speed,
+            "fcv_area_m2": self.fcv_area,
+            "synthetic": self.synthetic,
+            "has_flow": self.flow is not None,
+        }
 
     def summary(self) -> str:
         kind = "SYNTHETIC run" if self.synthetic else "run"
         sp = "-" if self.speed is None else f"{from_si(self.speed, 'rpm'):.6g} rpm"
-        return (f"{kind} {self.source}: {self.n} samples over {self.duration:g} s, load "
-                f"{from_si(self.load_pressure.min(), 'MPa'):.3g}..{from_si(self.load_pressure.max(), 'MPa'):.3g} MPa,"
-                f" speed {sp}")
+        return (
+            f"{kind} {self.source}: {self.n} samples over {self.duration:g} s, load "
+            f"{from_si(self.load_pressure.min(), 'MPa'):.3g}..{from_si(self.load_pressure.max(), 'MPa'):.3g} MPa,"
+            f" speed {sp}"
+        )
 
     def plot(self):
         from ..plotting.testbed import plot_test_data
@@ -158,14 +184,18 @@ def _read_frame(path: Path):
     header = _raw_header(path, ".csv" if suffix == ".csv" else ".parquet")
     if suffix == ".csv" and len(header) == 1 and (";" in header[0] or "\t" in header[0]):
         sep = "';'" if ";" in header[0] else "tab"
-        raise LspumpError(f"data file {path}: the header is separated by {sep}, not commas; save "
-                          "it as comma-separated CSV with a decimal point")
+        raise LspumpError(
+            f"data file {path}: the header is separated by {sep}, not commas; save "
+            "it as comma-separated CSV with a decimal point"
+        )
     seen: dict[str, str] = {}
     for c in header:
         name, _ = _parse_header(c)
         if name in seen:
-            raise LspumpError(f"data file {path}: column {name!r} appears twice ({seen[name]!r} "
-                              f"and {c!r}); keep one")
+            raise LspumpError(
+                f"data file {path}: column {name!r} appears twice ({seen[name]!r} "
+                f"and {c!r}); keep one"
+            )
         seen[name] = c
     try:
         if suffix == ".csv":
@@ -205,9 +235,11 @@ def _setting(value, unit_si: str, what: str, default_unit: str, limit: str) -> f
         raise LspumpError(f"{what}: must be a positive number, got {value!r}")
     hi = INPUT_LIMITS[limit][1]
     if v > hi:
-        raise LspumpError(f"{what}: {value!r} is {from_si(v, default_unit):.6g} {default_unit}, "
-                          f"above the physical limit {from_si(hi, default_unit):.6g} "
-                          f"{default_unit}; check the unit")
+        raise LspumpError(
+            f"{what}: {value!r} is {from_si(v, default_unit):.6g} {default_unit}, "
+            f"above the physical limit {from_si(hi, default_unit):.6g} "
+            f"{default_unit}; check the unit"
+        )
     return v
 
 
@@ -234,7 +266,8 @@ def _check_magnitude(name: str, values: np.ndarray, unit: str, what: str) -> Non
         raise LspumpError(
             f"{what}: values peak at {peak:.4g} {REQUIRED.get(name) or OPTIONAL[name]} in SI, "
             f"{side} what a test bed records ({lo:g} .. {hi:g}); the unit label [{unit}] looks "
-            f"wrong (is it {' or '.join(others)}?)")
+            f"wrong (is it {' or '.join(others)}?)"
+        )
 
 
 def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> TestData:
@@ -261,9 +294,11 @@ def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> Tes
         if req not in cols:
             close = difflib.get_close_matches(req, list(cols), n=1, cutoff=0.5)
             hint = f"; did you mean {cols[close[0]][0]!r}?" if close else ""
-            raise LspumpError(f"{where}: missing column {req!r} (expected e.g. "
-                              f"'{req} [{REQUIRED[req]}]'){hint}; columns are "
-                              f"{', '.join(map(repr, df.columns))}")
+            raise LspumpError(
+                f"{where}: missing column {req!r} (expected e.g. "
+                f"'{req} [{REQUIRED[req]}]'){hint}; columns are "
+                f"{', '.join(map(repr, df.columns))}"
+            )
     for name, (orig, _) in cols.items():
         if name not in allowed:
             close = difflib.get_close_matches(name, allowed, n=1, cutoff=0.6)
@@ -276,20 +311,25 @@ def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> Tes
         orig, unit = cols[name]
         what = f"{where}: column {orig!r}"
         if unit is None or unit.strip() == "":
-            raise LspumpError(f"{what}: no unit in the header; write it as '{name} [{si}]' (or "
-                              f"another unit of the same kind, e.g. "
-                              f"{'[bar]' if si == 'Pa' else '[L/min]' if si == 'm^3/s' else '[ms]'})")
+            raise LspumpError(
+                f"{what}: no unit in the header; write it as '{name} [{si}]' (or "
+                f"another unit of the same kind, e.g. "
+                f"{'[bar]' if si == 'Pa' else '[L/min]' if si == 'm^3/s' else '[ms]'})"
+            )
         try:
             arr = np.asarray(df[orig], dtype=float)
         except (TypeError, ValueError):
             bad = next((i for i, v in enumerate(df[orig]) if not _is_number(v)), 0)
-            raise LspumpError(f"{what}: non-numeric value {df[orig].iloc[bad]!r} at data row "
-                              f"{bad + 1}") from None
+            raise LspumpError(
+                f"{what}: non-numeric value {df[orig].iloc[bad]!r} at data row {bad + 1}"
+            ) from None
         bad = ~np.isfinite(arr)
         if bad.any():
             i = int(np.argmax(bad))
-            raise LspumpError(f"{what}: {int(bad.sum())} missing/NaN value(s), first at data row "
-                              f"{i + 1}; fill or cut the gap")
+            raise LspumpError(
+                f"{what}: {int(bad.sum())} missing/NaN value(s), first at data row "
+                f"{i + 1}; fill or cut the gap"
+            )
         try:
             factor = to_si(1.0, canonical_unit(unit), si, what=what)
         except LspumpError as e:
@@ -302,8 +342,10 @@ def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> Tes
     if np.any(dt <= 0):
         i = int(np.argmax(dt <= 0))
         kind = "duplicated" if dt[i] == 0 else "decreasing"
-        raise LspumpError(f"{where}: column {cols['time'][0]!r} is not strictly increasing "
-                          f"({kind} time {t[i + 1]:g} s at data row {i + 2})")
+        raise LspumpError(
+            f"{where}: column {cols['time'][0]!r} is not strictly increasing "
+            f"({kind} time {t[i + 1]:g} s at data row {i + 2})"
+        )
     spacing = float(np.median(dt))
     if not SAMPLE_SPACING[0] <= spacing <= SAMPLE_SPACING[1]:
         unit = cols["time"][1]
@@ -311,7 +353,8 @@ def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> Tes
         raise LspumpError(
             f"{where}: column {cols['time'][0]!r}: samples are {spacing:.4g} s apart "
             f"({1 / spacing:.4g} Hz); a test bed records at 10 Hz .. 100 kHz, so the unit label "
-            f"[{unit}] looks wrong (is it {guess}?)")
+            f"[{unit}] looks wrong (is it {guess}?)"
+        )
     for name in ("load_pressure", "discharge_pressure"):
         lo = float(values[name].min())
         if lo < GAUGE_FLOOR:
@@ -319,7 +362,8 @@ def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> Tes
             raise LspumpError(
                 f"{where}: column {cols[name][0]!r} has {lo:.4g} Pa at data row {i + 1}; "
                 "pressures are gauge and cannot be below -1 bar (-1e5 Pa): check the unit or the "
-                "offset")
+                "offset"
+            )
     side = read_sidecar(path)
     if speed is None and "speed" in side:
         speed = side["speed"]
@@ -330,10 +374,16 @@ def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> Tes
         ar = None if fcv_area is None else parse_area(fcv_area)
     except LspumpError as e:
         raise LspumpError(f"{where}: {e}") from None
-    return TestData(t=t, load_pressure=values["load_pressure"],
-                    discharge_pressure=values["discharge_pressure"],
-                    flow=values.get("flow"), speed=sp, fcv_area=ar, source=str(path),
-                    meta={k: v for k, v in side.items()})
+    return TestData(
+        t=t,
+        load_pressure=values["load_pressure"],
+        discharge_pressure=values["discharge_pressure"],
+        flow=values.get("flow"),
+        speed=sp,
+        fcv_area=ar,
+        source=str(path),
+        meta={k: v for k, v in side.items()},
+    )
 
 
 def _is_number(v) -> bool:
@@ -344,8 +394,13 @@ def _is_number(v) -> bool:
         return False
 
 
-def save_test_data(data: TestData, path: str | os.PathLike, *, sidecar: dict | None = None,
-                   digits: int | None = None) -> Path:
+def save_test_data(
+    data: TestData,
+    path: str | os.PathLike,
+    *,
+    sidecar: dict | None = None,
+    digits: int | None = None,
+) -> Path:
     """Write ``data`` as CSV or Parquet (by suffix) and a sidecar TOML with the speed and FCV
     area (and ``sidecar`` entries), both or neither. ``digits`` rounds CSV values to that many
     significant digits (small files)."""
@@ -393,6 +448,10 @@ def resample(data: TestData, rate: float = SAMPLE_RATE) -> TestData:
     def f(y):
         return None if y is None else np.interp(grid, t, y)
 
-    return dataclasses.replace(data, t=grid, load_pressure=f(data.load_pressure),
-                               discharge_pressure=f(data.discharge_pressure), flow=f(data.flow))
-
+    return dataclasses.replace(
+        data,
+        t=grid,
+        load_pressure=f(data.load_pressure),
+        discharge_pressure=f(data.discharge_pressure),
+        flow=f(data.flow),
+    )

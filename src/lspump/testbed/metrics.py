@@ -22,8 +22,17 @@ from ..units import from_si
 from .data import SAMPLE_RATE, TestData, resample
 from .simulation import TestSimulation, simulate_test
 
-__all__ = ["SET_POINTS", "rmse", "segment_bounds", "phases", "set_rmse", "summarize",
-           "ValidationResult", "validate", "table3"]
+__all__ = [
+    "SET_POINTS",
+    "rmse",
+    "segment_bounds",
+    "phases",
+    "set_rmse",
+    "summarize",
+    "ValidationResult",
+    "validate",
+    "table3",
+]
 
 SET_POINTS = 2001
 
@@ -45,8 +54,10 @@ def segment_bounds(n: int, set_points: int = SET_POINTS) -> list[tuple[int, int]
         raise LspumpError(f"set_points must be >= 2, got {set_points}")
     k = (n - 1) // (set_points - 1)
     if k < 2:
-        raise LspumpError(f"the run has {n} samples: fewer than two sets of {set_points} points "
-                          "(increasing and decreasing half need one each)")
+        raise LspumpError(
+            f"the run has {n} samples: fewer than two sets of {set_points} points "
+            "(increasing and decreasing half need one each)"
+        )
     step = set_points - 1
     return [(i * step, i * step + set_points) for i in range(k)]
 
@@ -65,7 +76,7 @@ def set_rmse(w, w_hat, set_points: int = SET_POINTS) -> np.ndarray:
     return np.array([rmse(w[a:b], w_hat[a:b]) for a, b in segment_bounds(w.size, set_points)])
 
 
-def summarize(values: Sequence[float], ph: Sequence[str]) -> dict:
+def summarize(values: Sequence[float] | np.ndarray, ph: Sequence[str]) -> dict:
     """``{"I": {"mean","max","min"}, "D": {...}}`` of set values by phase."""
     v = np.asarray(values, float)
     out = {}
@@ -85,17 +96,27 @@ class ValidationResult(Result):
     rmse_sets: np.ndarray
     set_phases: list[str]
     parameter_set: str = ""
+    #: the parameters it ran with (a ParameterSet also carries the source of every value)
+    param_set: ParameterSet | Parameters | None = None
 
     def sets(self) -> list[dict]:
         bounds = segment_bounds(self.data.n, self.set_points)
         out = []
         for i, ((a, b), r, ph) in enumerate(zip(bounds, self.rmse_sets, self.set_phases)):
-            out.append({"index": i + 1, "phase": ph, "t_start": float(self.data.t[a]),
-                        "t_end": float(self.data.t[b - 1]), "rmse_pa": float(r),
-                        "mean_discharge_pa": float(self.data.discharge_pressure[a:b].mean()),
-                        "mean_margin_model_pa": float(self.sim.margin[a:b].mean()),
-                        "mean_margin_data_pa": float(np.mean(self.data.discharge_pressure[a:b]
-                                                             - self.data.load_pressure[a:b]))})
+            out.append(
+                {
+                    "index": i + 1,
+                    "phase": ph,
+                    "t_start": float(self.data.t[a]),
+                    "t_end": float(self.data.t[b - 1]),
+                    "rmse_pa": float(r),
+                    "mean_discharge_pa": float(self.data.discharge_pressure[a:b].mean()),
+                    "mean_margin_model_pa": float(self.sim.margin[a:b].mean()),
+                    "mean_margin_data_pa": float(
+                        np.mean(self.data.discharge_pressure[a:b] - self.data.load_pressure[a:b])
+                    ),
+                }
+            )
         return out
 
     def rmse_summary(self) -> dict:
@@ -114,25 +135,36 @@ class ValidationResult(Result):
 
     def to_dict(self) -> dict:
         """The ``lspump validate --json`` contract."""
-        d = {"source": self.data.source, "synthetic": self.data.synthetic,
-             "parameter_set": self.parameter_set, "set_points": self.set_points,
-             "sets": [{"index": s["index"], "phase": s["phase"], "rmse_pa": s["rmse_pa"]}
-                      for s in self.sets()],
-             "summary": self.rmse_summary(), "rmse_total_pa": self.rmse_total,
-             "solver": dict(self.sim.info)}
+        d = {
+            "source": self.data.source,
+            "synthetic": self.data.synthetic,
+            "parameter_set": self.parameter_set,
+            "set_points": self.set_points,
+            "sets": [
+                {"index": s["index"], "phase": s["phase"], "rmse_pa": s["rmse_pa"]}
+                for s in self.sets()
+            ],
+            "summary": self.rmse_summary(),
+            "rmse_total_pa": self.rmse_total,
+            "solver": dict(self.sim.info),
+        }
         if self.data.flow is not None:
             d["flow_rmse_m3s"] = rmse(self.data.flow, self.sim.flow)
         return d
 
     def summary(self) -> str:
         s = self.rmse_summary()
-        lines = [f"{'SYNTHETIC data ' if self.data.synthetic else ''}{self.data.source}: "
-                 f"{len(self.rmse_sets)} sets of {self.set_points} points, parameters "
-                 f"{self.parameter_set or '-'}",
-                 "RMSE [kPa]      mean     max     min"]
+        lines = [
+            f"{'SYNTHETIC data ' if self.data.synthetic else ''}{self.data.source}: "
+            f"{len(self.rmse_sets)} sets of {self.set_points} points, parameters "
+            f"{self.parameter_set or '-'}",
+            "RMSE [kPa]      mean     max     min",
+        ]
         for k in ("I", "D"):
-            lines.append(f"  {k}          {from_si(s[k]['mean'], 'kPa'):7.1f} {from_si(s[k]['max'], 'kPa'):7.1f} "
-                         f"{from_si(s[k]['min'], 'kPa'):7.1f}")
+            lines.append(
+                f"  {k}          {from_si(s[k]['mean'], 'kPa'):7.1f} {from_si(s[k]['max'], 'kPa'):7.1f} "
+                f"{from_si(s[k]['min'], 'kPa'):7.1f}"
+            )
         return "\n".join(lines)
 
     def fft(self, set_index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -141,8 +173,11 @@ class ValidationResult(Result):
         from ..signals import spectrum
 
         bounds = segment_bounds(self.data.n, self.set_points)
-        if isinstance(set_index, bool) or not isinstance(set_index, int) or \
-                not 1 <= set_index <= len(bounds):
+        if (
+            isinstance(set_index, bool)
+            or not isinstance(set_index, int)
+            or not 1 <= set_index <= len(bounds)
+        ):
             raise LspumpError(f"set index {set_index!r} out of range 1..{len(bounds)}")
         a, b = bounds[set_index - 1]
         t = self.data.t[a:b]
@@ -158,27 +193,43 @@ class ValidationResult(Result):
         return plot_validation(self, fft_set)
 
 
-def validate(params: Parameters | ParameterSet, data: TestData, *,
-             set_points: int = SET_POINTS, parameter_set: str = "", solver: Solver | None = None,
-             input_filter_hz: float | None = 30.0, chunks: int | None = None,
-             progress: Callable[[float], None] | None = None,
-             resample_rate: float = SAMPLE_RATE) -> ValidationResult:
+def validate(
+    params: Parameters | ParameterSet,
+    data: TestData,
+    *,
+    set_points: int = SET_POINTS,
+    parameter_set: str = "",
+    solver: Solver | None = None,
+    input_filter_hz: float | None = 30.0,
+    chunks: int | None = None,
+    progress: Callable[[float], None] | None = None,
+    resample_rate: float = SAMPLE_RATE,
+) -> ValidationResult:
     """Simulate ``data`` with ``params`` (:func:`~lspump.testbed.simulation.simulate_test`) and
     compute the per-set RMSE (Eq. 25) and the I/D split."""
+    cited = params if isinstance(params, (ParameterSet, Parameters)) else None
     params, set_name = as_params(params, "validate: params")
     if not isinstance(data, TestData):
-        raise LspumpTypeError(f"validate: data must be TestData (load_test_data(path)), got "
-                              f"{type(data).__name__}")
+        raise LspumpTypeError(
+            f"validate: data must be TestData (load_test_data(path)), got {type(data).__name__}"
+        )
     if isinstance(set_points, bool) or not isinstance(set_points, int):
         raise LspumpTypeError(f"set_points must be a whole number, got {set_points!r}")
     d = resample(data, resample_rate)
     bounds = segment_bounds(d.n, set_points)
-    sim = simulate_test(params, data, solver=solver, input_filter_hz=input_filter_hz,
-                        chunks=chunks, progress=progress, resample_rate=resample_rate)
-    r = np.array([rmse(d.discharge_pressure[a:b], sim.discharge_pressure[a:b])
-                  for a, b in bounds])
-    return ValidationResult(d, sim, set_points, r, phases(len(bounds)),
-                            parameter_set or set_name)
+    sim = simulate_test(
+        params,
+        data,
+        solver=solver,
+        input_filter_hz=input_filter_hz,
+        chunks=chunks,
+        progress=progress,
+        resample_rate=resample_rate,
+    )
+    r = np.array([rmse(d.discharge_pressure[a:b], sim.discharge_pressure[a:b]) for a, b in bounds])
+    return ValidationResult(
+        d, sim, set_points, r, phases(len(bounds)), parameter_set or set_name, cited
+    )
 
 
 def table3(results: Sequence[ValidationResult], labels: Sequence[str] | None = None):
@@ -196,5 +247,3 @@ def table3(results: Sequence[ValidationResult], labels: Sequence[str] | None = N
                 row[f"{stat}_{ph}_kpa"] = float(from_si(s[ph][stat], "kPa"))
         rows.append(row)
     return pd.DataFrame(rows)
-
-

@@ -12,8 +12,12 @@ from ..model.parameters import Parameters
 from ..units import parse_quantity
 from .data import SAMPLE_RATE, parse_speed
 
-__all__ = ["fcv_area_for_flow", "dynamic_load_profile", "quasi_steady_load_profile",
-           "make_test_inputs"]
+__all__ = [
+    "fcv_area_for_flow",
+    "dynamic_load_profile",
+    "quasi_steady_load_profile",
+    "make_test_inputs",
+]
 
 
 def fcv_area_for_flow(params: Parameters, flow: float | str) -> float:
@@ -21,8 +25,9 @@ def fcv_area_for_flow(params: Parameters, flow: float | str) -> float:
     if isinstance(flow, str):
         q = parse_quantity(flow, "m^3/s", what="flow")
     elif isinstance(flow, bool) or not isinstance(flow, (int, float)):
-        raise LspumpError(f"flow must be a number of m^3/s or a text such as '20 L/min', got "
-                          f"{flow!r}")
+        raise LspumpError(
+            f"flow must be a number of m^3/s or a text such as '20 L/min', got {flow!r}"
+        )
     else:
         q = float(flow)
     if not (math.isfinite(q) and q > 0):
@@ -30,9 +35,15 @@ def fcv_area_for_flow(params: Parameters, flow: float | str) -> float:
     return q / (params.C_d * math.sqrt(2 * params.margin / params.rho))
 
 
-def dynamic_load_profile(*, duration: float = 60.0, step: float = 2.0, p_low: float = 2e6,
-                         p_high: float = 20e6, rise: float = 0.05,
-                         rate: float = SAMPLE_RATE) -> tuple[np.ndarray, np.ndarray]:
+def dynamic_load_profile(
+    *,
+    duration: float = 60.0,
+    step: float = 2.0,
+    p_low: float = 2e6,
+    p_high: float = 20e6,
+    rise: float = 0.05,
+    rate: float = SAMPLE_RATE,
+) -> tuple[np.ndarray, np.ndarray]:
     """Load-pressure steps every ``step`` s, up from ``p_low`` to ``p_high`` in the first half
     and down again in the second (Ch. 4.1 dynamic testing); each step ramps over ``rise`` s
     (a load valve is not instantaneous)."""
@@ -54,17 +65,24 @@ def dynamic_load_profile(*, duration: float = 60.0, step: float = 2.0, p_low: fl
     return t, prev + (levels[k] - prev) * frac
 
 
-def quasi_steady_load_profile(*, duration: float = 60.0, p_low: float = 2e6,
-                              p_high: float = 20e6,
-                              rate: float = SAMPLE_RATE) -> tuple[np.ndarray, np.ndarray]:
+def quasi_steady_load_profile(
+    *, duration: float = 60.0, p_low: float = 2e6, p_high: float = 20e6, rate: float = SAMPLE_RATE
+) -> tuple[np.ndarray, np.ndarray]:
     """A slow ramp up then down (Ch. 4.1 quasi-steady testing)."""
     t = np.arange(int(round(duration * rate)) + 1) / rate
     tri = 1 - np.abs(2 * t / duration - 1)
     return t, p_low + (p_high - p_low) * tri
 
 
-def make_test_inputs(params: Parameters, *, kind: str = "dynamic", speed="500 rpm",
-                     flow="20 L/min", duration: float = 60.0, **profile_kw) -> dict:
+def make_test_inputs(
+    params: Parameters,
+    *,
+    kind: str = "dynamic",
+    speed="500 rpm",
+    flow="20 L/min",
+    duration: float = 60.0,
+    **profile_kw,
+) -> dict:
     """Inputs of one Ch. 4.1 test: ``{"t", "p_load", "speed" [rad/s], "fcv_area" [m²]}``."""
     sp = parse_speed(speed)
     area = fcv_area_for_flow(params, flow)
@@ -75,5 +93,3 @@ def make_test_inputs(params: Parameters, *, kind: str = "dynamic", speed="500 rp
     else:
         raise LspumpError(f"test kind {kind!r}: use 'dynamic' or 'quasi-steady'")
     return {"t": t, "p_load": p, "speed": sp, "fcv_area": area}
-
-

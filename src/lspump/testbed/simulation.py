@@ -60,22 +60,32 @@ class TestSimulation(Result):
     def to_frame(self):
         import pandas as pd
 
-        cols = {"t [s]": self.t, "p_load [Pa]": self.load_input,
-                "discharge_pressure [Pa]": self.discharge_pressure,
-                "margin_pressure [Pa]": self.margin, "fcv_flow [m^3/s]": self.flow,
-                "pump_flow [m^3/s]": self.pump_flow}
+        cols = {
+            "t [s]": self.t,
+            "p_load [Pa]": self.load_input,
+            "discharge_pressure [Pa]": self.discharge_pressure,
+            "margin_pressure [Pa]": self.margin,
+            "fcv_flow [m^3/s]": self.flow,
+            "pump_flow [m^3/s]": self.pump_flow,
+        }
         for i, n in enumerate(model.STATE_NAMES_TESTBED):
             cols[f"{n} [{model.STATE_UNITS[n]}]"] = self.states[:, i]
         return pd.DataFrame(cols)
 
     def to_dict(self) -> dict:
-        return {"t_end": float(self.t[-1]), "samples": int(self.t.size),
-                "mean_margin_pa": float(self.margin.mean()), "solver": dict(self.info)}
+        return {
+            "t_end": float(self.t[-1]),
+            "samples": int(self.t.size),
+            "mean_margin_pa": float(self.margin.mean()),
+            "solver": dict(self.info),
+        }
 
     def summary(self) -> str:
-        return (f"test-bed simulation over {self.t[-1]:g} s ({self.t.size} samples): margin "
-                f"{from_si(self.margin.min(), 'MPa'):.3g}..{from_si(self.margin.max(), 'MPa'):.3g} MPa, "
-                f"{self.info.get('steps', 0)} CVODES steps")
+        return (
+            f"test-bed simulation over {self.t[-1]:g} s ({self.t.size} samples): margin "
+            f"{from_si(self.margin.min(), 'MPa'):.3g}..{from_si(self.margin.max(), 'MPa'):.3g} MPa, "
+            f"{self.info.get('steps', 0)} CVODES steps"
+        )
 
     def plot(self):
         from ..plotting.testbed import plot_test_simulation
@@ -93,10 +103,16 @@ def settings(params: Parameters, data: TestData) -> Parameters:
     return params.replace(**ch)
 
 
-def simulate_test(params: Parameters | ParameterSet, data: TestData, *,
-                  input_filter_hz: float | None = 30.0, solver: Solver | None = None,
-                  chunks: int | None = None, progress: Callable[[float], None] | None = None,
-                  resample_rate: float = SAMPLE_RATE) -> TestSimulation:
+def simulate_test(
+    params: Parameters | ParameterSet,
+    data: TestData,
+    *,
+    input_filter_hz: float | None = 30.0,
+    solver: Solver | None = None,
+    chunks: int | None = None,
+    progress: Callable[[float], None] | None = None,
+    resample_rate: float = SAMPLE_RATE,
+) -> TestSimulation:
     """Drive the test-bed model with the measured load pressure; predict discharge pressure and
     flow on the data's (resampled, uniform) time base.
 
@@ -112,13 +128,17 @@ def simulate_test(params: Parameters | ParameterSet, data: TestData, *,
     """
     params, _ = as_params(params, "simulate_test: params")
     if not isinstance(data, TestData):
-        raise LspumpTypeError(f"simulate_test: data must be TestData (load_test_data(path)), got "
-                              f"{type(data).__name__}")
+        raise LspumpTypeError(
+            f"simulate_test: data must be TestData (load_test_data(path)), got "
+            f"{type(data).__name__}"
+        )
     solver = as_solver(solver, TESTBED_SOLVER)
-    if input_filter_hz is not None and (isinstance(input_filter_hz, bool) or
-                                        not isinstance(input_filter_hz, (int, float))):
-        raise LspumpTypeError(f"input_filter_hz must be a number of Hz or None, got "
-                              f"{input_filter_hz!r}")
+    if input_filter_hz is not None and (
+        isinstance(input_filter_hz, bool) or not isinstance(input_filter_hz, (int, float))
+    ):
+        raise LspumpTypeError(
+            f"input_filter_hz must be a number of Hz or None, got {input_filter_hz!r}"
+        )
     p = settings(params, data)
     d = resample(data, resample_rate)
     p_in = _lowpass(d.load_pressure, input_filter_hz, resample_rate)
@@ -131,12 +151,21 @@ def simulate_test(params: Parameters | ParameterSet, data: TestData, *,
     chunks = max(1, min(chunks or int(math.ceil(t[-1] / 2.0)), n))
     cb = None if progress is None else (lambda frac, _t: progress(frac))
     res, err = None, None
-    for s in (solver, solver.replace(rtol=max(solver.rtol * 1e-2, 1e-14),
-                                     atol=max(solver.atol * 1e-2, 1e-14))):
+    for s in (
+        solver,
+        solver.replace(rtol=max(solver.rtol * 1e-2, 1e-14), atol=max(solver.atol * 1e-2, 1e-14)),
+    ):
         try:
-            res = simulate(p, t_end=n / resample_rate, x0=x0,
-                           inputs=Inputs.from_params(p, p_load=(t, p_in)),
-                           dt_save=1.0 / resample_rate, solver=s, progress=cb, chunks=chunks)
+            res = simulate(
+                p,
+                t_end=n / resample_rate,
+                x0=x0,
+                inputs=Inputs.from_params(p, p_load=(t, p_in)),
+                dt_save=1.0 / resample_rate,
+                solver=s,
+                progress=cb,
+                chunks=chunks,
+            )
             break
         except SolverError as e:
             err = e
@@ -144,8 +173,26 @@ def simulate_test(params: Parameters | ParameterSet, data: TestData, *,
         raise SolverError(f"test-bed simulation of {data.source or 'the run'} failed: {err}")
     X = res.x
     out = res.outputs
-    info = {k: res.solver.get(k) for k in ("integrator", "requested", "rtol", "atol", "steps",
-                                             "wall_seconds", "build_seconds", "fallback")}
+    info = {
+        k: res.solver.get(k)
+        for k in (
+            "integrator",
+            "requested",
+            "rtol",
+            "atol",
+            "steps",
+            "wall_seconds",
+            "build_seconds",
+            "fallback",
+        )
+    }
     info.update(input_filter_hz=input_filter_hz, ls_droop=float(p.ls_droop))
-    return TestSimulation(t=t, discharge_pressure=X[:, 0].copy(), flow=out["fcv_flow"],
-                          pump_flow=out["pump_flow"], load_input=p_in, states=X, info=info)
+    return TestSimulation(
+        t=t,
+        discharge_pressure=X[:, 0].copy(),
+        flow=out["fcv_flow"],
+        pump_flow=out["pump_flow"],
+        load_input=p_in,
+        states=X,
+        info=info,
+    )

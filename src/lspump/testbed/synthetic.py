@@ -20,15 +20,32 @@ from .data import TestData
 from .profiles import make_test_inputs
 from .simulation import simulate_test
 
-__all__ = ["SYNTHETIC_TRUE", "SYNTHETIC_NOISE", "SYNTHETIC_FLOW_NOISE", "synthetic_true_params",
-           "make_synthetic", "synthetic_path", "round_sig", "write_synthetic"]
+__all__ = [
+    "SYNTHETIC_TRUE",
+    "SYNTHETIC_NOISE",
+    "SYNTHETIC_FLOW_NOISE",
+    "synthetic_true_params",
+    "make_synthetic",
+    "synthetic_path",
+    "round_sig",
+    "write_synthetic",
+]
 
 
 #: the "true" variant of table2 behind the synthetic data (the droop knee and width keep their
 #: defaults, 13 MPa and 0.5 MPa, and are listed in the sidecar's [true] table)
 SYNTHETIC_TRUE = {"beta": 2.0e9, "V_pd": 0.008, "V_c": 0.0004, "ls_droop": 0.07}
-_TRUE_KEYS = ("beta", "V_pd", "V_c", "ls_droop", "ls_droop_knee", "ls_droop_width", "margin",
-              "omega_p", "A_o")
+_TRUE_KEYS = (
+    "beta",
+    "V_pd",
+    "V_c",
+    "ls_droop",
+    "ls_droop_knee",
+    "ls_droop_width",
+    "margin",
+    "omega_p",
+    "A_o",
+)
 SYNTHETIC_NOISE = 45e3  # Pa rms, Table 3's RMSE floor is ~40-50 kPa
 SYNTHETIC_FLOW_NOISE = 0.2 * M3S_PER_LPM  # m^3/s rms (0.2 L/min)
 
@@ -39,10 +56,18 @@ def synthetic_true_params(base: Parameters | None = None) -> Parameters:
     return base.replace(**SYNTHETIC_TRUE)
 
 
-def make_synthetic(*, kind: str = "dynamic", speed="500 rpm", flow="20 L/min",
-                   duration: float = 60.0, noise: float = SYNTHETIC_NOISE,
-                   flow_noise: float = SYNTHETIC_FLOW_NOISE, seed: int = 20240,
-                   digits: int = 4, params: Parameters | None = None) -> TestData:
+def make_synthetic(
+    *,
+    kind: str = "dynamic",
+    speed="500 rpm",
+    flow="20 L/min",
+    duration: float = 60.0,
+    noise: float = SYNTHETIC_NOISE,
+    flow_noise: float = SYNTHETIC_FLOW_NOISE,
+    seed: int = 20240,
+    digits: int = 4,
+    params: Parameters | None = None,
+) -> TestData:
     """Synthetic run (clearly labelled ``synthetic`` in ``meta``) from the "true" variant of
     ``table2`` (:data:`SYNTHETIC_TRUE`, margin droop ``ls_droop`` included), with Gaussian
     noise of ``noise`` Pa on both pressures and ``flow_noise`` m³/s on the flow, rounded to
@@ -51,10 +76,12 @@ def make_synthetic(*, kind: str = "dynamic", speed="500 rpm", flow="20 L/min",
     Reproducible: same arguments -> same arrays (fixed seed).
     """
     p_true = params or synthetic_true_params()
-    inp = make_test_inputs(p_true.replace(margin=2.9e6), kind=kind, speed=speed, flow=flow,
-                           duration=duration)
-    clean = TestData(inp["t"], inp["p_load"], inp["p_load"], None, inp["speed"],
-                     inp["fcv_area"], "synthetic")
+    inp = make_test_inputs(
+        p_true.replace(margin=2.9e6), kind=kind, speed=speed, flow=flow, duration=duration
+    )
+    clean = TestData(
+        inp["t"], inp["p_load"], inp["p_load"], None, inp["speed"], inp["fcv_area"], "synthetic"
+    )
     sim = simulate_test(p_true, clean, input_filter_hz=None, solver=Solver(rtol=1e-7, atol=1e-7))
     rng = np.random.default_rng(seed)
     n = inp["t"].size
@@ -66,13 +93,28 @@ def make_synthetic(*, kind: str = "dynamic", speed="500 rpm", flow="20 L/min",
         return round_sig(x, digits) if digits else x
 
     q_lpm = rnd(from_si(q, "L/min"))
-    meta = {"synthetic": True, "kind": kind, "seed": seed, "noise_pa": noise,
-            "flow_noise_m3s": flow_noise, "base": "table2",
-            "true": {k: float(getattr(p_true, k)) for k in _TRUE_KEYS}}
-    meta["true"]["A_o"] = float(inp["fcv_area"])
-    meta["true"]["omega_p"] = float(inp["speed"])
-    return TestData(np.round(inp["t"], 6), rnd(pl), rnd(pd_), q_lpm * M3S_PER_LPM, inp["speed"],
-                    inp["fcv_area"], "synthetic", meta)
+    true = {k: float(getattr(p_true, k)) for k in _TRUE_KEYS}
+    true["A_o"] = float(inp["fcv_area"])
+    true["omega_p"] = float(inp["speed"])
+    meta = {
+        "synthetic": True,
+        "kind": kind,
+        "seed": seed,
+        "noise_pa": noise,
+        "flow_noise_m3s": flow_noise,
+        "base": "table2",
+        "true": true,
+    }
+    return TestData(
+        np.round(inp["t"], 6),
+        rnd(pl),
+        rnd(pd_),
+        q_lpm * M3S_PER_LPM,
+        inp["speed"],
+        inp["fcv_area"],
+        "synthetic",
+        meta,
+    )
 
 
 def synthetic_path(name: str = "synthetic_dynamic_500rpm_20lpm") -> Path:
@@ -94,22 +136,27 @@ def round_sig(x, digits: int) -> np.ndarray:
     return np.round(x * f) / f
 
 
-def write_synthetic(path: str | os.PathLike, data: TestData, *, digits: int = 4,
-                    description: str = "") -> Path:
+def write_synthetic(
+    path: str | os.PathLike, data: TestData, *, digits: int = 4, description: str = ""
+) -> Path:
     """Write a synthetic run as a compact CSV (MPa, L/min, ``digits`` significant digits) and
     its sidecar TOML (``synthetic = true``, the true values, the noise levels)."""
     path = check_output_path(path, (".csv",), "synthetic data file")
     m = dict(data.meta)
     import pandas as pd
 
-    cols = {"time [s]": np.char.mod("%.7g", data.t),
-            "load_pressure [MPa]": from_si(data.load_pressure, "MPa"),
-            "discharge_pressure [MPa]": from_si(data.discharge_pressure, "MPa")}
+    cols = {
+        "time [s]": np.char.mod("%.7g", data.t),
+        "load_pressure [MPa]": from_si(data.load_pressure, "MPa"),
+        "discharge_pressure [MPa]": from_si(data.discharge_pressure, "MPa"),
+    }
     if data.flow is not None:
         cols["flow [L/min]"] = from_si(data.flow, "L/min")
     df = pd.DataFrame(cols)
-    header = ("# SYNTHETIC test-bed run generated by lspump.testbed.synthetic.make_synthetic "
-              "(not a measurement); see the .toml sidecar\n")
+    header = (
+        "# SYNTHETIC test-bed run generated by lspump.testbed.synthetic.make_synthetic "
+        "(not a measurement); see the .toml sidecar\n"
+    )
 
     def write(tmp: str) -> None:
         with open(tmp, "w") as fh:
@@ -118,16 +165,19 @@ def write_synthetic(path: str | os.PathLike, data: TestData, *, digits: int = 4,
 
     side: dict[str, Any] = {
         "synthetic": True,
-        "description": description or "SYNTHETIC data generated by "
+        "description": description
+        or "SYNTHETIC data generated by "
         "lspump.testbed.synthetic.make_synthetic from a 'true' variant of table2 (the [true] table: "
         "parameter keys and values, SI); not a measurement",
         "speed": f"{from_si(data.speed, 'rpm'):.6g} rpm",
         "fcv_area": f"{data.fcv_area!r} m^2",
-        "kind": m.get("kind", ""), "seed": int(m.get("seed", 0)),
+        "kind": m.get("kind", ""),
+        "seed": int(m.get("seed", 0)),
         "duration": f"{data.duration:g} s",
         "noise": f"{m.get('noise_pa', 0):g} Pa",
         "flow_noise": f"{m.get('flow_noise_m3s', 0):g} m^3/s",
-        "base": m.get("base", "table2")}
+        "base": m.get("base", "table2"),
+    }
     side["true"] = {k: float(v) for k, v in m.get("true", {}).items()}
     out = Outputs()
     out.add(path, write)

@@ -1,0 +1,273 @@
+"""What the design page computes for one design, without any web code (testable alone).
+
+:func:`evaluate` takes a parameter set and the slider values and returns a
+:class:`DesignPoint`: the operating point and its verdict, the eigenvalues, for both saturation
+cases the loop-broken G(jω) (as −G, the thesis's Nyquist picture), the −1/N(A) locus and the
+intersections, and a short simulated response from rest. :func:`exact_orbit` computes the
+periodic orbit (``lspump.orbits``) separately, since it takes longer than a slider update.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import LspumpError, NoCycleError, NoEquilibriumError, SolverError
+from ..model import sets
+from ..model.parameters import Parameters
+from ..units import from_si, to_si
+
+__all__ = [
+    "Knob",
+    "KNOBS",
+    "DesignPoint",
+    "knob_defaults",
+    "evaluate",
+    "exact_orbit",
+    "SIM_SECONDS",
+]
+
+#: seconds of the simulated response shown on the page (from rest, Ch. 4.1)
+SIM_SECONDS = 1.0
+
+
+@dataclass(frozen=True)
+class Knob:
+    """One slider: a parameter key, its display unit and range (in that unit)."""
+
+    key: str
+    label: str
+    unit: str
+    start: float
+    end: float
+    step: float
+
+    def to_si(self, value: float) -> float:
+        return to_si(float(value), self.unit, what=self.key) if self.unit != "-" else float(value)
+
+    def from_si(self, value: float) -> float:
+        return float(from_si(value, self.unit)) if self.unit != "-" else float(value)
+
+
+#: the design parameters an engineer tunes (issue 12): area factors, damping, volumes, oil,
+#: margin, and the two operating inputs
+KNOBS = (
+    Knob("area_factor_control", "control piston area factor", "-", 0.2, 1.5, 0.01),
+    Knob("area_factor_bias", "bias piston area factor", "-", 0.3, 1.5, 0.01),
+    Knob("K_AG", "actuator damping K_AG", "N s/m", 0.0, 60.0, 0.5),
+    Knob("K_SV", "spool damping K_SV", "N s/m", 0.0, 20.0, 0.1),
+    Knob("V_L", "load volume V_L", "L", 0.2, 5.0, 0.05),
+    Knob("beta", "bulk modulus beta", "GPa", 0.2, 2.5, 0.05),
+    Knob("margin", "margin pressure", "bar", 10.0, 40.0, 0.5),
+    Knob("A_o", "FCV area A_o", "mm^2", 10.0, 100.0, 0.5),
+    Knob("omega_p", "pump speed", "rpm", 500.0, 2500.0, 10.0),
+)
+
+
+def knob_defaults(p: Parameters) -> dict[str, float]:
+    """The slider values [display units] of a parameter set."""
+    return {k.key: k.from_si(getattr(p, k.key)) for k in KNOBS}
+
+
+@dataclass
+class CaseView:
+    """One saturation case on the Nyquist plot (−G convention, Figs. 42-44)."""
+
+    case: str
+    minus_G: np.ndarray  # −G(jω) on a decimated grid, ω > 0
+    locus: np.ndarray  # −1/N(A), real
+    intersections: list[dict]
+    reason: str | None = None  # no linear range / no analysis
+
+
+@dataclass
+class DesignPoint:
+    """Everything the page shows for one design (SI inside, except where named)."""
+
+    name: str
+    params: Parameters
+    values: dict[str, float]
+    branch: str | None
+    stable: bool
+    eigenvalues: np.ndarray
+    margin_pressure: float | None
+    swash_angle: float | None
+    cases: list[CaseView]
+    t: np.ndarray
+    x1: np.ndarray
+    swash: np.ndarray
+    sim_note: str | None
+    seconds: dict[str, float] = field(default_factory=dict)
+    error: str | None = None
+
+    @property
+    def max_real_eig(self) -> float:
+        return float(np.max(self.eigenvalues.real)) if self.eigenvalues.size else math.nan
+
+    @property
+    def predicted_cycles(self) -> list[dict]:
+        return [dict(i, case=c.case) for c in self.cases for i in c.intersections if i["stable"]]
+
+    @property
+    def verdict(self) -> str:
+        """One line: stable or not, and the limit cycle predicted."""
+        if self.error:
+            return f"no operating point: {self.error}"
+        if self.stable:
+            head = "STABLE operating point"
+        else:
+            unst = self.eigenvalues[self.eigenvalues.real > 0]
+            k = int(np.argmax(unst.real))
+            head = (
+                f"UNSTABLE operating point (λ = {unst[k].real:.3g} ± "
+                f"{abs(unst[k].imag):.4g}j rad/s, {abs(unst[k].imag) / (2 * math.pi):.3g} Hz)"
+            )
+        lc = self.predicted_cycles
+        if lc:
+            best = max(lc, key=lambda i: i["amplitude"])
+            state = {"actuator": "x6", "spool": "x4"}[best["case"]]
+            tail = (
+                f"; limit cycle predicted ({best['case']} case): {best['frequency_hz']:.3g} "
+                f"Hz, {state} amplitude {best['amplitude'] * 1e3:.3g} mm"
+            )
+        else:
+            tail = "; no limit cycle predicted"
+        return head + tail
+
+
+def _decimate(w: np.ndarray, g: np.ndarray, n: int = 1500) -> np.ndarray:
+    """G on at most ``n`` points, keeping the resonances: uniform in arc length."""
+    if g.size <= n:
+        return g
+    s = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(g)))])
+    idx = np.unique(np.searchsorted(s, np.linspace(0, s[-1], n)).clip(0, g.size - 1))
+    return g[idx]
+
+
+def evaluate(name: str, values: dict[str, float] | None = None) -> DesignPoint:
+    """The page's numbers for parameter set ``name`` with slider ``values`` [display units]."""
+    from ..solve.operating_point import trim
+    from ..solve.simulation import simulate
+    from ..stability.describing import analyze, saturation_for
+    from ..stability.loop import loop_transfer
+
+    t0 = time.perf_counter()
+    knobs = {k.key: k for k in KNOBS}
+    values = dict(values or {})
+    bad = sorted(set(values) - set(knobs))
+    if bad:
+        raise LspumpError(f"unknown design parameter(s) {bad}; sliders: {sorted(knobs)}")
+    base = sets.load(name)
+    if base.load_model != "motor":
+        raise LspumpError(
+            f"the design page needs a motor-load parameter set; {name!r} is the "
+            "test-bed mode (its load pressure is measured, not modelled)"
+        )
+    overrides = {k: knobs[k].to_si(v) for k, v in values.items()}
+    p = sets.load(name, overrides)
+    secs = {"load": time.perf_counter() - t0}
+    vals = knob_defaults(p)
+    empty = np.zeros(0)
+    try:
+        op = trim(p)
+    except (NoEquilibriumError, SolverError, LspumpError) as e:
+        return DesignPoint(
+            name,
+            p,
+            vals,
+            None,
+            False,
+            empty,
+            None,
+            None,
+            [],
+            empty,
+            empty,
+            empty,
+            None,
+            secs,
+            error=str(e),
+        )
+    secs["trim"] = time.perf_counter() - t0
+    d = op.as_dict()
+    cases = []
+    for case in ("actuator", "spool"):
+        G = loop_transfer(op, case)
+        try:
+            sat = saturation_for(G)
+        except LspumpError as e:
+            cases.append(CaseView(case, empty.astype(complex), empty, [], reason=str(e)))
+            continue
+        res = analyze(G, sat)
+        a0 = max(sat.a_min, 1e-12)
+        A = np.geomspace(a0 * 1.0001, a0 * 1e3, 200)
+        n = np.asarray(sat.N(A), dtype=float)
+        cases.append(
+            CaseView(
+                case,
+                _decimate(res.omega_grid, -res.G_grid),
+                -1 / n[n > 0],
+                [i.to_dict() for i in res.intersections],
+            )
+        )
+    secs["analysis"] = time.perf_counter() - t0
+    note = None
+    try:
+        sim = simulate(p, t_end=SIM_SECONDS, dt_save=1e-3)
+        t, x1, sw = sim.t, sim.signal("x1"), sim.signal("swash_angle")
+    except SolverError as e:
+        t = x1 = sw = empty
+        note = f"simulation failed: {e}"
+    secs["simulation"] = time.perf_counter() - t0
+    return DesignPoint(
+        name,
+        p,
+        vals,
+        op.branch,
+        bool(op.stable),
+        np.asarray(op.eigenvalues),
+        float(d["x1"] - d.get("x3", 0.0)),
+        float(np.arctan((p.y_max - d["x6"]) / p.L)),
+        cases,
+        t,
+        x1,
+        sw,
+        note,
+        secs,
+    )
+
+
+def exact_orbit(p: Parameters) -> dict:
+    """The exact periodic orbit of a design (``lspump.orbits.find_orbit``) as plain numbers:
+    ``{"status": "orbit", "frequency_hz", "amplitude_mm" (x6 peak-to-peak), "stable", "t",
+    "x1", "x6", "seconds"}``, or ``{"status": "none", "reason"}`` when the simulation settles
+    (no cycle) or the shooting fails."""
+    t0 = time.perf_counter()
+    try:
+        from ..orbits import find_orbit
+    except ImportError as e:  # pragma: no cover - the orbits stage is part of lspump
+        return {"status": "none", "reason": f"exact orbits unavailable: {e}"}
+    try:
+        o = find_orbit(p)
+    except NoCycleError as e:
+        return {"status": "none", "reason": str(e), "seconds": time.perf_counter() - t0}
+    except (SolverError, LspumpError) as e:
+        return {
+            "status": "none",
+            "reason": f"shooting failed: {e}",
+            "seconds": time.perf_counter() - t0,
+        }
+    names = list(o.state_names)
+    return {
+        "status": "orbit",
+        "frequency_hz": float(o.frequency_hz),
+        "amplitude_mm": float(o.amplitude["x6"] * 1e3),
+        "stable": bool(o.stable),
+        "t": np.asarray(o.t),
+        "x1": np.asarray(o.x[:, names.index("x1")]),
+        "x6": np.asarray(o.x[:, names.index("x6")]),
+        "seconds": time.perf_counter() - t0,
+    }

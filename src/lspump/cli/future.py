@@ -1,0 +1,373 @@
+"""``lspump reduce``, ``lspump routh``, ``lspump phase-plane`` and ``lspump rlocus``: the
+thesis's future work, Ch. 8 items 2, 3 and 5 (model order reduction, Routh-Hurwitz, phase
+plane, root loci; docs/future-work.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, List, Optional
+
+import typer
+
+from ..errors import LspumpError
+from ..io import Outputs, check_output_path
+from .common import (
+    JsonOpt,
+    ParamsOpt,
+    QuietOpt,
+    SetOpt,
+    cli_provenance,
+    emit_json,
+    load_params,
+    progress_bar,
+    user_errors,
+)
+
+METHODS = ("balanced", "modal", "singular-perturbation")
+PlotFileOpt = Annotated[
+    Optional[Path], typer.Option("--plot", help="write the figure (.png, .svg or .pdf)")
+]
+
+
+def _check_plot(plot):
+    from ..plotting.common import FIGURE_FORMATS
+
+    if plot is not None:
+        check_output_path(plot, FIGURE_FORMATS, "--plot")
+
+
+def _write(plot, fig, prov):
+    from ..plotting.common import figure_writer
+
+    outputs = Outputs()
+    if plot is not None:
+        outputs.add(plot, figure_writer(fig, plot.suffix, prov))
+    outputs.commit()
+    return outputs
+
+
+def reduce_cmd(
+    order: Annotated[int, typer.Option("--order", help="order of the reduced model")],
+    params: ParamsOpt = "thesis",
+    set_: SetOpt = None,
+    method: Annotated[
+        str, typer.Option("--method", help="balanced | modal | singular-perturbation")
+    ] = "balanced",
+    case: Annotated[
+        str, typer.Option("--case", help="loop of G(s) for the linear methods: spool | actuator")
+    ] = "spool",
+    scenarios: Annotated[
+        str,
+        typer.Option(
+            "--scenarios", help="hunting sets compared by singular-perturbation (comma-separated)"
+        ),
+    ] = "thesis-scenario2,thesis-scenario3",
+    plot: PlotFileOpt = None,
+    json_out: JsonOpt = False,
+    quiet: QuietOpt = False,
+):
+    """Reduce the model: balanced or modal truncation of G(s) (H-infinity and DF errors), or
+    singular perturbation of the nonlinear model simulated against the full model."""
+    from ..stability.loop import CASES
+
+    with user_errors():
+        if method not in METHODS:
+            raise LspumpError(f"--method must be one of {', '.join(METHODS)}, got {method!r}")
+        if case not in CASES:
+            raise LspumpError(f"--case must be one of {', '.join(sorted(CASES))}, got {case!r}")
+        _check_plot(plot)
+        ps = load_params(params, set_)
+        n = ps.params.n_states
+        if method == "singular-perturbation":
+            doc, fig, summary = _reduce_nonlinear(ps, order, scenarios, plot, json_out, quiet)
+        else:
+            if not 1 <= order < n:
+                raise LspumpError(
+                    f"--order must be in 1..{n - 1} for {method} truncation of "
+                    f"the {n}-state model, got {order}"
+                )
+            from ..reduce.linear import reduce_linear
+
+            with progress_bar(
+                f"{method} truncation of {ps.name}", enabled=not (json_out or quiet)
+            ) as cb:
+                red = reduce_linear(ps, order, method, case=case)
+                if cb:
+                    cb(1.0)
+            doc = red.to_dict()
+            fig = red.plot() if plot is not None else None
+            summary = red.summary()
+        prov = cli_provenance(ps)
+        outputs = _write(plot, fig, prov)
+        if json_out:
+            emit_json(doc, prov)
+            return
+        typer.echo(summary)
+        for p in outputs.paths:
+            typer.echo(f"wrote {p}")
+
+
+def _reduce_nonlinear(ps, order, scenarios, plot, json_out, quiet):
+    import numpy as np
+
+    from ..reduce.nonlinear import default_slow_states, singular_perturbation
+    from ..reduce.study import compare_reduction
+
+    names = [s.strip() for s in scenarios.split(",") if s.strip()]
+    if not names:
+        raise LspumpError("--scenarios: give at least one parameter set")
+    try:
+        default_slow_states(ps.params, order)
+    except LspumpError as e:
+        raise LspumpError(f"--order: {e}") from None
+    if order == ps.params.n_states:
+        raise LspumpError(
+            f"--order {order} is the full model: give a smaller order "
+            f"({', '.join(str(ps.params.n_states - k) for k in (2, 4, 6))})"
+        )
+    red = singular_perturbation(ps, order)
+    ev = red.eigenvalues
+    full_ev = np.linalg.eigvals(red._op.jacobian())
+    with progress_bar(
+        f"order-{order} reduction against the full model", enabled=not (json_out or quiet)
+    ) as cb:
+        cmp = compare_reduction(
+            (order,),
+            step_set=ps,
+            scenarios=names,
+            progress=None if cb is None else (lambda f: cb(f)),
+        )
+    err = cmp.error(order)
+    err["hinf_rel"] = red.hinf_error()
+    doc = {
+        "parameter_set": ps.name,
+        "method": "singular-perturbation",
+        "order": order,
+        "full_order": ps.params.n_states,
+        "slow": list(red.slow),
+        "fast": list(red.fast),
+        "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
+        "eigenvalues_full": [[float(e.real), float(e.imag)] for e in full_ev],
+        "hankel_singular_values": None,
+        "error": err,
+        "comparison": cmp.to_dict(),
+    }
+    fig = None
+    if plot is not None:
+        figs = cmp.plot()
+        fig = figs.get("step") if figs else None
+    return doc, fig, red_summary(red, cmp)
+
+
+def red_summary(red, cmp) -> str:
+    ev = ", ".join(f"{e.real:.4g}{e.imag:+.4g}j" for e in red.eigenvalues)
+    return (
+        f"singular perturbation of {red.parameter_set}: order {red.order} (slow "
+        f"{', '.join(red.slow)}; quasi-steady {', '.join(red.fast)})\n  eigenvalues "
+        f"{ev} rad/s\n" + cmp.summary()
+    )
+
+
+def routh_cmd(
+    symbols: Annotated[
+        str,
+        typer.Option("--symbols", help="parameter keys kept as symbols, comma-separated (1 to 3)"),
+    ],
+    params: ParamsOpt = "thesis-scenario2",
+    set_: SetOpt = None,
+    order: Annotated[
+        int,
+        typer.Option("--order", help="order of the singular-perturbation reduction (2, 4, 6 or 8)"),
+    ] = 6,
+    grid: Annotated[
+        int,
+        typer.Option(
+            "--grid", help="values per symbol of the eigenvalue check (0.25x..4x nominal)"
+        ),
+    ] = 9,
+    range_: Annotated[
+        Optional[List[str]],
+        typer.Option(
+            "--range", help="KEY=START:STOP of the check grid for one symbol (units allowed)"
+        ),
+    ] = None,
+    plot: PlotFileOpt = None,
+    json_out: JsonOpt = False,
+    quiet: QuietOpt = False,
+):
+    """Routh-Hurwitz conditions of a reduced linear model in closed form (SymPy), checked
+    against eigenvalues on a grid."""
+    import numpy as np
+
+    from ..reduce.nonlinear import default_slow_states
+    from ..reduce.routh import routh_hurwitz
+
+    with user_errors():
+        _check_plot(plot)
+        from ..model.parameters import check_key
+
+        keys = [s.strip() for s in symbols.split(",") if s.strip()]
+        if not 1 <= len(keys) <= 3:
+            raise LspumpError(
+                f"--symbols: give 1 to 3 parameter keys separated by commas, got {symbols!r}"
+            )
+        for k in keys:
+            try:
+                if check_key(k).metadata.get("check") != "number":
+                    raise LspumpError(f"{k} is not a numeric parameter")
+            except LspumpError as e:
+                raise LspumpError(f"--symbols: {e}") from None
+        if not 2 <= grid <= 60:
+            raise LspumpError(f"--grid must be in 2..60, got {grid}")
+        ps = load_params(params, set_)
+        try:
+            default_slow_states(ps.params, order)
+        except LspumpError as e:
+            raise LspumpError(f"--order: {e}") from None
+        values = {}
+        for spec in range_ or []:
+            k, a, b = parse_range(spec)
+            if k not in keys:
+                raise LspumpError(f"--range {k}: not one of --symbols {', '.join(keys)}")
+            values[k] = np.geomspace(a, b, grid) if a > 0 and b > 0 else np.linspace(a, b, grid)
+        with progress_bar(f"Routh-Hurwitz on {ps.name}", enabled=not (json_out or quiet)) as cb:
+            if cb:
+                cb(0.05, description="Routh-Hurwitz: symbolic Jacobian and determinant")
+            rh = routh_hurwitz(ps, keys, order)
+            if cb:
+                cb(0.3, description="Routh-Hurwitz: eigenvalue check on the grid")
+            rh.run_check(
+                values or None,
+                n=grid,
+                progress=None if cb is None else (lambda f: cb(0.3 + 0.7 * f)),
+            )
+        prov = cli_provenance(ps)
+        outputs = _write(plot, rh.plot() if plot is not None else None, prov)
+        if json_out:
+            emit_json(rh.to_dict(), prov)
+            return
+        typer.echo(rh.summary())
+        for p in outputs.paths:
+            typer.echo(f"wrote {p}")
+
+
+def parse_range(spec: str) -> tuple[str, float, float]:
+    """``KEY=START:STOP`` of ``lspump routh --range`` (units allowed)."""
+    from ..model.parameters import check_key
+    from ..units import parse_quantity
+
+    if "=" not in spec or len(spec.split("=", 1)[1].split(":")) != 2:
+        raise LspumpError(f"--range {spec!r}: expected KEY=START:STOP")
+    key, rng = spec.split("=", 1)
+    key = key.strip()
+    f = check_key(key)
+    unit = f.metadata.get("unit") or None
+    a, b = (parse_quantity(x, unit, what=f"--range {key}") for x in rng.split(":"))
+    if a == b:
+        raise LspumpError(f"--range {spec!r}: START equals STOP")
+    return key, a, b
+
+
+def parse_vary(spec: str) -> tuple[str, float, float, int]:
+    """``KEY=START:STOP:N`` with optional units (``d=5mm:9mm:41``)."""
+    from ..model.parameters import check_key
+    from ..units import parse_quantity
+
+    if "=" not in spec:
+        raise LspumpError(f"--vary {spec!r}: expected KEY=START:STOP:N")
+    key, rng = spec.split("=", 1)
+    key = key.strip()
+    f = check_key(key)
+    if f.metadata.get("check") != "number":
+        raise LspumpError(f"--vary: {key} is not a numeric parameter")
+    parts = rng.split(":")
+    if len(parts) != 3:
+        raise LspumpError(f"--vary {spec!r}: expected KEY=START:STOP:N")
+    unit = f.metadata["unit"] or None
+    a = parse_quantity(parts[0], unit, what=f"--vary {key} START")
+    b = parse_quantity(parts[1], unit, what=f"--vary {key} STOP")
+    try:
+        n = int(parts[2])
+    except ValueError:
+        raise LspumpError(
+            f"--vary {key}: N must be a whole number in 2..2000, got {parts[2]!r}"
+        ) from None
+    if not 2 <= n <= 2000:
+        raise LspumpError(f"--vary {key}: N must be in 2..2000, got {n}")
+    if a == b:
+        raise LspumpError(f"--vary {spec!r}: START equals STOP")
+    return key, a, b, n
+
+
+def rlocus_cmd(
+    vary: Annotated[
+        List[str],
+        typer.Option("--vary", help="KEY=START:STOP:N (units allowed); repeat for several keys"),
+    ],
+    params: ParamsOpt = "thesis",
+    set_: SetOpt = None,
+    plot: PlotFileOpt = None,
+    json_out: JsonOpt = False,
+    quiet: QuietOpt = False,
+):
+    """Root loci over design parameters (each swept alone), the critical mode tracked by
+    eigenvector matching, its imaginary-axis crossings refined and reported."""
+    from ..reduce.rlocus import root_locus
+
+    with user_errors():
+        _check_plot(plot)
+        specs = [parse_vary(v) for v in vary]
+        keys = [s[0] for s in specs]
+        if len(set(keys)) != len(keys):
+            raise LspumpError(f"--vary: each key once, got {', '.join(keys)}")
+        ps = load_params(params, set_)
+        with progress_bar(f"root loci of {ps.name}", enabled=not (json_out or quiet)) as cb:
+            rl = root_locus(
+                ps,
+                [(k, a, b, n) for k, a, b, n in specs],
+                progress=None if cb is None else (lambda f: cb(f)),
+            )
+        prov = cli_provenance(ps)
+        outputs = _write(plot, rl.plot() if plot is not None else None, prov)
+        if json_out:
+            emit_json(rl.to_dict(), prov)
+            return
+        typer.echo(rl.summary())
+        for p in outputs.paths:
+            typer.echo(f"wrote {p}")
+
+
+def phase_plane_cmd(
+    params: ParamsOpt = "thesis-scenario2",
+    set_: SetOpt = None,
+    t_full: Annotated[
+        float, typer.Option("--t-full", help="length of the full model's trajectory [s]")
+    ] = 1.0,
+    grid: Annotated[int, typer.Option("--grid", help="vector-field points per axis")] = 21,
+    plot: PlotFileOpt = None,
+    json_out: JsonOpt = False,
+    quiet: QuietOpt = False,
+):
+    """Phase plane (x1, x6) of the order-2 singular-perturbation reduction: vector field,
+    nullclines, equilibria, limit cycle, and the full model's trajectory projected."""
+    from ..reduce.phase_plane import phase_plane
+
+    with user_errors():
+        _check_plot(plot)
+        if not 5 <= grid <= 81:
+            raise LspumpError(f"--grid must be in 5..81, got {grid}")
+        if not 0 < t_full <= 20:
+            raise LspumpError(f"--t-full must be in (0, 20] s, got {t_full}")
+        ps = load_params(params, set_)
+        with progress_bar(f"phase plane of {ps.name}", enabled=not (json_out or quiet)) as cb:
+            pp = phase_plane(
+                ps, n_grid=grid, t_full=t_full, progress=None if cb is None else (lambda f: cb(f))
+            )
+        prov = cli_provenance(ps)
+        outputs = _write(plot, pp.plot() if plot is not None else None, prov)
+        if json_out:
+            emit_json(pp.to_dict(), prov)
+            return
+        typer.echo(pp.summary())
+        for p in outputs.paths:
+            typer.echo(f"wrote {p}")

@@ -1,0 +1,333 @@
+"""Nonlinear reductions against the full model (Ch. 8 item 2: "simulations are essential to
+verify that the reduced order model still appropriately matches the full order model";
+lspump extension).
+
+For each order (default 6, 4, 2; :func:`lspump.reduce.nonlinear.singular_perturbation`):
+
+* **step response** on the stable design (default ``thesis``): from the operating point of
+  the set's FCV area, the area steps by ``step`` (relative, default +20 %) at t = 0; the full
+  model (Eqs. 4-22, :func:`lspump.solve.simulation.simulate`) and the reduction are simulated
+  over ``t_step`` seconds from the same state. The normalised RMS error of a signal y is
+  ``nrms = rms(y_r − y) / (max y − min y)`` (the full response's range), for the discharge
+  pressure x1 and the actuator position x6; ``nrms`` is the larger of the two.
+* **oscillations** on the hunting scenarios (default ``thesis-scenario2``,
+  ``thesis-scenario3``, Ch. 6): from the operating point with the actuator displaced by
+  ``kick`` · y_max, ``t_osc`` seconds of both models; over the last ``t_measure`` seconds the
+  dominant frequency (FFT, :func:`lspump.signals.dominant_frequency`) and the peak-to-peak of
+  x6 are compared: ``frequency_rel = (f_r − f)/f``, ``p2p_rel = (pp_r − pp)/pp``.
+  A reduction *keeps the hunting* when its x6 peak-to-peak over the last window is at least
+  ``keep_fraction`` (default 0.5) of the full model's and its frequency is within 25 %; it
+  *loses* it when its oscillation dies out (peak-to-peak below 1 % of the full model's).
+
+References: Kokotovic, Khalil & O'Reilly, *Singular Perturbation Methods in Control* (1986);
+Antoulas, *Approximation of Large-Scale Dynamical Systems* (2005) Ch. 1 (error measures).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import LspumpError
+from ..model import equations as model
+from ..model.parameters import Parameters
+from ..model.sets import ParameterSet, as_params, load_set
+from ..results import Result
+from ..signals import dominant_frequency
+from ..solve.operating_point import trim
+from ..solve.simulation import simulate
+from ..solve.solver import Solver, as_solver
+from .nonlinear import default_slow_states, singular_perturbation
+
+__all__ = ["NonlinearReduction", "compare_reduction", "nrms", "REDUCTION_SOLVER"]
+
+#: Solver of the comparisons: rtol = atol = 1e-7 on the scaled states.
+REDUCTION_SOLVER = Solver(rtol=1e-7, atol=1e-7)
+
+
+def nrms(y_ref: np.ndarray, y: np.ndarray) -> float:
+    """Normalised RMS error rms(y − y_ref) / (max y_ref − min y_ref) [-] (``inf`` for a
+    constant reference with a nonzero error, 0 if both are equal)."""
+    y_ref, y = np.asarray(y_ref, float), np.asarray(y, float)
+    err = float(np.sqrt(np.mean((y - y_ref) ** 2)))
+    rng = float(np.ptp(y_ref))
+    if rng == 0.0:
+        return 0.0 if err == 0.0 else math.inf
+    return err / rng
+
+
+def _osc(t, y, t_measure):
+    m = t >= t[-1] - t_measure - 1e-12
+    return dominant_frequency(t[m], y[m]), float(np.ptp(y[m]))
+
+
+@dataclass
+class NonlinearReduction(Result):
+    """Reduced nonlinear models simulated against the full model (module docstring).
+
+    ``rows``: one dict per order with ``order``, ``slow``, ``step`` (``nrms``,
+    ``nrms_x1``, ``nrms_x6``) and ``scenarios`` ({set: ``frequency_hz``, ``frequency_full_hz``,
+    ``p2p_x6`` [m], ``p2p_x6_full`` [m], ``frequency_rel``, ``p2p_rel``, ``hunting``
+    "kept"/"lost"/"changed", ``info`` (the integrator's record)}). ``runs``: the
+    SimulationResults, ``{(set, order): result}`` (order 8 = the full model)."""
+
+    step_set: str
+    scenarios: tuple
+    orders: tuple
+    rows: list
+    settings: dict
+    runs: dict = field(default_factory=dict, repr=False)
+
+    def row(self, order: int) -> dict:
+        for r in self.rows:
+            if r["order"] == order:
+                return r
+        raise LspumpError(
+            f"no reduction of order {order} here (orders {', '.join(map(str, self.orders))})"
+        )
+
+    def to_dict(self) -> dict:
+        """The ``error`` part of ``lspump reduce --method singular-perturbation --json``
+        per order, with the settings."""
+        out = []
+        for r in self.rows:
+            sc = {
+                k: {kk: vv for kk, vv in v.items() if kk != "info"}
+                for k, v in r["scenarios"].items()
+            }
+            out.append(
+                {"order": r["order"], "slow": list(r["slow"]), "step": r["step"], "scenarios": sc}
+            )
+        return {
+            "step_set": self.step_set,
+            "scenarios": list(self.scenarios),
+            "orders": list(self.orders),
+            "settings": self.settings,
+            "reductions": out,
+        }
+
+    def error(self, order: int) -> dict:
+        """``{"nrms": ..., "frequency_rel": {set: ...}, "p2p_rel": {set: ...}, "hunting":
+        {set: ...}}`` of one order (the ``error`` object of the CLI's JSON)."""
+        r = self.row(order)
+        return {
+            "nrms": r["step"]["nrms"],
+            "nrms_x1": r["step"]["nrms_x1"],
+            "nrms_x6": r["step"]["nrms_x6"],
+            "frequency_rel": {k: v["frequency_rel"] for k, v in r["scenarios"].items()},
+            "p2p_rel": {k: v["p2p_rel"] for k, v in r["scenarios"].items()},
+            "hunting": {k: v["hunting"] for k, v in r["scenarios"].items()},
+        }
+
+    def summary(self) -> str:
+        lines = [
+            f"nonlinear reductions (singular perturbation) against the full model: step "
+            f"response on {self.step_set}, oscillations on {', '.join(self.scenarios)}"
+        ]
+        for r in self.rows:
+            parts = [
+                f"order {r['order']} ({', '.join(r['slow'])}): step nrms {r['step']['nrms']:.3g}"
+            ]
+            for k, v in r["scenarios"].items():
+                f = v["frequency_hz"]
+                parts.append(
+                    f"{k}: {'-' if f is None else f'{f:.4g} Hz'} (full "
+                    f"{v['frequency_full_hz']:.4g} Hz), x6 p2p "
+                    f"{1e3 * v['p2p_x6']:.3g} mm (full {1e3 * v['p2p_x6_full']:.3g}), "
+                    f"hunting {v['hunting']}"
+                )
+            lines.append("  " + "; ".join(parts))
+        return "\n".join(lines)
+
+    def to_frame(self):
+        """One row per order and scenario."""
+        import pandas as pd
+
+        rows = []
+        for r in self.rows:
+            for k, v in r["scenarios"].items():
+                rows.append(
+                    {
+                        "order": r["order"],
+                        "scenario": k,
+                        "step nrms": r["step"]["nrms"],
+                        "frequency [Hz]": v["frequency_hz"],
+                        "frequency full [Hz]": v["frequency_full_hz"],
+                        "frequency_rel": v["frequency_rel"],
+                        "p2p x6 [m]": v["p2p_x6"],
+                        "p2p x6 full [m]": v["p2p_x6_full"],
+                        "p2p_rel": v["p2p_rel"],
+                        "hunting": v["hunting"],
+                    }
+                )
+        return pd.DataFrame(rows)
+
+    def plot(self) -> dict:
+        """``{"step": Figure, <scenario>: Figure}``: full against reduced trajectories."""
+        from ..plotting.reduce import plot_nonlinear_reduction
+
+        figs = {}
+        for key in (self.step_set,) + tuple(self.scenarios):
+            full = self.runs.get((key, 0))
+            if full is None:
+                continue
+            red = {f"order {o}": self.runs[(key, o)] for o in self.orders if (key, o) in self.runs}
+            name = "step" if key == self.step_set else key
+            figs[name] = plot_nonlinear_reduction(
+                full, red, title=f"{key}: full model against singular-perturbation reductions"
+            )
+        return figs
+
+
+def compare_reduction(
+    orders=(6, 4, 2),
+    *,
+    step_set: Parameters | ParameterSet | str = "thesis",
+    scenarios=("thesis-scenario2", "thesis-scenario3"),
+    step: float = 0.2,
+    t_step: float = 0.5,
+    t_osc: float = 3.0,
+    t_measure: float = 1.5,
+    kick: float = 0.05,
+    keep_fraction: float = 0.5,
+    dt_save: float = 2e-4,
+    solver: Solver | None = None,
+    progress=None,
+) -> NonlinearReduction:
+    """Simulate the singular-perturbation reductions of ``orders`` against the full model.
+
+    Parameters
+    ----------
+    orders : sequence of int
+        Reduction orders (6, 4, 2 for the motor model).
+    step_set : set name, Parameters or ParameterSet
+        Stable design of the step response.
+    scenarios : sequence of set names or ParameterSets
+        Hunting designs of the oscillation comparison.
+    step : float
+        Relative FCV-area step [-].
+    t_step, t_osc, t_measure : float
+        Step-response length, oscillation run length and measuring window [s].
+    kick : float
+        Initial actuator displacement from the operating point, in units of y_max [-].
+    keep_fraction : float
+        Fraction of the full model's x6 peak-to-peak that counts as keeping the hunting.
+    dt_save : float
+        Output step of both models [s].
+    solver : Solver
+        Tolerances (rtol, atol on the scaled states) of both; default :data:`REDUCTION_SOLVER`.
+    progress : callable, optional
+        ``progress(fraction)``.
+    """
+    solver = as_solver(solver if solver is not None else REDUCTION_SOLVER)
+    if not (0 < t_measure < t_osc) or t_step <= 0:
+        raise LspumpError(
+            f"compare_reduction: need 0 < t_measure < t_osc and t_step > 0, got "
+            f"t_measure={t_measure}, t_osc={t_osc}, t_step={t_step}"
+        )
+    if not -0.9 < step < 5 or step == 0:
+        raise LspumpError(
+            f"compare_reduction: step must be a nonzero relative area change in -0.9..5, got {step}"
+        )
+    ps = load_set(step_set) if isinstance(step_set, str) else step_set
+    p_step, step_name = as_params(ps, "compare_reduction: step_set")
+    for o in orders:
+        default_slow_states(p_step, o)  # validates the orders
+    sc_sets = [load_set(s) if isinstance(s, str) else s for s in scenarios]
+    sc_params = [as_params(s, "compare_reduction: scenarios") for s in sc_sets]
+    total = (1 + len(orders)) * (1 + len(sc_params))
+    done = [0]
+
+    def tick():
+        done[0] += 1
+        if progress is not None:
+            progress(done[0] / total)
+
+    runs: dict = {}
+    names = model.state_names(p_step)
+    i1, i6 = names.index("x1"), names.index("x6")
+    # --- the step response
+    op0 = trim(p_step)
+    p1 = p_step.replace(A_o=p_step.A_o * (1 + step))
+    full = simulate(
+        p1, t_end=t_step, x0=op0.state, dt_save=dt_save, solver=solver, parameter_set=step_name
+    )
+    runs[(step_name, 0)] = full
+    tick()
+    step_err = {}
+    for o in orders:
+        red = singular_perturbation(p1, o).simulate(
+            t_end=t_step, x0=op0.state, dt_save=dt_save, solver=solver
+        )
+        runs[(step_name, o)] = red
+        e1 = nrms(full.x[:, i1], red.x[:, i1])
+        e6 = nrms(full.x[:, i6], red.x[:, i6])
+        step_err[o] = {"nrms": max(e1, e6), "nrms_x1": e1, "nrms_x6": e6}
+        tick()
+    # --- the oscillations
+    osc: dict = {o: {} for o in orders}
+    sc_names = []
+    for params, name in sc_params:
+        sc_names.append(name)
+        nm = model.state_names(params)
+        j6 = nm.index("x6")
+        op = trim(params)
+        x0 = op.state.copy()
+        x0[j6] = min(max(x0[j6] + kick * params.y_max, 0.0), params.y_max)
+        f_full = simulate(
+            params, t_end=t_osc, x0=x0, dt_save=dt_save, solver=solver, parameter_set=name
+        )
+        runs[(name, 0)] = f_full
+        tick()
+        ff, pf = _osc(f_full.t, f_full.x[:, j6], t_measure)
+        for o in orders:
+            r = singular_perturbation(params, o).simulate(
+                t_end=t_osc, x0=x0, dt_save=dt_save, solver=solver
+            )
+            runs[(name, o)] = r
+            fr, pr = _osc(r.t, r.x[:, j6], t_measure)
+            if fr is None or pr < 0.01 * pf:
+                hunting = "lost"
+            elif pr >= keep_fraction * pf and ff is not None and abs(fr - ff) <= 0.25 * ff:
+                hunting = "kept"
+            else:
+                hunting = "changed"
+            osc[o][name] = {
+                "frequency_hz": fr,
+                "frequency_full_hz": ff,
+                "p2p_x6": pr,
+                "p2p_x6_full": pf,
+                "frequency_rel": None if (fr is None or not ff) else (fr - ff) / ff,
+                "p2p_rel": (pr - pf) / pf if pf > 0 else None,
+                "hunting": hunting,
+                "info": {
+                    k: v
+                    for k, v in r.solver.items()
+                    if k in ("integrator", "reference_steps", "restarts", "wall_seconds")
+                },
+            }
+            tick()
+    rows = [
+        {
+            "order": int(o),
+            "slow": default_slow_states(p_step, o),
+            "step": step_err[o],
+            "scenarios": osc[o],
+        }
+        for o in orders
+    ]
+    settings = {
+        "step": step,
+        "t_step": t_step,
+        "t_osc": t_osc,
+        "t_measure": t_measure,
+        "kick": kick,
+        "keep_fraction": keep_fraction,
+        "dt_save": dt_save,
+        "solver": solver.to_dict(),
+    }
+    return NonlinearReduction(
+        step_name, tuple(sc_names), tuple(int(o) for o in orders), rows, settings, runs
+    )

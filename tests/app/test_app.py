@@ -1,0 +1,229 @@
+"""The design page (``lspump app``): its numbers against the library, its errors, and the page
+itself in a real browser (Debian's chromium driven by Playwright): moving the K_AG slider of
+``thesis-scenario2`` across the stability boundary (K_AG ~ 12 N s/m) changes the verdict and
+the plotted eigenvalues, within 0.5 s."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import socket
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lspump.app import design, server
+from lspump.errors import LspumpError
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+
+# ---------------------------------------------------------------------- the numbers
+def test_design_numbers_are_the_library_numbers():
+    import lspump
+
+    d = design.evaluate("thesis-scenario2")
+    op = lspump.trim(lspump.load("thesis-scenario2"))
+    np.testing.assert_allclose(np.sort_complex(d.eigenvalues), np.sort_complex(op.eigenvalues))
+    assert not d.stable and d.verdict.startswith("UNSTABLE")
+    spool = next(c for c in d.cases if c.case == "spool")
+    ref = lspump.analyze(
+        lspump.loop_transfer(op, "spool"), lspump.saturation_for(lspump.loop_transfer(op, "spool"))
+    )
+    assert [i["omega"] for i in spool.intersections] == [i.omega for i in ref.intersections]
+    assert "limit cycle predicted (spool case)" in d.verdict
+    assert d.t.size == int(design.SIM_SECONDS / 1e-3) + 1 and np.all(np.isfinite(d.x1))
+    # slider values in display units reach the model in SI
+    d2 = design.evaluate("thesis-scenario2", {"K_AG": 30.0, "margin": 22.0, "V_L": 1.5})
+    assert d2.params.K_AG == 30.0 and d2.params.margin == pytest.approx(22e5)
+    assert d2.params.V_L == pytest.approx(1.5e-3)
+    assert d2.stable and d2.verdict == "STABLE operating point; no limit cycle predicted"
+    assert d2.max_real_eig < 0 < d.max_real_eig
+
+
+def test_exact_orbit_panel_numbers():
+    from lspump.orbits import find_orbit
+
+    p = design.evaluate("thesis-scenario2").params
+    o = design.exact_orbit(p)
+    assert o["status"] == "orbit"
+    assert o["frequency_hz"] == pytest.approx(find_orbit(p).frequency_hz, rel=1e-9)
+    assert o["frequency_hz"] == pytest.approx(47.51, abs=0.01) and o["stable"]
+    none = design.exact_orbit(design.evaluate("thesis").params)
+    assert none["status"] == "none" and "settles" in none["reason"]
+
+
+def test_design_errors():
+    with pytest.raises(LspumpError, match="unknown design parameter"):
+        design.evaluate("thesis", {"K_XX": 1.0})
+    with pytest.raises(LspumpError, match="test-bed mode"):
+        design.evaluate("table2")
+    with pytest.raises(LspumpError, match="port must be"):
+        server.make_server("thesis", port=0)
+    with pytest.raises(LspumpError, match="test-bed mode"):
+        server.make_server("table2", port=5999)
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--params", "nope"], "nope"),
+        (["--params", "table2"], "test-bed mode"),
+        (["--port", "70000"], "port must be"),
+    ],
+)
+def test_app_command_errors(cli, cli_error, args, needle):
+    cli_error(cli("app", *args), needle)
+
+
+# ---------------------------------------------------------------------- the browser
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def page_url():
+    """``lspump app --params thesis-scenario2`` in a subprocess (the real command)."""
+    port = _free_port()
+    cmd = [
+        sys.executable,
+        "-c",
+        "from lspump.cli import main; main()",
+        "app",
+        "--params",
+        "thesis-scenario2",
+        "--port",
+        str(port),
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            pytest.fail(f"lspump app exited: {proc.stderr.read()}")
+        try:
+            with socket.create_connection(("127.0.0.1", port), timeout=0.5):
+                break
+        except OSError:
+            time.sleep(0.2)
+    else:
+        proc.kill()
+        pytest.fail("lspump app did not listen within 60 s")
+    yield f"http://127.0.0.1:{port}/"
+    proc.terminate()
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    if not (os.path.exists(CHROMIUM) or shutil.which("chromium")):
+        pytest.skip(
+            "Debian's chromium is not installed at /usr/bin/chromium (.ci/run installs "
+            "it with apt-get install -y chromium)"
+        )
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
+        yield b
+        b.close()
+
+
+def _text(page, cls: str) -> str:
+    """The text the user sees in the Div with CSS class ``cls`` (inside its shadow root)."""
+    return page.locator(f".{cls} .bk-clearfix").inner_text()
+
+
+_WAIT_CHANGED = """([cls, old]) => {
+  function find(root) {
+    for (const el of root.querySelectorAll('*')) {
+      if (el.classList && el.classList.contains(cls)) return el;
+      if (el.shadowRoot) { const f = find(el.shadowRoot); if (f) return f; }
+    }
+    return null;
+  }
+  const host = find(document);
+  const div = host && host.shadowRoot && host.shadowRoot.querySelector('.bk-clearfix');
+  return div && div.innerText !== old && div.innerText.length > 0;
+}"""
+
+_MAX_RE = "() => Math.max(...Bokeh.documents[0].get_model_by_name('eig_source').data.re)"
+
+
+def _drag(page, key: str, value: float, lo: float, hi: float):
+    """Drag slider ``key``'s handle to ``value`` like a user; returns the time [s] from the
+    mouse release until the rendered verdict changed."""
+    slider = page.locator(f".lspump-slider-{key}")
+    track = slider.locator(".noUi-base").bounding_box()
+    hb = slider.locator(".noUi-handle").bounding_box()
+    y = hb["y"] + hb["height"] / 2
+    page.mouse.move(hb["x"] + hb["width"] / 2, y)
+    page.mouse.down()
+    page.mouse.move(track["x"] + track["width"] * (value - lo) / (hi - lo), y, steps=10)
+    old = _text(page, "lspump-verdict")
+    t0 = time.perf_counter()
+    page.mouse.up()
+    page.wait_for_function(_WAIT_CHANGED, arg=["lspump-verdict", old], polling="raf", timeout=30000)
+    return time.perf_counter() - t0
+
+
+def test_page_in_a_real_browser(browser, page_url, tmp_path):
+    page = browser.new_page(viewport={"width": 1300, "height": 1050})
+    page.goto(page_url)
+    page.locator(".lspump-verdict .bk-clearfix").wait_for(timeout=60000)
+    before = _text(page, "lspump-verdict")
+    assert before.startswith("UNSTABLE operating point") and "limit cycle predicted" in before
+    re0 = page.evaluate(_MAX_RE)
+    assert re0 > 0
+    # the exact orbit arrives from the worker process
+    page.wait_for_function(
+        _WAIT_CHANGED, arg=["lspump-orbit", "exact orbit: computing..."], timeout=60000
+    )
+    assert "47.5" in _text(page, "lspump-orbit")
+    knob = next(k for k in design.KNOBS if k.key == "K_AG")
+    latencies = []
+    for target, stable in ((30.0, True), (5.0, False), (30.0, True)):
+        latencies.append(_drag(page, "K_AG", target, knob.start, knob.end))
+        shown = _text(page, "lspump-verdict")
+        assert shown.startswith("STABLE" if stable else "UNSTABLE"), shown
+        value = page.evaluate("() => Bokeh.documents[0].get_model_by_name('slider_K_AG').value")
+        assert abs(value - target) <= 1.0
+        re = page.evaluate(_MAX_RE)  # the plotted eigenvalues moved across the axis
+        assert (re < 0) if stable else (re > 0), re
+        assert "update" in _text(page, "lspump-numbers")
+    print(f"browser update latencies [s]: {[round(v, 3) for v in latencies]}")
+    assert statistics.median(latencies) < 0.5, latencies
+    assert max(latencies) < 1.5, latencies
+    # stable: the orbit panel says so
+    page.wait_for_function(
+        _WAIT_CHANGED, arg=["lspump-orbit", "exact orbit: computing..."], timeout=60000
+    )
+    assert "none" in _text(page, "lspump-orbit")
+    shot = Path(os.environ.get("LSPUMP_APP_SCREENSHOT", tmp_path / "app.png"))
+    if os.environ.get("LSPUMP_APP_SCREENSHOT"):  # the docs picture: the unstable design
+        _drag(page, "K_AG", 1.0, knob.start, knob.end)
+        page.wait_for_function(
+            _WAIT_CHANGED, arg=["lspump-orbit", "exact orbit: computing..."], timeout=60000
+        )
+    page.mouse.move(1290, 1040)  # no slider tooltip in the picture
+    page.wait_for_timeout(300)
+    page.screenshot(path=str(shot), full_page=True)
+    assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 20000
+    page.close()
