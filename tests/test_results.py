@@ -10,6 +10,7 @@ from matplotlib.figure import Figure
 
 import lspump
 from lspump.io import json_text
+from lspump.reduce import reduce_linear, root_locus, routh_hurwitz
 from lspump.results import Result
 from lspump.testbed import data, metrics, simulation, synthetic
 from lspump.testbed.calibration import calibrate
@@ -54,6 +55,9 @@ def results():
         "TestSimulation": simulation.simulate_test(t2, run),
         "ValidationResult": metrics.validate(t2, run),
         "CalibrationResult": calibrate(t2, run, ["ls_droop"], max_nfev=1, thin=8),
+        "LinearReduction": reduce_linear(s2p, 4),
+        "RootLocus": root_locus(s2p, {"K_AG": (5.0, 15.0)}, n=11),
+        "RouthHurwitz": routh_hurwitz(s2p, ["K_AG"], order=2),
     }
 
 
@@ -76,6 +80,9 @@ NAMES = [
     "TestSimulation",
     "ValidationResult",
     "CalibrationResult",
+    "LinearReduction",
+    "RootLocus",
+    "RouthHurwitz",
 ]
 
 
