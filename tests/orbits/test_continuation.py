@@ -215,3 +215,31 @@ def test_leakage_k_sva_is_stabilising(name, lo, hi, value, hz):
     assert h["criticality"] == "supercritical"
     for f, stable in ((0.99, False), (1.01, True)):
         assert lspump.trim(lspump.load(name, {"K_SVA": h["value"] * f})).stable is stable
+
+
+def test_period_doubling_event_interpolates_the_multiplier_through_minus_one():
+    """A real multiplier going from -0.95 to -1.15 between two cycle points: the event is
+    where |mu| - 1 passes 0 by linear interpolation (a quarter of the way), with the bracket."""
+    import numpy as np
+
+    from lspump.orbits.continuation import _cycle_events
+
+    def rec(v, mu_pd):
+        return {
+            "value": v,
+            "frequency_hz": 40.0 + v,
+            "_mu": np.array([1.0 + 0j, mu_pd + 0j, 0.3 + 0.2j, 0.3 - 0.2j]),
+            "_k": 0,
+            "contact_fraction": {"actuator_full_stroke": 0.0},
+        }
+
+    t = np.array([0.0, 1.0])
+    ev = _cycle_events(rec(2.0, -0.95), rec(4.0, -1.15), t, t, "K_AG", 10.0)
+    (pd,) = [e for e in ev if e["type"] == "period_doubling"]
+    assert pd["value"] == pytest.approx(2.0 + 2.0 * 0.05 / 0.20, rel=1e-12)
+    assert pd["frequency_hz"] == pytest.approx(40.0 + pd["value"], rel=1e-12)
+    assert pd["bracket"] == [2.0, 4.0]
+    # and back through -1 on the way down: the same point from the other side
+    ev = _cycle_events(rec(4.0, -1.15), rec(2.0, -0.95), t, t, "K_AG", 10.0)
+    (pd,) = [e for e in ev if e["type"] == "period_doubling"]
+    assert pd["value"] == pytest.approx(2.5, rel=1e-12)

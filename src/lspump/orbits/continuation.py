@@ -555,6 +555,17 @@ def _cycle_record(cyc: _Cyc, Y, outs, res, n_dense=256) -> dict:
     }
 
 
+def _pd_test(rec: dict) -> float | None:
+    """|mu| - 1 of the real negative multiplier of the cycle ``rec`` nearest -1 (the test
+    function of a period doubling), or ``None`` when it has none."""
+    mu = np.delete(rec["_mu"], rec["_k"])
+    neg = mu[(np.abs(mu.imag) < 1e-9) & (mu.real < 0)]
+    if neg.size == 0:
+        return None
+    m = neg[np.argmin(np.abs(neg.real + 1.0))]
+    return float(abs(m.real) - 1.0)
+
+
 def _cycle_events(prev: dict, cur: dict, t_prev, t_cur, key, span: float = 1.0) -> list[dict]:
     out = []
     N = len(t_cur) - 1
@@ -567,6 +578,7 @@ def _cycle_events(prev: dict, cur: dict, t_prev, t_cur, key, span: float = 1.0) 
                 "type": "fold_cycle",
                 "value": 0.5 * (prev["value"] + cur["value"]),
                 "frequency_hz": 0.5 * (prev["frequency_hz"] + cur["frequency_hz"]),
+                "bracket": sorted([prev["value"], cur["value"]]),
             }
         )
 
@@ -581,11 +593,21 @@ def _cycle_events(prev: dict, cur: dict, t_prev, t_cur, key, span: float = 1.0) 
 
     for kind, name in (("pd", "period_doubling"), ("torus", "torus")):
         if count(prev, kind) != count(cur, kind):
+            va, vb = prev["value"], cur["value"]
+            w = 0.5
+            if kind == "pd":
+                # the real multiplier nearest -1 on both sides: where it passes -1, by linear
+                # interpolation of |mu| - 1 between the two points that bracket it
+                ga, gb = _pd_test(prev), _pd_test(cur)
+                if ga is not None and gb is not None and ga * gb < 0:
+                    w = ga / (ga - gb)
             out.append(
                 {
                     "type": name,
-                    "value": 0.5 * (prev["value"] + cur["value"]),
-                    "frequency_hz": 0.5 * (prev["frequency_hz"] + cur["frequency_hz"]),
+                    "value": va + w * (vb - va),
+                    "frequency_hz": prev["frequency_hz"]
+                    + w * (cur["frequency_hz"] - prev["frequency_hz"]),
+                    "bracket": [min(va, vb), max(va, vb)],
                 }
             )
     for name in cur["contact_fraction"]:
