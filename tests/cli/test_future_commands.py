@@ -137,6 +137,10 @@ def test_phase_plane_json(cli):
         ),
         (("reduce", "--order", "8", "--method", "singular-perturbation"), "is the full model"),
         (("reduce", "--order", "4", "--case", "pump"), "--case must be one of"),
+        (
+            ("reduce", "--order", "2", "--method", "modal", "--scenarios", "nosuch"),
+            "--scenarios applies to --method singular-perturbation only",
+        ),
         (("reduce", "--order", "4", "--params", "nosuchset"), "nosuchset"),
         (("reduce", "--order", "4", "--plot", "x.txt"), "--plot"),
         (("routh", "--symbols", "bogus"), "--symbols: unknown parameter 'bogus'"),
@@ -145,6 +149,12 @@ def test_phase_plane_json(cli):
         (("routh", "--symbols", "K_AG", "--grid", "1"), "--grid must be in 2..60"),
         (("routh", "--symbols", "K_AG", "--range", "K_SV=1:2"), "--range K_SV: not one of"),
         (("routh", "--symbols", "K_AG", "--range", "K_AG=1"), "expected KEY=START:STOP"),
+        (("routh", "--symbols", "K_AG", "--range", "K_AG=-5:5"), "--range K_AG=-5: parameter K_AG"),
+        (("routh", "--symbols", "K_AG", "--range", "K_AG=0:1e30"), "outside the physical range"),
+        (
+            ("routh", "--symbols", "K_AG", "--range", "K_AG=1:2", "--range", "K_AG=3:4"),
+            "each key once",
+        ),
         (("rlocus", "--vary", "d=1:2"), "expected KEY=START:STOP:N"),
         (("rlocus", "--vary", "d=5mm:9mm:1"), "N must be in 2..2000"),
         (("rlocus", "--vary", "d=5mm:9mm:x"), "N must be a whole number"),

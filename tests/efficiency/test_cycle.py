@@ -120,7 +120,10 @@ BAD = {
         ["bad.toml:5", "[cycle] dtt", "did you mean 'dt'"],
     ),
     "no name": (_sub('name = "t"\n', ""), ["[cycle]", "name"]),
-    "no source": (_sub('source = "test"\n', ""), ["bad.toml:1", "say where the cycle's numbers"]),
+    "no source": (
+        _sub('source = "test"\n', ""),
+        ["bad.toml:1", "[cycle]: source: missing", "say where the cycle's numbers"],
+    ),
     "bad start": (
         _sub('dt = "1 ms"', 'start = "warm"'),
         ["bad.toml:5", "[cycle] start", "'trim'", "'rest'"],

@@ -76,3 +76,35 @@ def test_plotting_leaves_pyplot_alone(results, tmp_path):
 def test_types(results):
     assert isinstance(results["CycleEfficiency"], EnergyAccount)
     assert isinstance(results["CycleEfficiency"], CycleEfficiency)
+
+
+def test_an_open_cycle_is_flagged():
+    """A short cycle that does not return to its start state (the FCV closes halfway: the
+    pressures and the stored energy rise) carries a note, in the JSON and the summary; the
+    shipped cycles, which return, carry none."""
+    from pathlib import Path
+
+    from lspump.efficiency.cycle import load_cycle, parse_cycle
+    from lspump.efficiency.run import cycle_efficiency
+
+    text = """\
+[cycle]
+name = "open"
+source = "test"
+params = "thesis"
+dt = "1 ms"
+
+[inputs.A_o]
+unit = "mm^2"
+points = [[0, 37.5], [0.1, 37.5], [0.11, 5], [0.3, 5]]
+
+[inputs.omega_p]
+value = "1500 rpm"
+"""
+    res = cycle_efficiency(lspump.load("thesis"), parse_cycle(text, source="open.toml"))
+    stored = sum(res.totals["stored_change"].values())
+    assert abs(stored) > 0.01 * res.totals["energy_in"]
+    (note,) = res.to_dict()["notes"]
+    assert "does not end in its start state" in note and "note: " in res.summary()
+    duty = Path(__file__).resolve().parents[2] / "examples" / "cycles" / "duty_step_ramp.toml"
+    assert cycle_efficiency(lspump.load("thesis"), load_cycle(duty)).to_dict()["notes"] == []

@@ -124,6 +124,18 @@ def test_compare_bad_input():
         compare_reduction((6,), t_osc=0.5, t_measure=0.6)
     with pytest.raises(LspumpError, match="order must be one of"):
         compare_reduction((5,))
+    with pytest.raises(LspumpError, match="orders must be a non-empty sequence"):
+        compare_reduction(())
+    with pytest.raises(LspumpError, match="each order once"):
+        compare_reduction((2, 2))
+    with pytest.raises(LspumpError, match="scenarios must be a non-empty sequence"):
+        compare_reduction((2,), scenarios=())
+    with pytest.raises(LspumpError, match=r"keep_fraction .* in \(0, 1\)"):
+        compare_reduction((2,), keep_fraction=2)
+    with pytest.raises(LspumpError, match="progress must be a callable"):
+        compare_reduction((2,), progress=5)
+    with pytest.raises(LspumpError, match="unknown parameter set 'nosuch'"):
+        compare_reduction(2, scenarios="nosuch")  # one order and one set name are accepted
 
 
 def test_linearised_error_of_the_reductions():

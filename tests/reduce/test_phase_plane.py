@@ -64,5 +64,40 @@ def test_scenario_3_limit_cycle_of_the_reduction():
 
 
 def test_bad_input():
-    with pytest.raises(LspumpError, match="n_grid must be in 5..81"):
+    with pytest.raises(LspumpError, match="n_grid must be an integer in 5..81"):
         phase_plane(load_set("thesis"), n_grid=2)
+
+
+def test_solver_messages_are_not_printed(capfd):
+    """A hard start (a large kick) makes IDAS restart with its recoverable-error messages:
+    library code prints nothing, neither through Python's streams nor on the file
+    descriptors."""
+    from lspump.model.sets import load_set
+    from lspump.reduce import phase_plane
+
+    phase_plane(load_set("thesis-scenario2"), n_grid=5, t_full=0.2, kick=1.0)
+    out, err = capfd.readouterr()
+    assert out == "" and err == "", (out[:300], err[:300])
+
+
+@pytest.mark.parametrize(
+    "kw, message",
+    [
+        ({"n_grid": 5.5}, "n_grid must be an integer in 5..81"),
+        ({"n_grid": "7"}, "n_grid must be an integer"),
+        ({"n_grid": None}, "n_grid must be an integer"),
+        ({"n_null": 3}, "n_null must be an integer in 11..201"),
+        ({"cycle_rtol": -1}, r"cycle_rtol must be a number in \(0, 1\]"),
+        ({"t_full": 0}, "t_full"),
+        ({"kick": 2.0}, r"kick \[y_max\] must be a number in \[-1, 1\]"),
+        ({"dt_save": float("nan")}, "dt_save"),
+        ({"progress": 5}, "progress must be a callable"),
+    ],
+)
+def test_bad_arguments_are_named(kw, message):
+    from lspump.errors import LspumpError
+    from lspump.model.sets import load_set
+    from lspump.reduce import phase_plane
+
+    with pytest.raises(LspumpError, match=message):
+        phase_plane(load_set("thesis-scenario2"), **kw)

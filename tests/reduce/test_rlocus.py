@@ -79,7 +79,7 @@ def test_bad_input():
     ps = load_set("thesis")
     with pytest.raises(LspumpError, match="unknown parameter"):
         root_locus(ps, {"bogus": (1, 2, 3)})
-    with pytest.raises(LspumpError, match="2..2000 values"):
+    with pytest.raises(LspumpError, match="integer 2..2000"):
         root_locus(ps, {"d": (0.005, 0.009, 1)})
     with pytest.raises(LspumpError, match="START equals STOP"):
         root_locus(ps, {"d": (0.005, 0.005, 5)})
@@ -87,6 +87,40 @@ def test_bad_input():
         root_locus(ps, {"d": (-0.001, 0.005, 5)})
     with pytest.raises(LspumpError, match="at least one"):
         root_locus(ps, {})
+
+
+@pytest.mark.parametrize(
+    "vary, kw, message",
+    [
+        ({"K_AG": (1.0, 2.0, 5)}, {"min_match": 1.01}, r"min_match .* in \(0, 1\]"),
+        ({"K_AG": (1.0, 2.0, 5)}, {"min_match": "x"}, "min_match"),
+        ({"K_AG": (1.0, 2.0, 5)}, {"min_match": float("nan")}, "min_match"),
+        ({"K_AG": (1.0, 2.0, 5)}, {"n": 2.5}, "integer 2..2000"),
+        ({"K_AG": (1.0, 2.0)}, {"n": None}, "integer 2..2000"),
+        ({"K_AG": (1.0, 2.0, 5)}, {"progress": 5}, "progress must be a callable"),
+        ({"K_AG": (1.0, 2.0, 2.5)}, {}, "integer 2..2000"),
+        ({"K_AG": (1.0, 2.0, True)}, {}, "integer 2..2000"),
+        ({"K_AG": "1:2:5"}, {}, "give a range"),
+        ({"K_AG": ("a", "b", 3)}, {}, "a range is"),
+        ({"K_AG": None}, {}, "give a range"),
+        ({"K_AG": [[1.0, 2.0], [3.0, 4.0]]}, {}, "flat list of numbers"),
+        ({"K_AG": [1.0, 1.0, 1.0]}, {}, "distinct values"),
+        ({"K_AG": [1.0, -2.0, 3.0]}, {}, "K_AG = -2 is invalid"),
+        ([("K_AG", 1.0, 2.0, 3), ("K_AG", 3.0, 4.0, 3)], {}, "each key once"),
+        ("K_AG=1:2:5", {}, "vary must be"),
+    ],
+)
+def test_bad_arguments_are_named(vary, kw, message):
+    """Every malformed argument is an lspump error naming it (the old code hung for ever on
+    min_match > 1 and let numpy or Python raise on the others)."""
+    with pytest.raises(LspumpError, match=message):
+        root_locus(load_set("thesis"), vary, **kw)
+
+
+def test_a_list_is_the_values_and_a_tuple_the_range():
+    ps = load_set("thesis")
+    assert list(root_locus(ps, {"K_AG": [100.0, 200.0]}).loci[0]["values"]) == [100.0, 200.0]
+    assert list(root_locus(ps, {"K_AG": (1.0, 2.0, 3)}).loci[0]["values"]) == [1.0, 1.5, 2.0]
 
 
 def test_a_jump_is_not_reported_as_a_hopf_point():

@@ -57,11 +57,13 @@ def reduce_cmd(
         str, typer.Option("--case", help="loop of G(s) for the linear methods: spool | actuator")
     ] = "spool",
     scenarios: Annotated[
-        str,
+        Optional[str],
         typer.Option(
-            "--scenarios", help="hunting sets compared by singular-perturbation (comma-separated)"
+            "--scenarios",
+            help="hunting sets compared by singular-perturbation (comma-separated; default "
+            "thesis-scenario2,thesis-scenario3)",
         ),
-    ] = "thesis-scenario2,thesis-scenario3",
+    ] = None,
     plot: PlotFileOpt = None,
     json_out: JsonOpt = False,
     quiet: QuietOpt = False,
@@ -75,6 +77,13 @@ def reduce_cmd(
             raise LspumpError(f"--method must be one of {', '.join(METHODS)}, got {method!r}")
         if case not in CASES:
             raise LspumpError(f"--case must be one of {', '.join(sorted(CASES))}, got {case!r}")
+        if scenarios is not None and method != "singular-perturbation":
+            raise LspumpError(
+                f"--scenarios applies to --method singular-perturbation only (the linear "
+                f"methods reduce G(s) of --params), got --method {method}"
+            )
+        if scenarios is None:
+            scenarios = "thesis-scenario2,thesis-scenario3"
         _check_plot(plot)
         ps = load_params(params, set_)
         n = ps.params.n_states
@@ -229,6 +238,13 @@ def routh_cmd(
             k, a, b = parse_range(spec)
             if k not in keys:
                 raise LspumpError(f"--range {k}: not one of --symbols {', '.join(keys)}")
+            if k in values:
+                raise LspumpError(f"--range: each key once, {k} is given twice")
+            for v in (a, b):  # the grid lies between them: its ends decide
+                try:
+                    ps.params.replace(**{k: float(v)})
+                except LspumpError as e:
+                    raise LspumpError(f"--range {k}={v:g}: {e}") from None
             values[k] = np.geomspace(a, b, grid) if a > 0 and b > 0 else np.linspace(a, b, grid)
         with progress_bar(f"Routh-Hurwitz on {ps.name}", enabled=not (json_out or quiet)) as cb:
             if cb:

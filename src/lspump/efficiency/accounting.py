@@ -718,6 +718,7 @@ class EnergyAccount(Result):
             "quadrature": self.quadrature_check(),
             "consistency": dict(P["check"]),
             "solver": dict(self.solver),
+            "notes": self.notes(),
         }
         if self.params.load_model == "motor":
             L = P["load"]
@@ -728,6 +729,24 @@ class EnergyAccount(Result):
                 "port_return_j": self._energy(("load", "port_return")),
             }
         return d
+
+    def notes(self) -> list[str]:
+        """Cautions on reading the totals: a cycle that does not end in its start state
+        (stored energy changed by more than 1 % of the input) has an efficiency that counts
+        that energy as output or loss, and can exceed 1."""
+        T = self.totals
+        ein = T["energy_in"]
+        stored = sum(T["stored_change"].values())
+        out = []
+        if ein and abs(stored) > 0.01 * abs(ein):
+            out.append(
+                f"the cycle does not end in its start state: the stored energy (fluid "
+                f"compression, kinetic) changed by {stored:.4g} J = {100 * stored / ein:.3g} % "
+                "of the input, so the efficiency is not that of a closed cycle"
+                + (" (here above 1)" if self.efficiency > 1 else "")
+                + "; run a cycle that returns to its start, or a longer one"
+            )
+        return out
 
     def summary(self) -> str:
         T = self.totals
@@ -762,6 +781,7 @@ class EnergyAccount(Result):
                     f"{r['energy_in_j']:11.1f} J  out {r['energy_out_j']:11.1f} J  "
                     f"efficiency {eff}"
                 )
+        lines += [f"  note: {n}" for n in self.notes()]
         return "\n".join(lines)
 
     def to_frame(self):

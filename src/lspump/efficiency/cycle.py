@@ -290,7 +290,10 @@ def parse_cycle(text: str, *, source: str = "") -> WorkCycle:
     src = cast(str, text_of("source"))  # a str default gives a str
     if not src.strip():
         raise where.error(
-            "missing or empty: say where the cycle's numbers come from "
+            "source: missing or empty: say where the cycle's numbers come from "
+            "(measurements, a standard, or engineering judgement)"
+            if "source" not in head
+            else "missing or empty: say where the cycle's numbers come from "
             "(measurements, a standard, or engineering judgement)",
             "cycle",
             "source" if "source" in head else None,

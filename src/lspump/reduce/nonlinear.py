@@ -95,7 +95,7 @@ def default_slow_states(p: Parameters | str, order: int) -> tuple[str, ...]:
         lm = p.load_model if isinstance(p, Parameters) else p
         raise LspumpError(
             f"order must be one of {', '.join(map(str, orders))} for the {lm} "
-            f"model ({n} states), got {order!r}"
+            f"model ({n} states; {n} itself is the full model), got {order!r}"
         )
     return tuple(k for k in names if k not in chosen)
 
@@ -559,15 +559,22 @@ _IDAS_STEPS_PER_PIECE = 20000
 
 
 class _quiet_stderr:
-    """Silence the C library's own messages on file descriptor 2 (SUNDIALS prints its error
-    before CasADi raises; lspump reports the failure itself)."""
+    """Silence the solver's own messages (SUNDIALS prints its error before CasADi raises;
+    lspump reports the failure itself): CasADi's Python interface writes them to
+    ``sys.stdout``/``sys.stderr`` (Jupyter, pytest capture), the C library to file descriptor 2
+    (a terminal). Library code never prints."""
 
     def __enter__(self):
+        import contextlib
+        import io
         import os
         import sys
 
+        self._stack = contextlib.ExitStack()
+        self._stack.enter_context(contextlib.redirect_stdout(io.StringIO()))
+        self._stack.enter_context(contextlib.redirect_stderr(io.StringIO()))
         try:
-            sys.stderr.flush()
+            sys.__stderr__.flush() if sys.__stderr__ is not None else None
             self._saved = os.dup(2)
             self._null = os.open(os.devnull, os.O_WRONLY)
             os.dup2(self._null, 2)
@@ -582,6 +589,7 @@ class _quiet_stderr:
             os.dup2(self._saved, 2)
             os.close(self._saved)
             os.close(self._null)
+        self._stack.close()
         return False
 
 

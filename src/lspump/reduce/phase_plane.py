@@ -25,11 +25,12 @@ Bendixson); Strogatz, *Nonlinear Dynamics and Chaos* (2015) Ch. 6-7.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import LspumpError
+from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
@@ -226,10 +227,32 @@ def phase_plane(
         ``progress(fraction)``.
     """
     params, name = as_params(p, "phase_plane: p")
-    if not 5 <= n_grid <= 81 or not 11 <= n_null <= 201:
+    for what, k, k_lo, k_hi in (("n_grid", n_grid, 5, 81), ("n_null", n_null, 11, 201)):
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not k_lo <= k <= k_hi:
+            raise LspumpError(
+                f"phase_plane: {what} must be an integer in {k_lo}..{k_hi}, got {k!r}"
+            )
+    for what, v, lo, hi, closed in (
+        ("t_full [s]", t_full, 0.0, 20.0, False),
+        ("kick [y_max]", kick, -1.0, 1.0, True),
+        ("dt_save [s]", dt_save, 0.0, 0.01, False),
+        ("cycle_rtol", cycle_rtol, 0.0, 1.0, False),
+    ):
+        number = not isinstance(v, bool) and isinstance(v, (int, float, np.floating))
+        inside = number and math.isfinite(v) and (lo <= v if closed else lo < v) and v <= hi
+        if not inside:
+            interval = f"[{lo:g}, {hi:g}]" if closed else f"({lo:g}, {hi:g}]"
+            raise LspumpError(f"phase_plane: {what} must be a number in {interval}, got {v!r}")
+    if t_reduced is not None and (
+        isinstance(t_reduced, bool)
+        or not isinstance(t_reduced, (int, float))
+        or not 0 < t_reduced <= 40
+    ):
         raise LspumpError(
-            f"phase_plane: n_grid must be in 5..81 and n_null in 11..201, got {n_grid}, {n_null}"
+            f"phase_plane: t_reduced must be a number in (0, 40] s, got {t_reduced!r}"
         )
+    if progress is not None and not callable(progress):
+        raise LspumpTypeError("phase_plane: progress must be a callable or None")
     solver = as_solver(solver if solver is not None else _SOLVER)
     t_reduced = 2 * t_full if t_reduced is None else t_reduced
     red = singular_perturbation(params, 2)

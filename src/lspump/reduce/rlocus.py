@@ -22,6 +22,7 @@ mode tracking); Seydel, *Practical Bifurcation and Stability Analysis* (2010) Ch
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -250,6 +251,18 @@ class RootLocus(Result):
         return plot_root_locus(self)
 
 
+def _real(x) -> bool:
+    """A finite real number (not a bool, not a string)."""
+    return isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(float(x))
+
+
+def _count(k, what: str) -> int:
+    """A number of values: an integer 2..2000."""
+    if isinstance(k, bool) or not isinstance(k, numbers.Integral) or not 2 <= int(k) <= 2000:
+        raise LspumpError(f"{what}: the number of values must be an integer 2..2000, got {k!r}")
+    return int(k)
+
+
 def _parse_value(key: str, v):
     f = check_key(key)
     if f.metadata.get("check") != "number":
@@ -266,39 +279,82 @@ def root_locus(
     ----------
     p : Parameters or ParameterSet
     vary : dict or list
-        ``{key: (start, stop, n)}`` or ``{key: values}`` (SI values); a list of
-        ``(key, start, stop, n)`` tuples is accepted too. Each key is swept alone from ``p``.
+        ``{key: (start, stop[, n])}`` (a tuple: a range of ``n`` values) or
+        ``{key: [v1, v2, ...]}`` (a list or array: the values themselves), SI; a list of
+        ``(key, start, stop[, n])`` tuples is accepted too. Each key once; each is swept alone
+        from ``p``.
     n : int
-        Values per key when not given.
+        Values per range when not given (2..2000).
+    min_match : float
+        The eigenvector match (0, 1] below which a step is halved to keep tracking one mode.
     progress : callable, optional
         ``progress(fraction)`` after each value.
     """
     params, name = as_params(p, "root_locus: p")
+    n = _count(n, "root_locus: n")
+    if progress is not None and not callable(progress):
+        raise LspumpTypeError(
+            f"root_locus: progress must be a callable or None, got {type(progress).__name__}"
+        )
+    if (
+        not isinstance(min_match, numbers.Real)
+        or isinstance(min_match, bool)
+        or not 0.0 < float(min_match) <= 1.0
+    ):
+        raise LspumpError(
+            f"root_locus: min_match (the eigenvector match that counts as the same mode) must "
+            f"be a number in (0, 1], got {min_match!r}"
+        )
     if isinstance(vary, dict):
         items = list(vary.items())
-    elif isinstance(vary, (list, tuple)):
-        items = [(v[0], v[1:]) for v in vary]
+    elif isinstance(vary, (list, tuple)) and all(
+        isinstance(v, (list, tuple)) and len(v) in (3, 4) and isinstance(v[0], str) for v in vary
+    ):
+        items = [(v[0], tuple(v[1:])) for v in vary]
     else:
-        raise LspumpTypeError("root_locus: vary must be {key: (start, stop, n)} or {key: values}")
+        raise LspumpTypeError(
+            "root_locus: vary must be {key: (start, stop[, n])} (a range), {key: [v1, v2, ...]} "
+            "(a list of values) or a list of (key, start, stop[, n]) tuples"
+        )
     if not items:
         raise LspumpError("root_locus: vary at least one parameter")
+    keys = [k for k, _ in items]
+    dup = sorted({k for k in keys if keys.count(k) > 1})
+    if dup:
+        raise LspumpError(f"root_locus: each key once, {', '.join(dup)} is given twice")
     specs = []
     for key, spec in items:
         f = _parse_value(key, spec)
-        spec = list(spec) if not np.isscalar(spec) else [spec]
-        if len(spec) in (2, 3) and all(np.isscalar(s) for s in spec):
-            a, b = float(spec[0]), float(spec[1])
-            k = int(spec[2]) if len(spec) == 3 else n
-            if not 2 <= k <= 2000:
-                raise LspumpError(f"root locus: {key} needs 2..2000 values, got {k}")
-            if a == b:
-                raise LspumpError(f"root locus: {key} START equals STOP")
-            values = np.linspace(a, b, k)
-        else:
+        if isinstance(spec, tuple):  # a range (start, stop[, n])
+            if len(spec) not in (2, 3) or not all(_real(x) for x in spec[:2]):
+                raise LspumpError(
+                    f"root locus: {key}: a range is (start, stop[, n]) with numbers in SI, got "
+                    f"{spec!r}"
+                )
+            a_, b_ = float(spec[0]), float(spec[1])
+            k = _count(spec[2], f"root locus: {key} n") if len(spec) == 3 else n
+            if a_ == b_:
+                raise LspumpError(f"root locus: {key}: START equals STOP ({a_:g})")
+            values = np.linspace(a_, b_, k)
+        elif isinstance(spec, (list, np.ndarray)):  # the values themselves
+            if not all(_real(x) for x in np.ravel(np.asarray(spec, dtype=object))) or (
+                np.ndim(spec) != 1
+            ):
+                raise LspumpError(
+                    f"root locus: {key}: values must be a flat list of numbers in SI, got {spec!r}"
+                )
             values = np.asarray(spec, float)
-            if values.size < 2:
-                raise LspumpError(f"root locus: {key} needs at least 2 values")
-        for v in (values[0], values[-1]):
+            if not 2 <= values.size <= 2000 or np.unique(values).size != values.size:
+                raise LspumpError(
+                    f"root locus: {key} needs 2..2000 distinct values, got {values.size}"
+                    + ("" if np.unique(values).size == values.size else " with repeats")
+                )
+        else:
+            raise LspumpError(
+                f"root locus: {key}: give a range (start, stop[, n]) or a list of values (SI "
+                f"numbers), got {spec!r}"
+            )
+        for v in values:
             try:
                 params.replace(**{key: float(v)})
             except LspumpError as e:

@@ -362,7 +362,7 @@ def symbolic_jacobian(p: Parameters | ParameterSet, keys, *, u=None):
     for k in keys:
         f = check_key(k)
         if f.metadata.get("check") != "number":
-            raise LspumpError(f"--symbols: {k} is not a numeric parameter")
+            raise LspumpError(f"symbols: {k} is not a numeric parameter")
     names = model.state_names(params)
     op = trim(params, u)
     x0 = op.state
@@ -825,11 +825,11 @@ def routh_hurwitz(
         symbols = [s.strip() for s in symbols.split(",") if s.strip()]
     if not isinstance(symbols, (list, tuple)) or not symbols:
         raise LspumpTypeError(
-            "--symbols: give 1 to 3 parameter keys, e.g. area_factor_control,K_AG"
+            'routh_hurwitz: symbols: give 1 to 3 parameter keys, e.g. ["area_factor_control", "K_AG"]'
         )
     if len(symbols) > 3 or len(set(symbols)) != len(symbols):
         raise LspumpError(
-            f"--symbols: give 1 to 3 distinct parameter keys, got {', '.join(symbols)}"
+            f"routh_hurwitz: symbols: give 1 to 3 distinct parameter keys, got {', '.join(symbols)}"
         )
     names = model.state_names(params)
     if slow is None:

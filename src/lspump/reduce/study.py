@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import LspumpError
+from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params, load_set
@@ -230,6 +230,33 @@ def compare_reduction(
     if not -0.9 < step < 5 or step == 0:
         raise LspumpError(
             f"compare_reduction: step must be a nonzero relative area change in -0.9..5, got {step}"
+        )
+    if (
+        isinstance(keep_fraction, bool)
+        or not isinstance(keep_fraction, (int, float))
+        or not 0.0 < keep_fraction < 1.0
+    ):
+        raise LspumpError(
+            f"compare_reduction: keep_fraction (of the full model's x6 peak-to-peak that counts "
+            f"as keeping the hunting) must be a number in (0, 1), got {keep_fraction!r}"
+        )
+    if progress is not None and not callable(progress):
+        raise LspumpTypeError("compare_reduction: progress must be a callable or None")
+    if isinstance(orders, (int, np.integer)) and not isinstance(orders, bool):
+        orders = (int(orders),)
+    if not isinstance(orders, (list, tuple)) or not orders:
+        raise LspumpError(
+            f"compare_reduction: orders must be a non-empty sequence of orders, e.g. (6, 4, 2), "
+            f"got {orders!r}"
+        )
+    if len(set(orders)) != len(orders):
+        raise LspumpError(f"compare_reduction: each order once, got {orders!r}")
+    if isinstance(scenarios, (str, Parameters, ParameterSet)):
+        scenarios = (scenarios,)
+    if not isinstance(scenarios, (list, tuple)) or not scenarios:
+        raise LspumpError(
+            "compare_reduction: scenarios must be a non-empty sequence of parameter sets, e.g. "
+            f"('thesis-scenario2', 'thesis-scenario3'), got {scenarios!r}"
         )
     ps = load_set(step_set) if isinstance(step_set, str) else step_set
     p_step, step_name = as_params(ps, "compare_reduction: step_set")
