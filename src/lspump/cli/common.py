@@ -15,6 +15,7 @@ from ..errors import LspumpError, LspumpWarning
 from ..io import json_text
 
 __all__ = [
+    "parse_span",
     "ParamsOpt",
     "SetOpt",
     "JsonOpt",
@@ -347,3 +348,41 @@ def table_writer(frame, path, provenance: dict | None = None):
     if Path(path).suffix.lower() == ".csv":
         return lambda tmp: frame.to_csv(tmp, index=False)
     return parquet_writer(frame, provenance if provenance is not None else cli_provenance())
+
+
+def parse_span(spec: str, option: str = "--vary", count: bool = False):
+    """``KEY=START:STOP`` (``count``: ``KEY=START:STOP:N``, N in 2..2000) of a numeric
+    parameter, START and STOP with optional units as in ``--set`` (``d=5mm:9mm:41``):
+    ``(key, start, stop)`` or ``(key, start, stop, n)`` in SI. Errors name ``option``."""
+    from ..model.parameters import check_key
+    from ..units import parse_quantity
+
+    form = "KEY=START:STOP:N" if count else "KEY=START:STOP"
+    if "=" not in spec:
+        raise LspumpError(f"{option} {spec!r}: expected {form}")
+    key, rng = spec.split("=", 1)
+    key = key.strip()
+    f = check_key(key)
+    if f.metadata.get("check") != "number":
+        raise LspumpError(f"{option}: {key} is not a numeric parameter")
+    parts = rng.split(":")
+    if len(parts) != (3 if count else 2):
+        raise LspumpError(f"{option} {spec!r}: expected {form}")
+    unit = f.metadata.get("unit") or None
+    a = parse_quantity(parts[0], unit, what=f"{option} {key} START")
+    b = parse_quantity(parts[1], unit, what=f"{option} {key} STOP")
+    if not count:
+        if a == b:
+            raise LspumpError(f"{option} {spec!r}: START equals STOP")
+        return key, a, b
+    try:
+        n = int(parts[2])
+    except ValueError:
+        raise LspumpError(
+            f"{option} {key}: N must be a whole number in 2..2000, got {parts[2]!r}"
+        ) from None
+    if not 2 <= n <= 2000:
+        raise LspumpError(f"{option} {key}: N must be in 2..2000, got {n}")
+    if a == b:
+        raise LspumpError(f"{option} {spec!r}: START equals STOP")
+    return key, a, b, n

@@ -19,6 +19,7 @@ from .common import (
     cli_provenance,
     emit_json,
     load_params,
+    parse_span,
     progress_bar,
     user_errors,
 )
@@ -269,50 +270,12 @@ def routh_cmd(
 
 def parse_range(spec: str) -> tuple[str, float, float]:
     """``KEY=START:STOP`` of ``lspump routh --range`` (units allowed)."""
-    from ..model.parameters import check_key
-    from ..units import parse_quantity
-
-    if "=" not in spec or len(spec.split("=", 1)[1].split(":")) != 2:
-        raise LspumpError(f"--range {spec!r}: expected KEY=START:STOP")
-    key, rng = spec.split("=", 1)
-    key = key.strip()
-    f = check_key(key)
-    unit = f.metadata.get("unit") or None
-    a, b = (parse_quantity(x, unit, what=f"--range {key}") for x in rng.split(":"))
-    if a == b:
-        raise LspumpError(f"--range {spec!r}: START equals STOP")
-    return key, a, b
+    return parse_span(spec, "--range")
 
 
 def parse_vary(spec: str) -> tuple[str, float, float, int]:
     """``KEY=START:STOP:N`` with optional units (``d=5mm:9mm:41``)."""
-    from ..model.parameters import check_key
-    from ..units import parse_quantity
-
-    if "=" not in spec:
-        raise LspumpError(f"--vary {spec!r}: expected KEY=START:STOP:N")
-    key, rng = spec.split("=", 1)
-    key = key.strip()
-    f = check_key(key)
-    if f.metadata.get("check") != "number":
-        raise LspumpError(f"--vary: {key} is not a numeric parameter")
-    parts = rng.split(":")
-    if len(parts) != 3:
-        raise LspumpError(f"--vary {spec!r}: expected KEY=START:STOP:N")
-    unit = f.metadata["unit"] or None
-    a = parse_quantity(parts[0], unit, what=f"--vary {key} START")
-    b = parse_quantity(parts[1], unit, what=f"--vary {key} STOP")
-    try:
-        n = int(parts[2])
-    except ValueError:
-        raise LspumpError(
-            f"--vary {key}: N must be a whole number in 2..2000, got {parts[2]!r}"
-        ) from None
-    if not 2 <= n <= 2000:
-        raise LspumpError(f"--vary {key}: N must be in 2..2000, got {n}")
-    if a == b:
-        raise LspumpError(f"--vary {spec!r}: START equals STOP")
-    return key, a, b, n
+    return parse_span(spec, "--vary", count=True)
 
 
 def rlocus_cmd(

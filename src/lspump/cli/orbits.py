@@ -22,6 +22,7 @@ from .common import (
     figure_outputs,
     load_params,
     make_solver,
+    parse_span,
     progress_bar,
     table_writer,
     user_errors,
@@ -83,29 +84,6 @@ def orbit_cmd(
         typer.echo(orb.summary())
         for p in outputs.paths:
             typer.echo(f"wrote {p}")
-
-
-def parse_span(spec: str) -> tuple[str, float, float]:
-    """``KEY=START:STOP`` with optional units (``margin=18bar:26bar``)."""
-    from ..model.parameters import check_key
-    from ..units import parse_quantity
-
-    if "=" not in spec:
-        raise LspumpError(f"--vary {spec!r}: expected KEY=START:STOP")
-    key, rng = spec.split("=", 1)
-    key = key.strip()
-    f = check_key(key)
-    if f.metadata.get("check") != "number":
-        raise LspumpError(f"--vary: {key} is not a numeric parameter")
-    parts = rng.split(":")
-    if len(parts) != 2:
-        raise LspumpError(f"--vary {spec!r}: expected KEY=START:STOP")
-    unit = f.metadata["unit"] or None
-    a = parse_quantity(parts[0], unit, what=f"--vary {key}")
-    b = parse_quantity(parts[1], unit, what=f"--vary {key}")
-    if a == b:
-        raise LspumpError(f"--vary {spec!r}: START equals STOP")
-    return key, a, b
 
 
 def continuation_cmd(

@@ -55,6 +55,18 @@ def _pct(x) -> str:
     return "-" if x is None else f"{100 * x:.2f} %"
 
 
+def _proportion_row(verdict: str, d: dict) -> dict:
+    """A table row of a proportion ``d`` (``n``, ``count``, ``fraction``, ``ci95``)."""
+    ci = d.get("ci95")
+    return {
+        "verdict": verdict,
+        "designs": d["n"],
+        "count": d["count"],
+        "fraction": _pct(d["fraction"]),
+        "95 % interval": f"{_pct(ci[0])} .. {_pct(ci[1])}" if ci else "-",
+    }
+
+
 def render_campaign(
     res: CampaignResult, title: str | None = None, provenance: Mapping[str, Any] | None = None
 ) -> str:
@@ -121,30 +133,9 @@ def render_campaign(
         )
     rows = []
     for name, d in (s.get("df_limit_cycle") or {}).items():
-        rows.append(
-            {
-                "verdict": f"DF predicts a stable limit cycle ({name})",
-                "designs": d["n"],
-                "count": d["count"],
-                "fraction": _pct(d["fraction"]),
-                "95 % interval": "-"
-                if not d["ci95"]
-                else f"{_pct(d['ci95'][0])} .. {_pct(d['ci95'][1])}",
-            }
-        )
+        rows.append(_proportion_row(f"DF predicts a stable limit cycle ({name})", d))
     if s.get("sim_hunts"):
-        d = s["sim_hunts"]
-        rows.append(
-            {
-                "verdict": "simulation: sustained or growing oscillation",
-                "designs": d["n"],
-                "count": d["count"],
-                "fraction": _pct(d["fraction"]),
-                "95 % interval": "-"
-                if not d["ci95"]
-                else f"{_pct(d['ci95'][0])} .. {_pct(d['ci95'][1])}",
-            }
-        )
+        rows.append(_proportion_row("simulation: sustained or growing oscillation", s["sim_hunts"]))
     if s.get("orbit"):
         o = s["orbit"]
         rows.append(
