@@ -212,7 +212,14 @@ _SLOW_SPEC = SPEC.replace("n = 40", "n = 400").replace("chunk_size = 5", "chunk_
 
 
 def _cli(*args):
-    return [sys.executable, "-c", "from lspump.cli import main; main()", *args]
+    # a test runner started in the background (``cmd &`` in a shell without job control)
+    # hands its children SIGINT ignored, and Python then keeps it ignored: the CLI child gets
+    # Python's own Ctrl-C handler back, as in a terminal
+    boot = (
+        "import signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+        "from lspump.cli import main; main()"
+    )
+    return [sys.executable, "-c", boot, *args]
 
 
 @pytest.mark.slow
