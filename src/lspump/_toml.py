@@ -19,7 +19,7 @@ import tomllib
 from pathlib import Path
 from typing import Any, Iterable
 
-from .errors import LspumpError
+from .errors import LspumpError, LspumpTypeError
 
 __all__ = ["read_text", "decode", "parse", "Locator", "did_you_mean", "path_argument"]
 
@@ -126,5 +126,5 @@ def path_argument(path: Any, what: str) -> Path:
     """``path`` as a :class:`~pathlib.Path`, or the error naming ``what`` when it is not a
     non-empty path."""
     if not isinstance(path, (str, os.PathLike)) or str(path) == "":
-        raise LspumpError(f"{what}: expected a .toml file path, got {path!r}")
+        raise LspumpTypeError(f"{what}: expected a .toml file path, got {path!r}")
     return Path(path)

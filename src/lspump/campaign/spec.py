@@ -343,9 +343,6 @@ class _Where:
         return LspumpError(f"{place}: {what + ': ' if what else ''}{msg}")
 
 
-_closest = did_you_mean
-
-
 # ---------------------------------------------------------------------- parsing
 def load_spec(path: str | os.PathLike) -> CampaignSpec:
     """Read and validate a campaign spec file (see the module docstring)."""
@@ -367,7 +364,7 @@ def parse_spec(
             line = where.loc.find(t) or where.loc.find("", t)
             place = f"{where.source}:{line}" if line else where.source
             raise LspumpError(
-                f"{place}: unknown table or key [{t}]{_closest(t, _TABLES)}; "
+                f"{place}: unknown table or key [{t}]{did_you_mean(t, _TABLES)}; "
                 f"tables: {', '.join('[' + k + ']' for k in _TABLES)}"
             )
         if not isinstance(body, dict):
@@ -382,7 +379,7 @@ def parse_spec(
         for k in camp if t == "campaign" else doc.get(t, {}):
             if k not in allowed:
                 raise where.error(
-                    f"unknown key{_closest(k, allowed)}; keys: {', '.join(allowed)}", t, k
+                    f"unknown key{did_you_mean(k, allowed)}; keys: {', '.join(allowed)}", t, k
                 )
 
     def text_of(k, default=None):
@@ -406,7 +403,7 @@ def parse_spec(
         raise where.error(f"missing; one of {', '.join(SAMPLERS)}", "campaign")
     if sampler not in SAMPLERS:
         raise where.error(
-            f"unknown sampler {sampler!r}{_closest(sampler, SAMPLERS)}; use one "
+            f"unknown sampler {sampler!r}{did_you_mean(sampler, SAMPLERS)}; use one "
             f"of {', '.join(SAMPLERS)}",
             "campaign",
             "sampler",
@@ -422,7 +419,7 @@ def parse_spec(
     for lv in levels_raw:
         if lv not in LEVELS:
             raise where.error(
-                f"unknown level {lv!r}{_closest(lv, LEVELS)}; levels: {', '.join(LEVELS)}",
+                f"unknown level {lv!r}{did_you_mean(lv, LEVELS)}; levels: {', '.join(LEVELS)}",
                 "campaign",
                 "levels",
             )
@@ -556,7 +553,9 @@ def parse_spec(
         for c in cv:
             if c not in CASES:
                 raise where.error(
-                    f"unknown case {c!r}{_closest(c, CASES)}; cases: actuator, spool", "df", "cases"
+                    f"unknown case {c!r}{did_you_mean(c, CASES)}; cases: actuator, spool",
+                    "df",
+                    "cases",
                 )
         if len(set(cv)) != len(cv):
             raise where.error("a case is listed twice", "df", "cases")
@@ -631,7 +630,7 @@ def _parse_vary(body: dict, base: Parameters, sampler: str, where: _Where) -> tu
         for fld in entry:
             if fld not in _VARY_FIELDS:
                 raise where.error(
-                    f"unknown field {fld!r}{_closest(fld, _VARY_FIELDS)}; "
+                    f"unknown field {fld!r}{did_you_mean(fld, _VARY_FIELDS)}; "
                     f"fields: {', '.join(_VARY_FIELDS)}",
                     "vary",
                     key,
@@ -746,7 +745,7 @@ def _parse_tolerance(body: dict, base: Parameters, where: _Where) -> tuple[Toler
         for fld in entry:
             if fld not in _TOL_FIELDS:
                 raise where.error(
-                    f"unknown field {fld!r}{_closest(fld, _TOL_FIELDS)}; "
+                    f"unknown field {fld!r}{did_you_mean(fld, _TOL_FIELDS)}; "
                     f"fields: {', '.join(_TOL_FIELDS)}",
                     "tolerance",
                     key,

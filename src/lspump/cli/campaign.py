@@ -16,8 +16,10 @@ from .common import (
     ParamsOpt,
     QuietOpt,
     SetOpt,
+    check_figure_file,
     cli_provenance,
     emit_json,
+    figure_file,
     load_params,
     progress_bar,
     table_writer,
@@ -169,20 +171,17 @@ def sensitivity_cmd(
 ):
     """Exact sensitivities of the critical mode to every parameter (implicit-function theorem
     on the model's AD derivatives), most influential first."""
-    from ..plotting.common import FIGURE_FORMATS, figure_writer
     from ..stability.sensitivity import eigen_sensitivity
 
     with user_errors():
         if top < 1:
             raise LspumpError(f"--top must be >= 1, got {top}")
-        if plot is not None:
-            check_output_path(plot, FIGURE_FORMATS, "--plot")
+        check_figure_file(plot)
         ps = load_params(params, set_)
         res = eigen_sensitivity(ps, check=check)
         prov = cli_provenance(ps)
         outputs = Outputs()
-        if plot is not None:
-            outputs.add(plot, figure_writer(res.plot(), plot.suffix, prov))
+        figure_file(outputs, plot, res.plot, prov)
         outputs.commit()
         if json_out:
             emit_json(res.to_dict(), prov)
@@ -235,15 +234,13 @@ def sweep_cmd(
     import math
 
     from ..campaign.engine import default_workers, engine_runner
-    from ..plotting.common import FIGURE_FORMATS, figure_writer
     from ..stability.sweeps import parse_ranges, sweep
 
     with user_errors():
         grid = parse_ranges(vary, max_keys=2)
         if out is not None:
             check_output_path(out, (".csv", ".parquet"), "--out")
-        if plot is not None:
-            check_output_path(plot, FIGURE_FORMATS, "--plot")
+        check_figure_file(plot)
         if workers is not None and workers < 1:
             raise LspumpError(f"--workers must be >= 1, got {workers}")
         ps = load_params(params, set_)
@@ -261,8 +258,7 @@ def sweep_cmd(
         outputs = Outputs()
         if out is not None:
             outputs.add(out, table_writer(df, out, prov))
-        if plot is not None:
-            outputs.add(plot, figure_writer(res.plot(), plot.suffix, prov))
+        figure_file(outputs, plot, res.plot, prov)
         outputs.commit()
         if json_out:
             emit_json(res.to_dict(), prov)

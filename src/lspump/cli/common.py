@@ -12,10 +12,12 @@ from typing import Annotated, Any, List, Optional
 import typer
 
 from ..errors import LspumpError, LspumpWarning
-from ..io import json_text
+from ..io import check_output_path, json_text
 
 __all__ = [
     "parse_span",
+    "check_figure_file",
+    "figure_file",
     "ParamsOpt",
     "SetOpt",
     "JsonOpt",
@@ -275,6 +277,24 @@ def json_writer(doc, provenance: dict | None = None):
 
     prov = provenance if provenance is not None else cli_provenance()
     return text_writer(json_text(with_provenance(doc, prov)) + "\n")
+
+
+def check_figure_file(path, option: str = "--plot") -> None:
+    """Check a single-figure output path (``--plot FILE``: .png, .svg or .pdf) before any
+    work starts; ``None`` (no figure asked for) passes."""
+    from ..plotting.common import FIGURE_FORMATS
+
+    if path is not None:
+        check_output_path(path, FIGURE_FORMATS, option)
+
+
+def figure_file(outputs, path, make_figure, provenance: dict | None = None) -> None:
+    """Add the Figure ``make_figure()`` to ``outputs`` as ``path`` (format by its suffix), with
+    the provenance in its metadata; when ``path`` is ``None`` the figure is not even made."""
+    from ..plotting.common import figure_writer
+
+    if path is not None:
+        outputs.add(path, figure_writer(make_figure(), path.suffix, provenance))
 
 
 def figure_outputs(

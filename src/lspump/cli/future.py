@@ -10,14 +10,16 @@ from typing import Annotated, List, Optional
 import typer
 
 from ..errors import LspumpError
-from ..io import Outputs, check_output_path
+from ..io import Outputs
 from .common import (
     JsonOpt,
     ParamsOpt,
     QuietOpt,
     SetOpt,
+    check_figure_file,
     cli_provenance,
     emit_json,
+    figure_file,
     load_params,
     parse_span,
     progress_bar,
@@ -30,19 +32,9 @@ PlotFileOpt = Annotated[
 ]
 
 
-def _check_plot(plot):
-    from ..plotting.common import FIGURE_FORMATS
-
-    if plot is not None:
-        check_output_path(plot, FIGURE_FORMATS, "--plot")
-
-
-def _write(plot, fig, prov):
-    from ..plotting.common import figure_writer
-
+def _write(plot, make_figure, prov):
     outputs = Outputs()
-    if plot is not None:
-        outputs.add(plot, figure_writer(fig, plot.suffix, prov))
+    figure_file(outputs, plot, make_figure, prov)
     outputs.commit()
     return outputs
 
@@ -85,7 +77,7 @@ def reduce_cmd(
             )
         if scenarios is None:
             scenarios = "thesis-scenario2,thesis-scenario3"
-        _check_plot(plot)
+        check_figure_file(plot)
         ps = load_params(params, set_)
         n = ps.params.n_states
         if method == "singular-perturbation":
@@ -108,7 +100,7 @@ def reduce_cmd(
             fig = red.plot() if plot is not None else None
             summary = red.summary()
         prov = cli_provenance(ps)
-        outputs = _write(plot, fig, prov)
+        outputs = _write(plot, lambda: fig, prov)
         if json_out:
             emit_json(doc, prov)
             return
@@ -213,7 +205,7 @@ def routh_cmd(
     from ..reduce.routh import routh_hurwitz
 
     with user_errors():
-        _check_plot(plot)
+        check_figure_file(plot)
         from ..model.parameters import check_key
 
         keys = [s.strip() for s in symbols.split(",") if s.strip()]
@@ -259,7 +251,7 @@ def routh_cmd(
                 progress=None if cb is None else (lambda f: cb(0.3 + 0.7 * f)),
             )
         prov = cli_provenance(ps)
-        outputs = _write(plot, rh.plot() if plot is not None else None, prov)
+        outputs = _write(plot, rh.plot, prov)
         if json_out:
             emit_json(rh.to_dict(), prov)
             return
@@ -294,7 +286,7 @@ def rlocus_cmd(
     from ..reduce.rlocus import root_locus
 
     with user_errors():
-        _check_plot(plot)
+        check_figure_file(plot)
         specs = [parse_vary(v) for v in vary]
         keys = [s[0] for s in specs]
         if len(set(keys)) != len(keys):
@@ -307,7 +299,7 @@ def rlocus_cmd(
                 progress=None if cb is None else (lambda f: cb(f)),
             )
         prov = cli_provenance(ps)
-        outputs = _write(plot, rl.plot() if plot is not None else None, prov)
+        outputs = _write(plot, rl.plot, prov)
         if json_out:
             emit_json(rl.to_dict(), prov)
             return
@@ -332,7 +324,7 @@ def phase_plane_cmd(
     from ..reduce.phase_plane import phase_plane
 
     with user_errors():
-        _check_plot(plot)
+        check_figure_file(plot)
         if not 5 <= grid <= 81:
             raise LspumpError(f"--grid must be in 5..81, got {grid}")
         if not 0 < t_full <= 20:
@@ -343,7 +335,7 @@ def phase_plane_cmd(
                 ps, n_grid=grid, t_full=t_full, progress=None if cb is None else (lambda f: cb(f))
             )
         prov = cli_provenance(ps)
-        outputs = _write(plot, pp.plot() if plot is not None else None, prov)
+        outputs = _write(plot, pp.plot, prov)
         if json_out:
             emit_json(pp.to_dict(), prov)
             return

@@ -17,8 +17,10 @@ from .common import (
     QuietOpt,
     RtolOpt,
     SetOpt,
+    check_figure_file,
     cli_provenance,
     emit_json,
+    figure_file,
     figure_outputs,
     load_params,
     make_solver,
@@ -122,13 +124,11 @@ def continuation_cmd(
     """Continuation of equilibria and cycles in one parameter, bifurcations, bistable ranges."""
     from ..orbits.continuation import continuation
     from ..orbits.shooting import ORBIT_SOLVER
-    from ..plotting.common import FIGURE_FORMATS, figure_writer
     from ..study.bifurcation import bifurcation_study
 
     with user_errors():
         key, a, b = parse_span(vary)
-        if plot is not None:
-            check_output_path(plot, FIGURE_FORMATS, "--plot")
+        check_figure_file(plot)
         if out is not None:
             check_output_path(out, (".csv", ".parquet"), "--out")
         if not 2 <= segments <= 16:
@@ -157,8 +157,7 @@ def continuation_cmd(
             )
         prov = cli_provenance(ps, solver)
         outputs = Outputs()
-        if plot is not None:
-            outputs.add(plot, figure_writer(res.plot(), plot.suffix, prov))
+        figure_file(outputs, plot, res.plot, prov)
         if out is not None:
             df = res.to_frame()
             outputs.add(out, table_writer(df, out, prov))
@@ -193,14 +192,12 @@ def scoreboard_cmd(
     quiet: QuietOpt = False,
 ):
     """The describing function scored against exact periodic orbits over many designs."""
-    from ..plotting.common import FIGURE_FORMATS, figure_writer
     from ..study.scoreboard import default_designs, scoreboard
 
     with user_errors():
         if out is not None:
             check_output_path(out, (".csv", ".parquet"), "--out")
-        if plot is not None:
-            check_output_path(plot, FIGURE_FORMATS, "--plot")
+        check_figure_file(plot)
         if not 0 <= random <= 100_000:
             raise LspumpError(f"--random must be in 0..100000, got {random}")
         if workers is not None and not 1 <= workers <= 256:
@@ -218,8 +215,7 @@ def scoreboard_cmd(
         if out is not None:
             df = sb.to_frame()
             outputs.add(out, table_writer(df, out, prov))
-        if plot is not None:
-            outputs.add(plot, figure_writer(sb.plot(), plot.suffix, prov))
+        figure_file(outputs, plot, sb.plot, prov)
         outputs.commit()
         if json_out:
             emit_json(sb.to_dict(), prov)

@@ -51,12 +51,11 @@ import math
 import numbers
 import os
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, cast
 
 import numpy as np
 
-from .._toml import Locator, did_you_mean, parse, read_text
+from .._toml import Locator, did_you_mean, parse, path_argument, read_text
 from ..errors import LspumpError, LspumpTypeError
 from ..model.inputs import INPUT_LIMITS, Inputs, Signal
 from ..model.parameters import Parameters
@@ -225,9 +224,6 @@ class _Where:
         return LspumpError(f"{place}: {what + ': ' if what else ''}{msg}")
 
 
-_closest = did_you_mean
-
-
 def _show(name: str, v: float) -> str:
     unit = _SHOW[name]
     return f"{from_si(v, unit):.6g} {unit}"
@@ -242,9 +238,7 @@ def _range_text(name: str) -> str:
 # ---------------------------------------------------------------------- parsing
 def load_cycle(path: str | os.PathLike) -> WorkCycle:
     """Read and validate a work-cycle TOML file (see the module docstring)."""
-    if not isinstance(path, (str, os.PathLike)) or str(path) == "":
-        raise LspumpTypeError(f"work cycle: expected a .toml file path, got {path!r}")
-    p = Path(path)
+    p = path_argument(path, "work cycle")
     return parse_cycle(read_text(p, "work cycle"), source=str(p))
 
 
@@ -259,7 +253,7 @@ def parse_cycle(text: str, *, source: str = "") -> WorkCycle:
             line = where.line(t) or where.line("", t)
             place = f"{where.source}:{line}" if line else where.source
             raise LspumpError(
-                f"{place}: unknown table or key [{t}]{_closest(t, _TABLES)}; "
+                f"{place}: unknown table or key [{t}]{did_you_mean(t, _TABLES)}; "
                 f"tables: [cycle], [[phase]], [inputs.NAME]"
             )
     head = doc.get("cycle")
@@ -271,7 +265,7 @@ def parse_cycle(text: str, *, source: str = "") -> WorkCycle:
     for k in head:
         if k not in _TABLES["cycle"]:
             raise where.error(
-                f"unknown key{_closest(k, _TABLES['cycle'])}; keys: {', '.join(_TABLES['cycle'])}",
+                f"unknown key{did_you_mean(k, _TABLES['cycle'])}; keys: {', '.join(_TABLES['cycle'])}",
                 "cycle",
                 k,
             )
@@ -332,7 +326,7 @@ def parse_cycle(text: str, *, source: str = "") -> WorkCycle:
             line = where.line(f"inputs.{k}") or where.line("inputs", k)
             place = f"{where.source}:{line}" if line else where.source
             raise LspumpError(
-                f"{place}: [inputs.{k}]: unknown input{_closest(k, CYCLE_INPUTS)}; "
+                f"{place}: [inputs.{k}]: unknown input{did_you_mean(k, CYCLE_INPUTS)}; "
                 f"inputs: {', '.join(CYCLE_INPUTS)}"
             )
         schedules[k], sources[k] = _schedule(k, body, where)
@@ -450,7 +444,7 @@ def _phases(raw: Any, where: _Where) -> tuple[Phase, ...]:
         for k in ph:
             if k not in _TABLES["phase"]:
                 raise where.error(
-                    f"unknown key{_closest(k, _TABLES['phase'])}; keys: "
+                    f"unknown key{did_you_mean(k, _TABLES['phase'])}; keys: "
                     f"{', '.join(_TABLES['phase'])}",
                     "phase",
                     k,
@@ -504,7 +498,7 @@ def _schedule(name: str, body: Any, where: _Where) -> tuple[Signal, str]:
     for k in body:
         if k not in _INPUT_FIELDS:
             raise where.error(
-                f"unknown key{_closest(k, _INPUT_FIELDS)}; keys: {', '.join(_INPUT_FIELDS)}",
+                f"unknown key{did_you_mean(k, _INPUT_FIELDS)}; keys: {', '.join(_INPUT_FIELDS)}",
                 table,
                 k,
             )
