@@ -12,13 +12,13 @@ errors, and line numbers for messages about a table or key (``tomllib`` reports 
 
 from __future__ import annotations
 
-import difflib
 import os
 import re
 import tomllib
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
+from ._check import did_you_mean
 from .errors import LspumpError, LspumpTypeError
 
 __all__ = ["read_text", "decode", "parse", "Locator", "did_you_mean", "path_argument"]
@@ -114,12 +114,6 @@ class Locator:
                 if field is None or re.search(rf"[{{,]\s*{re.escape(field)}\s*=", line):
                     return i
         return key_line or sub_header or header
-
-
-def did_you_mean(name: str, options: Iterable[str], n: int = 2, cutoff: float = 0.5) -> str:
-    """``"; did you mean 'a' or 'b'?"`` for the options close to ``name``, else ``""``."""
-    close = difflib.get_close_matches(name, list(options), n=n, cutoff=cutoff)
-    return f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
 
 
 def path_argument(path: Any, what: str) -> Path:

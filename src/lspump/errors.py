@@ -15,6 +15,8 @@ from __future__ import annotations
 __all__ = [
     "LspumpError",
     "LspumpTypeError",
+    "ArgumentError",
+    "ArgumentTypeError",
     "SolverError",
     "NoEquilibriumError",
     "NoCycleError",
@@ -25,11 +27,39 @@ __all__ = [
 
 
 class LspumpError(ValueError):
-    """A user-facing error: bad input, or a computation that could not be completed."""
+    """A user-facing error: bad input, or a computation that could not be completed.
+
+    ``argument``, ``value`` and ``valid`` (the valid range or choices, in words) are set when
+    the error is about one argument, so a caller can say where it came from (a CLI option, a
+    TOML table and key) without reading the message."""
+
+    def __init__(self, message: str = "", *, argument: str | None = None, value=None, valid=None):
+        super().__init__(message)
+        self.argument = argument
+        self.value = value
+        self.valid = valid
+
+    def __reduce__(self):
+        return (_rebuild, (type(self), str(self), self.argument, self.value, self.valid))
+
+
+def _rebuild(cls, message, argument, value, valid):
+    e = cls.__new__(cls)
+    LspumpError.__init__(e, message, argument=argument, value=value, valid=valid)
+    return e
 
 
 class LspumpTypeError(LspumpError, TypeError):
     """An argument of the wrong type given to a public function (also a :class:`TypeError`)."""
+
+
+class ArgumentError(LspumpError):
+    """One argument is out of its valid range; ``argument``, ``value``, ``valid`` say which,
+    what and what would do (raised by :mod:`lspump._check`)."""
+
+
+class ArgumentTypeError(ArgumentError, LspumpTypeError):
+    """One argument has the wrong type (also a :class:`TypeError`)."""
 
 
 class SolverError(LspumpError):
