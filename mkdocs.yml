@@ -92,5 +92,6 @@ nav:
       - Study: api/study.md
       - Campaigns: api/campaign.md
       - Export: api/export.md
+      - Efficiency and the design page: api/efficiency.md
       - Reduction, Routh, phase plane, root loci: api/reduce.md
       - Reports and figures: api/report.md

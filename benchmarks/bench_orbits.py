@@ -87,7 +87,7 @@ def main():
         t0 = time.perf_counter()
         c = continue_orbit(s, fam, o2, 1.0, lo, hi, max_cycle_points=60)
         t_cont = time.perf_counter() - t0
-        vals = [r["value"] for r in c.cycles]
+        vals = list(c.cycles["value"])
         npt = len(c.cycles)
         print(
             f"3. cycle continuation towards K_AG = {hi:g}: {npt} points (K_AG "

@@ -21,17 +21,23 @@ def test_import_contracts_are_kept():
 
 
 def _modules():
+    """Every public module (private ones, ``_name``, declare no API and are not cases)."""
     for m in pkgutil.walk_packages(lspump.__path__, "lspump."):
-        yield m.name
+        if not any(part.startswith("_") for part in m.name.split(".")):
+            yield m.name
+
+
+def test_the_module_walk_finds_the_package():
+    names = list(_modules())
+    assert len(names) > 80 and "lspump.cli.app" in names and "lspump.solve.simulation" in names
 
 
 @pytest.mark.parametrize("name", sorted(_modules()))
 def test_every_module_declares_its_public_api(name):
     mod = importlib.import_module(name)
-    if name.rsplit(".", 1)[-1].startswith("_"):
-        return  # private module
-    assert hasattr(mod, "__all__") or name.startswith("lspump.cli."), f"{name} has no __all__"
-    for n in getattr(mod, "__all__", []):
+    assert hasattr(mod, "__all__"), f"{name} has no __all__"
+    assert len(mod.__all__) > 0, f"{name}.__all__ is empty"  # never an empty loop below
+    for n in mod.__all__:
         assert not n.startswith("_") or n == "__version__", f"{name} exports private {n}"
         assert hasattr(mod, n), f"{name}.__all__ names {n}, which does not exist"
 
@@ -58,6 +64,8 @@ def test_top_level_exports_the_pipeline():
 
 def test_no_dynamic_imports_that_hide_failures():
     """Commands are registered by plain imports: no __import__ whose ImportError is swallowed."""
-    for p in (ROOT / "src" / "lspump").rglob("*.py"):
+    files = list((ROOT / "src" / "lspump").rglob("*.py"))
+    assert len(files) > 80  # the walk found the package (never an empty loop)
+    for p in files:
         text = p.read_text()
         assert "__import__(" not in text, p

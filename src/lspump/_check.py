@@ -44,27 +44,52 @@ def _prefix(name: str) -> str:
 
 
 def did_you_mean(name: str, options: Iterable[str], n: int = 2, cutoff: float = 0.5) -> str:
-    """``"; did you mean 'a' or 'b'?"`` for the options close to ``name``, else ``""``."""
+    """``"; did you mean 'a' or 'b'?"`` for the options close to ``name``, else ``""``.
+
+    Parameters
+    ----------
+    name : str
+        The unknown name given.
+    options : iterable of str
+        The valid names.
+    n : int
+        Suggestions at most, >= 1.
+    cutoff : float
+        Similarity threshold of :func:`difflib.get_close_matches` [-], in [0, 1].
+    """
     close = difflib.get_close_matches(name, list(options), n=n, cutoff=cutoff)
     return f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
 
 
 def is_real(value: Any) -> bool:
-    """True for a real number (Python or NumPy, 0-d array included), False for ``bool``."""
+    """True for a real number (Python or NumPy, 0-d array included), False for ``bool``.
+
+    Parameters
+    ----------
+    value : object
+        Any value.
+    """
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value[()]
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def is_integer(value: Any) -> bool:
-    """True for a whole number (``int`` or a NumPy integer), False for ``bool`` and floats."""
+    """True for a whole number (``int`` or a NumPy integer), False for ``bool`` and floats.
+
+    Parameters
+    ----------
+    value : object
+        Any value.
+    """
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value[()]
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
 
 def _fmt(v: float) -> str:
-    if isinstance(v, int) or (isinstance(v, float) and v.is_integer() and abs(v) < 1e15):
+    """A bound in words: whole numbers below a million in full, others as ``%g``."""
+    if abs(v) < 1e6 and (isinstance(v, int) or (isinstance(v, float) and v.is_integer())):
         return str(int(v))
     return f"{v:g}"
 
@@ -72,7 +97,15 @@ def _fmt(v: float) -> str:
 def range_text(
     lo: float | None, hi: float | None, lo_open: bool = False, hi_open: bool = False
 ) -> str:
-    """The valid range in words: ``"in [1e-14, 0.1]"``, ``"> 0"``, ``">= 1"``."""
+    """The valid range in words: ``"in [1e-14, 0.1]"``, ``"> 0"``, ``">= 1"``.
+
+    Parameters
+    ----------
+    lo, hi : float or None
+        The bounds [unit of the quantity]; ``None`` for open-ended.
+    lo_open, hi_open : bool
+        Exclude the bound itself.
+    """
     if lo is not None and hi is not None:
         return f"in {'(' if lo_open else '['}{_fmt(lo)}, {_fmt(hi)}{')' if hi_open else ']'}"
     if lo is not None:
@@ -101,18 +134,35 @@ def real(
     unit: str = "",
 ) -> float:
     """``value`` as a finite ``float`` in the range given by ``lo``/``hi`` (closed unless
-    ``lo_open``/``hi_open``); ``unit`` [text] is appended to the range in the message."""
+    ``lo_open``/``hi_open``); ``unit`` [text] is appended to the range in the message.
+
+    Parameters
+    ----------
+    value : float
+        The value given (a Python or NumPy real number; ``bool`` is refused).
+    name : str
+        The argument's name as the user wrote it.
+    lo, hi : float, optional
+        The bounds [unit of the quantity]; ``None`` for open-ended.
+    lo_open, hi_open : bool
+        Exclude the bound itself.
+    unit : str
+        Unit shown after the range in the message (``"s"``, ``"Pa"``).
+    """
     valid = range_text(lo, hi, lo_open, hi_open) + (f" {unit}" if unit else "")
+    if lo is None and hi is None:
+        word = f"finite number [{unit}]" if unit else "finite number"
+    else:
+        word = f"number {valid}"
     if not is_real(value):
         raise ArgumentTypeError(
-            f"{_prefix(name)}must be a number {valid}, got {value!r}",
+            f"{_prefix(name)}must be a {word}, got {value!r}",
             argument=name,
             value=value,
             valid=valid,
         )
     v = float(value)
     if not math.isfinite(v) or not _in_range(v, lo, hi, lo_open, hi_open):
-        word = "finite number" if (lo is None and hi is None) else f"number {valid}"
         raise ArgumentError(
             f"{_prefix(name)}must be a {word}, got {value!r}",
             argument=name,
@@ -123,17 +173,38 @@ def real(
 
 
 def positive(value: Any, name: str, *, unit: str = "") -> float:
-    """``value`` as a finite ``float`` > 0."""
+    """``value`` as a finite ``float`` > 0.
+
+    Parameters
+    ----------
+    value : float
+        The value given (a Python or NumPy real number; ``bool`` is refused).
+    name : str
+        The argument's name as the user wrote it (``"segments"``, ``"--t-end"``, ``"[orbit] tol"``).
+    unit : str
+        Unit shown after the range in the message (``"s"``, ``"Pa"``).
+    """
     return real(value, name, lo=0.0, lo_open=True, unit=unit)
 
 
 def integer(value: Any, name: str, *, lo: int | None = None, hi: int | None = None) -> int:
     """``value`` as an ``int`` in ``lo..hi`` (both inclusive, either may be open-ended). A
-    float with an integral value (``2.0``) is refused: a count is written as a whole number."""
-    valid = range_text(lo, hi)
+    float with an integral value (``2.0``) is refused: a count is written as a whole number.
+
+    Parameters
+    ----------
+    value : int
+        The value given (a Python or NumPy integer; ``bool`` and floats are refused).
+    name : str
+        The argument's name as the user wrote it.
+    lo, hi : int, optional
+        Inclusive bounds; ``None`` for open-ended.
+    """
+    valid = range_text(lo, hi) if (lo is not None or hi is not None) else "a whole number"
+    word = "whole number" if (lo is None and hi is None) else f"whole number {valid}"
     if not is_integer(value):
         raise ArgumentTypeError(
-            f"{_prefix(name)}must be a whole number {valid}, got {value!r}",
+            f"{_prefix(name)}must be a {word}, got {value!r}",
             argument=name,
             value=value,
             valid=valid,
@@ -141,7 +212,7 @@ def integer(value: Any, name: str, *, lo: int | None = None, hi: int | None = No
     v = int(value)
     if not _in_range(v, lo, hi, False, False):
         raise ArgumentError(
-            f"{_prefix(name)}must be a whole number {valid}, got {v}",
+            f"{_prefix(name)}must be a {word}, got {v}",
             argument=name,
             value=value,
             valid=valid,
@@ -150,7 +221,15 @@ def integer(value: Any, name: str, *, lo: int | None = None, hi: int | None = No
 
 
 def boolean(value: Any, name: str) -> bool:
-    """``value`` as a ``bool`` (``True``/``False`` or ``numpy.bool_`` only)."""
+    """``value`` as a ``bool`` (``True``/``False`` or ``numpy.bool_`` only).
+
+    Parameters
+    ----------
+    value : bool
+        The value given (``True``, ``False`` or a ``numpy.bool_``).
+    name : str
+        The argument's name as the user wrote it (``"segments"``, ``"--t-end"``, ``"[orbit] tol"``).
+    """
     if not isinstance(value, (bool, np.bool_)):
         raise ArgumentTypeError(
             f"{_prefix(name)}must be True or False, got {value!r}",
@@ -163,7 +242,17 @@ def boolean(value: Any, name: str) -> bool:
 
 def choice(value: Any, name: str, choices: Iterable[str]) -> str:
     """``value`` as one of the strings ``choices``; the message lists them and suggests the
-    nearest."""
+    nearest.
+
+    Parameters
+    ----------
+    value : str
+        The value given.
+    name : str
+        The argument's name as the user wrote it (``"segments"``, ``"--t-end"``, ``"[orbit] tol"``).
+    choices : iterable of str
+        The valid values.
+    """
     options = list(choices)
     valid = ", ".join(repr(c) for c in options)
     if not isinstance(value, str):
@@ -193,7 +282,21 @@ def array(
 ) -> np.ndarray:
     """``value`` as a float array; ``shape`` with ``None`` for any length on that axis
     (``(None,)`` a vector, ``(8,)`` eight values, ``(None, 8)`` rows of eight); ``finite``
-    refuses NaN and infinity; ``min_size`` the fewest elements."""
+    refuses NaN and infinity; ``min_size`` the fewest elements.
+
+    Parameters
+    ----------
+    value : array_like
+        The value given.
+    name : str
+        The argument's name as the user wrote it (``"x0"``, ``"--x0"``, ``"[sim] x0"``).
+    shape : sequence of int or None, optional
+        Required shape, ``None`` for any length on that axis; default any shape.
+    finite : bool
+        Refuse NaN and infinity.
+    min_size : int
+        The fewest elements, >= 0.
+    """
     want = (
         "an array"
         if shape is None

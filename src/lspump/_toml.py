@@ -29,7 +29,15 @@ _KEY = re.compile(r"^\s*([A-Za-z0-9_.\-\"']+)\s*=")
 
 def read_text(path: Path, what: str) -> str:
     """The UTF-8 text of the file ``path``; ``what`` names the kind of file in errors
-    (e.g. ``"work cycle"``)."""
+    (e.g. ``"work cycle"``).
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+    what : str
+        The kind of file in messages (``"work cycle"``).
+    """
     if path.is_dir():
         raise LspumpError(f"{what} {path}: is a folder, expected a .toml file")
     if not path.is_file():
@@ -42,7 +50,15 @@ def read_text(path: Path, what: str) -> str:
 
 
 def decode(raw: bytes, where: str) -> str:
-    """``raw`` as UTF-8 text; ``where`` starts the error message."""
+    """``raw`` as UTF-8 text; ``where`` starts the error message.
+
+    Parameters
+    ----------
+    raw : bytes
+        The file's bytes.
+    where : str
+        The start of an error message (``"work cycle cycle.toml"``).
+    """
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as e:
@@ -53,7 +69,15 @@ def decode(raw: bytes, where: str) -> str:
 
 
 def parse(text: str, source: str) -> dict[str, Any]:
-    """The TOML document of ``text``; a syntax error names ``source`` and its line."""
+    """The TOML document of ``text``; a syntax error names ``source`` and its line.
+
+    Parameters
+    ----------
+    text : str
+        TOML text.
+    source : str
+        The text's name in error messages (a file name).
+    """
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -118,7 +142,15 @@ class Locator:
 
 def path_argument(path: Any, what: str) -> Path:
     """``path`` as a :class:`~pathlib.Path`, or the error naming ``what`` when it is not a
-    non-empty path."""
+    non-empty path.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The value given.
+    what : str
+        What names it in messages (``"work cycle"``).
+    """
     if not isinstance(path, (str, os.PathLike)) or str(path) == "":
         raise LspumpTypeError(f"{what}: expected a .toml file path, got {path!r}")
     return Path(path)

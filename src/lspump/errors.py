@@ -23,6 +23,8 @@ __all__ = [
     "LspumpWarning",
     "ParameterRangeWarning",
     "SolverFallbackWarning",
+    "DataSanityWarning",
+    "StoreDamageWarning",
 ]
 
 
@@ -95,3 +97,13 @@ class ParameterRangeWarning(LspumpWarning):
 
 class SolverFallbackWarning(LspumpWarning):
     """The requested integrator is not available here; a slower one was used instead."""
+
+
+class DataSanityWarning(LspumpWarning):
+    """Measured data that can be read but looks wrong: a time origin away from zero, values
+    implausible for their declared unit, a parameter set that does not match the run."""
+
+
+class StoreDamageWarning(LspumpWarning):
+    """A campaign store holds damaged chunk files; they are left out (and recomputed by the
+    next run)."""

@@ -74,7 +74,13 @@ def _utc_now() -> str:
 def parameter_table(parameters: Any) -> list[dict[str, Any]]:
     """``[{"key", "value", "unit", "source"}]`` of a
     :class:`~lspump.model.sets.ParameterSet` (the citation of every value) or of bare
-    :class:`~lspump.model.parameters.Parameters` (``source`` then ``None``). Values in SI."""
+    :class:`~lspump.model.parameters.Parameters` (``source`` then ``None``). Values in SI.
+
+    Parameters
+    ----------
+    parameters : ParameterSet or Parameters
+        The set.
+    """
     params = getattr(parameters, "params", parameters)
     sources: Mapping[str, str] = getattr(parameters, "sources", {}) or {}
     to_records = getattr(params, "to_records", None)
@@ -104,7 +110,13 @@ def _parameter_set(parameters: Any) -> dict[str, Any]:
 
 def solver_settings(solver: Any) -> dict[str, Any]:
     """The settings of a :class:`~lspump.solve.solver.Solver` or of the ``solver`` dict a
-    result carries (which also records the integrator that ran and any fallback)."""
+    result carries (which also records the integrator that ran and any fallback).
+
+    Parameters
+    ----------
+    solver : Solver or dict
+        A solver, or a result's ``solver`` record.
+    """
     if solver is None:
         return {}
     if isinstance(solver, Mapping):
@@ -181,14 +193,28 @@ def provenance(
 
 def with_provenance(doc: Any, prov: Mapping[str, Any]) -> Any:
     """``doc`` with a top-level ``"provenance"`` key (a dict document; other documents, e.g.
-    the list of ``lspump params show --json``, are returned unchanged)."""
+    the list of ``lspump params show --json``, are returned unchanged).
+
+    Parameters
+    ----------
+    doc : object
+        A JSON document.
+    prov : mapping
+        A provenance record (:func:`provenance`).
+    """
     if isinstance(doc, Mapping):
         return {**doc, "provenance": dict(prov)}
     return doc
 
 
 def provenance_line(prov: Mapping[str, Any]) -> str:
-    """One line: version, date, parameter set, solver (for figure metadata and logs)."""
+    """One line: version, date, parameter set, solver (for figure metadata and logs).
+
+    Parameters
+    ----------
+    prov : mapping
+        A provenance record (:func:`provenance`).
+    """
     parts = [f"lspump {prov.get('lspump_version', __version__)}", str(prov.get("created_utc", ""))]
     ps = prov.get("parameter_set")
     if ps:
@@ -209,7 +235,15 @@ def provenance_line(prov: Mapping[str, Any]) -> str:
 
 def provenance_comment(prov: Mapping[str, Any], prefix: str = "# ") -> str:
     """The provenance as comment lines (TOML, CSV readers that skip comments): version, date,
-    command, parameter set, solver, input data with its synthetic flag."""
+    command, parameter set, solver, input data with its synthetic flag.
+
+    Parameters
+    ----------
+    prov : mapping
+        A provenance record (:func:`provenance`).
+    prefix : str
+        The comment marker of each line.
+    """
     lines = [f"written by lspump {prov.get('lspump_version')} on {prov.get('created_utc')}"]
     if prov.get("command"):
         lines.append(f"command: {prov['command']}")
@@ -234,7 +268,15 @@ def provenance_comment(prov: Mapping[str, Any], prefix: str = "# ") -> str:
 def figure_metadata(fmt: str, prov: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """``savefig(metadata=...)`` for ``fmt`` (``png``, ``svg``, ``pdf``): lspump as the
     creator, the date and, given ``prov``, its :func:`provenance_line` as description
-    (without ``prov``: version and date)."""
+    (without ``prov``: version and date).
+
+    Parameters
+    ----------
+    fmt : {"png", "svg", "pdf"}
+        The file format.
+    prov : mapping, optional
+        A provenance record (:func:`provenance`).
+    """
     fmt = fmt.lower().lstrip(".")
     creator = f"lspump {__version__}"
     desc = provenance_line(prov) if prov else f"{creator}; {_utc_now()}"
@@ -251,9 +293,25 @@ def figure_metadata(fmt: str, prov: Mapping[str, Any] | None = None) -> dict[str
     return {}
 
 
-def parquet_writer(frame: Any, prov: Mapping[str, Any] | None) -> Callable[[str], None]:
+def parquet_writer(
+    frame: Any,
+    prov: Mapping[str, Any] | None,
+    extra_metadata: Mapping[bytes, bytes] | None = None,
+) -> Callable[[str], None]:
     """``writer(tmp)`` writing ``frame`` as Parquet (no index) with ``prov`` in the schema
-    metadata under :data:`PARQUET_KEY` (kept beside pandas' own metadata)."""
+    metadata under :data:`PARQUET_KEY` (kept beside pandas' own metadata), and
+    ``extra_metadata`` (e.g. :func:`lspump.results.result_metadata`: the table's result
+    document, so that ``lspump.load`` reads the result back).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table.
+    prov : mapping or None
+        A provenance record (:func:`provenance`).
+    extra_metadata : mapping of bytes to bytes, optional
+        More schema metadata.
+    """
 
     def write(tmp: str) -> None:
         import pyarrow as pa
@@ -265,6 +323,7 @@ def parquet_writer(frame: Any, prov: Mapping[str, Any] | None) -> Callable[[str]
         meta = dict(table.schema.metadata or {})
         if prov is not None:
             meta[PARQUET_KEY] = json_text(prov, indent=None).encode("utf-8")
+        meta.update(extra_metadata or {})
         pq.write_table(table.replace_schema_metadata(meta), tmp)
 
     return write
@@ -272,7 +331,13 @@ def parquet_writer(frame: Any, prov: Mapping[str, Any] | None) -> Callable[[str]
 
 def read_provenance(path: str | os.PathLike) -> dict[str, Any]:
     """The provenance record stored in a file lspump wrote: a JSON document (its
-    ``provenance`` key), a Parquet table (schema metadata) or an HTML report."""
+    ``provenance`` key), a Parquet table (schema metadata) or an HTML report.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A JSON, Parquet or HTML file lspump wrote.
+    """
     p = Path(path)
     suffix = p.suffix.lower()
     if not p.is_file():

@@ -21,6 +21,14 @@ name) and every result type implements :meth:`Result.from_dict`, the inverse of 
   ``from_dict`` of the document and is overridden where the table holds what the document
   does not (a time series);
 * a campaign store (a folder): its :class:`~lspump.campaign.result.CampaignResult`.
+
+A document holds the numbers a reader wants (the report keys) and, under ``"fields"``, the
+result's dataclass fields encoded exactly (:func:`saved_fields`, :func:`encode_value`: arrays
+with their dtype and shape, long ones as the hex text of their bytes, NaN and infinities
+kept, nested results as their own documents); the default :meth:`Result.from_dict` rebuilds
+the object from them (:func:`from_saved_fields`), so that its ``summary``, ``to_frame``,
+``plot`` and python-control systems are the original's. Reports that leave the bulk out (the
+``--json``/``--summary`` of ``simulate`` and ``efficiency``) say so when loaded.
 """
 
 from __future__ import annotations
@@ -43,12 +51,20 @@ __all__ = [
     "load_result",
     "result_types",
     "result_metadata",
+    "FIELDS_KEY",
+    "saved_fields",
+    "from_saved_fields",
+    "encode_value",
+    "decode_value",
 ]
 
 #: the key of the result type in every ``to_dict`` document
 RESULT_TYPE_KEY = "result_type"
 #: the Parquet schema-metadata key holding a table's result document
 PARQUET_RESULT_KEY = b"lspump.result"
+#: the key of a document's saved fields (:func:`saved_fields`), from which ``from_dict``
+#: rebuilds the object exactly
+FIELDS_KEY = "fields"
 
 _TYPES: dict[str, type["Result"]] = {}
 
@@ -57,11 +73,15 @@ def _tagged(to_dict):
     @functools.wraps(to_dict)
     def wrapper(self, *args, **kwargs):
         d = to_dict(self, *args, **kwargs)
-        if isinstance(d, dict) and RESULT_TYPE_KEY not in d:
-            d = {RESULT_TYPE_KEY: type(self).__name__, **d}
+        if isinstance(d, dict) and d.get(RESULT_TYPE_KEY) != type(self).__name__:
+            # the type's own tag, first (a document may embed another's to_dict entries)
+            d = {
+                RESULT_TYPE_KEY: type(self).__name__,
+                **{k: v for k, v in d.items() if k != RESULT_TYPE_KEY},
+            }
         return d
 
-    wrapper._lspump_tagged = True  # type: ignore[attr-defined]
+    wrapper._lspump_tagged = True
     return wrapper
 
 
@@ -76,18 +96,48 @@ class Result:
         _TYPES[cls.__name__] = cls
         own = cls.__dict__.get("to_dict")
         if own is not None and not getattr(own, "_lspump_tagged", False):
-            cls.to_dict = _tagged(own)  # type: ignore[method-assign]
+            cls.to_dict = _tagged(own)
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "Result":
         """The result from its :meth:`to_dict` document (JSON-decoded: lists for arrays,
-        ``None`` for non-finite numbers). Unknown keys (``provenance``) are ignored."""
-        raise LspumpError(f"{cls.__name__} cannot be read back from a saved document")
+        ``None`` for non-finite numbers). Unknown keys (``provenance``) are ignored.
+
+        By default the document's saved fields (``"fields"``, :func:`saved_fields`) are
+        decoded and the dataclass rebuilt from them (:func:`from_saved_fields`).
+
+        Parameters
+        ----------
+        d : dict
+            A :meth:`to_dict` document, JSON-decoded (lists for arrays, ``None`` for non-finite
+            numbers), such as ``json.loads(path.read_text())``; unknown keys (``provenance``,
+            ``result_type``) are ignored.
+        """
+        if isinstance(d, dict) and isinstance(d.get(FIELDS_KEY), dict):
+            return from_saved_fields(cls, d)
+        raise LspumpError(
+            f"{cls.__name__} cannot be read back from this document: it holds no saved "
+            f"fields ({FIELDS_KEY!r}; a report, not a result)"
+        )
+
+    def table_document(self) -> dict[str, Any]:
+        """The document stored beside the result's table in a Parquet file
+        (:func:`result_metadata`): :meth:`to_dict` by default; a type whose table holds its
+        bulk data (a time series) stores less and rebuilds it in :meth:`from_frame`."""
+        return self.to_dict()
 
     @classmethod
     def from_frame(cls, frame, doc: dict[str, Any]) -> "Result":
         """The result from a saved table (:meth:`to_frame`) and its document; by default the
-        document alone."""
+        document alone.
+
+        Parameters
+        ----------
+        frame : pandas.DataFrame
+            The result's saved table (:meth:`to_frame`, read back from Parquet).
+        doc : dict
+            The result's document saved with the table (:func:`result_metadata`).
+        """
         return cls.from_dict(doc)
 
     def to_dict(self) -> dict[str, Any]:  # pragma: no cover - interface
@@ -103,7 +153,13 @@ class Result:
         raise NotImplementedError
 
     def to_json(self, indent: int | None = 2) -> str:
-        """:meth:`to_dict` as JSON text (NumPy values converted, non-finite numbers null)."""
+        """:meth:`to_dict` as JSON text (NumPy values converted, non-finite numbers null).
+
+        Parameters
+        ----------
+        indent : int or None
+            Indentation of the JSON text [characters], >= 0; ``None`` for one line.
+        """
         from .io import json_text
 
         return json_text(self.to_dict(), indent=indent)
@@ -148,18 +204,33 @@ def _type_named(name: str, where: str) -> type[Result]:
 
 
 def result_from_dict(d: Any, where: str = "document") -> Result:
-    """The result a ``to_dict`` document (tagged with ``"result_type"``) describes."""
+    """The result a ``to_dict`` document (tagged with ``"result_type"``) describes.
+
+    Parameters
+    ----------
+    d : dict
+        A ``to_dict`` document (JSON-decoded) with its ``"result_type"``.
+    where : str
+        What names the document in errors (a file name).
+    """
     if not isinstance(d, dict) or not isinstance(d.get(RESULT_TYPE_KEY), str):
         raise LspumpError(
             f"{where}: not an lspump result (no {RESULT_TYPE_KEY!r} key; "
             "it was not written by lspump, or by a version before results could load back)"
         )
     cls = _type_named(d[RESULT_TYPE_KEY], where)
+    return _rebuild(cls, where, cls.from_dict, d)
+
+
+def _rebuild(cls: type, where: str, make, *args) -> Any:
+    """``make(*args)``, with a damaged document's low-level error replaced by one naming it."""
     try:
-        return cls.from_dict(d)
-    except LspumpError:
-        raise
-    except (KeyError, TypeError, ValueError, IndexError) as e:
+        return make(*args)
+    except LspumpError as e:
+        if where in str(e):
+            raise
+        raise LspumpError(f"{where}: {e}") from None
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
         raise LspumpError(
             f"{where}: damaged or incomplete {cls.__name__} document ({type(e).__name__}: {e})"
         ) from None
@@ -167,16 +238,29 @@ def result_from_dict(d: Any, where: str = "document") -> Result:
 
 def result_metadata(result: Result) -> dict[bytes, bytes]:
     """The Parquet schema metadata that lets :func:`load_result` read a table back: the
-    result's ``to_dict`` document under ``lspump.result``."""
+    result's ``to_dict`` document under ``lspump.result``.
+
+    Parameters
+    ----------
+    result : Result
+        The result the table belongs to.
+    """
     from .io import json_text
 
-    return {PARQUET_RESULT_KEY: json_text(result.to_dict(), indent=None).encode("utf-8")}
+    doc = result.table_document()
+    return {PARQUET_RESULT_KEY: json_text(doc, indent=None).encode("utf-8")}
 
 
 def load_result(path: str | os.PathLike) -> Result:
     """The result lspump saved at ``path``: a JSON document, a Parquet table written with its
     result, or a campaign store folder. A clear :class:`~lspump.errors.LspumpError` names the
-    file when it is missing, unreadable, or not an lspump result."""
+    file when it is missing, unreadable, or not an lspump result.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A ``.json`` document, a ``.parquet`` table or a campaign store folder.
+    """
     p = Path(path)
     if p.is_dir():
         mod = importlib.import_module("lspump.campaign.result")
@@ -197,7 +281,7 @@ def load_result(path: str | os.PathLike) -> Result:
 
         try:
             table = pq.read_table(p)
-        except OSError as e:
+        except (OSError, ValueError) as e:  # pyarrow's ArrowInvalid is a ValueError
             raise LspumpError(f"{p}: not a readable Parquet file ({e})") from None
         meta = table.schema.metadata or {}
         if PARQUET_RESULT_KEY not in meta:
@@ -205,7 +289,277 @@ def load_result(path: str | os.PathLike) -> Result:
                 f"{p}: a table without its result document (written by an older lspump, or "
                 "not by lspump): read it with pandas.read_parquet"
             )
-        doc = json.loads(meta[PARQUET_RESULT_KEY].decode("utf-8"))
-        cls = _type_named(doc.get(RESULT_TYPE_KEY, ""), str(p))
-        return cls.from_frame(table.to_pandas(), doc)
+        try:
+            doc = json.loads(meta[PARQUET_RESULT_KEY].decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise LspumpError(
+                f"{p}: damaged result document in the table's metadata ({e})"
+            ) from None
+        if not isinstance(doc, dict) or not isinstance(doc.get(RESULT_TYPE_KEY), str):
+            raise LspumpError(f"{p}: the table's result document has no {RESULT_TYPE_KEY!r}")
+        cls = _type_named(doc[RESULT_TYPE_KEY], str(p))
+        return _rebuild(cls, str(p), cls.from_frame, table.to_pandas(), doc)
     raise LspumpError(f"{p}: lspump reads back .json and .parquet results and campaign folders")
+
+
+# ---------------------------------------------------------------------------- saved fields
+# A result's document carries its dataclass fields under "fields", encoded to JSON exactly:
+# floats by repr (non-finite as "nan"/"inf"/"-inf" texts), arrays with their dtype and shape,
+# tuples, paths, complex numbers, frames, nested results (their own to_dict documents) and
+# lspump dataclasses (parameters, records) tagged so that decode_value rebuilds them.
+
+_MARKERS = (
+    "__float__",
+    "__complex__",
+    "__ndarray__",
+    "__tuple__",
+    "__path__",
+    "__result__",
+    "__dataclass__",
+    "__frame__",
+    "__mapping__",
+    "__enum__",
+)
+
+
+def _enc_float(v: float) -> Any:
+    import math
+
+    if math.isfinite(v):
+        return v
+    return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+
+
+def _dec_float(v: Any) -> float:
+    if v is None:  # json_text wrote a non-finite number as null
+        return float("nan")
+    return float(v)
+
+
+def _qualified(obj: Any) -> str:
+    cls = type(obj)
+    return f"{cls.__module__}:{cls.__qualname__}"
+
+
+def _lspump_class(name: Any, what: str) -> type:
+    if not isinstance(name, str) or ":" not in name:
+        raise LspumpError(f"damaged document: {what} {name!r} is not a 'module:Class' name")
+    module, qual = name.split(":", 1)
+    if module != "lspump" and not module.startswith("lspump."):
+        raise LspumpError(f"damaged document: {what} {name!r} is not an lspump class")
+    try:
+        obj: Any = importlib.import_module(module)
+        for part in qual.split("."):
+            obj = getattr(obj, part)
+    except (ImportError, AttributeError):
+        raise LspumpError(f"damaged document: unknown {what} {name!r}") from None
+    return obj
+
+
+def encode_value(v: Any) -> Any:
+    """``v`` as a JSON-safe value that :func:`decode_value` turns back into an equal object
+    (floats, NumPy arrays and scalars, complex numbers, tuples, paths, pandas frames, lspump
+    results and dataclasses, enums). Anything else is a :class:`~lspump.errors.LspumpError`.
+
+    Parameters
+    ----------
+    v : object
+        The value.
+    """
+    import dataclasses
+    import enum
+
+    import numpy as np
+
+    if v is None or isinstance(v, (bool, str)):
+        return v
+    if isinstance(v, np.generic):
+        v = v.item()
+        if isinstance(v, bytes):  # pragma: no cover - not used by lspump results
+            raise LspumpError("cannot save a bytes value")
+    if isinstance(v, bool) or isinstance(v, int):
+        return v
+    if isinstance(v, float):
+        e = _enc_float(v)
+        return e if isinstance(e, float) else {"__float__": e}
+    if isinstance(v, complex):
+        return {"__complex__": [_enc_float(v.real), _enc_float(v.imag)]}
+    if isinstance(v, np.ndarray):
+        return _encode_array(v)
+    if isinstance(v, enum.Enum):
+        return {"__enum__": _qualified(v), "value": encode_value(v.value)}
+    if isinstance(v, os.PathLike):
+        return {"__path__": os.fspath(v)}
+    if isinstance(v, tuple):
+        return {"__tuple__": [encode_value(x) for x in v]}
+    if isinstance(v, list):
+        return [encode_value(x) for x in v]
+    if isinstance(v, Result):
+        return {"__result__": v.to_dict()}
+    if dataclasses.is_dataclass(v) and not isinstance(v, type):
+        return {"__dataclass__": _qualified(v), "fields": _fields(v)}
+    from collections.abc import Mapping
+
+    if isinstance(v, Mapping):
+        if all(isinstance(k, str) and k not in _MARKERS for k in v):
+            return {k: encode_value(x) for k, x in v.items()}
+        return {"__mapping__": [[encode_value(k), encode_value(x)] for k, x in v.items()]}
+    import pandas as pd
+
+    if isinstance(v, pd.DataFrame):
+        return {
+            "__frame__": {
+                "columns": [encode_value(c) for c in v.columns],
+                "data": [_encode_array(v[c].to_numpy()) for c in v.columns],
+                "index": _encode_array(v.index.to_numpy()),
+                "index_name": encode_value(v.index.name),
+                "default_index": isinstance(v.index, pd.RangeIndex)
+                and v.index.start == 0
+                and v.index.step == 1,
+            }
+        }
+    raise LspumpError(f"cannot save a value of type {type(v).__name__} in a result document")
+
+
+#: numeric arrays with more elements than this are saved as the hexadecimal text of their
+#: bytes (exact, NaN and infinities included, and about half the size of the numbers as
+#: indented JSON text; hex digits never spell a JSON token such as NaN); smaller ones as
+#: readable lists
+HEX_ABOVE = 64
+
+
+def _encode_array(a) -> dict[str, Any]:
+    import numpy as np
+
+    a = np.asarray(a)
+    out: dict[str, Any] = {
+        "dtype": a.dtype.str if a.dtype.kind != "O" else "object",
+        "shape": list(a.shape),
+    }
+    flat = a.ravel()
+    if a.dtype.kind in "fciub" and flat.size > HEX_ABOVE:
+        out["encoding"] = "hex"
+        out["__ndarray__"] = np.ascontiguousarray(flat).tobytes().hex()
+    elif a.dtype.kind == "f":
+        out["__ndarray__"] = [_enc_float(x) for x in flat.tolist()]
+    elif a.dtype.kind == "c":
+        out["__ndarray__"] = [[_enc_float(x.real), _enc_float(x.imag)] for x in flat.tolist()]
+    elif a.dtype.kind in "biuU":
+        out["__ndarray__"] = flat.tolist()
+    elif a.dtype.kind == "O":
+        out["__ndarray__"] = [encode_value(x) for x in flat.tolist()]
+    else:
+        raise LspumpError(f"cannot save an array of dtype {a.dtype} in a result document")
+    return out
+
+
+def _decode_array(d: dict[str, Any]):
+    import numpy as np
+
+    dtype, shape, flat = d["dtype"], tuple(d["shape"]), d["__ndarray__"]
+    if d.get("encoding") == "hex":
+        raw = bytes.fromhex(flat)  # ValueError (a damaged document) when it is not hex
+        return np.frombuffer(raw, dtype=np.dtype(dtype)).reshape(shape).copy()
+    if dtype == "object":
+        out = np.empty(len(flat), dtype=object)
+        for i, x in enumerate(flat):
+            out[i] = decode_value(x)
+        return out.reshape(shape)
+    dt = np.dtype(dtype)
+    if dt.kind == "f":
+        return np.array([_dec_float(x) for x in flat], dtype=dt).reshape(shape)
+    if dt.kind == "c":
+        return np.array([complex(_dec_float(r), _dec_float(i)) for r, i in flat], dtype=dt).reshape(
+            shape
+        )
+    return np.array(flat, dtype=dt).reshape(shape)
+
+
+def decode_value(v: Any) -> Any:
+    """The object :func:`encode_value` encoded (JSON-decoded input).
+
+    Parameters
+    ----------
+    v : object
+        A JSON-decoded value written by :func:`encode_value`.
+    """
+    if isinstance(v, list):
+        return [decode_value(x) for x in v]
+    if not isinstance(v, dict):
+        return v
+    if "__ndarray__" in v:
+        return _decode_array(v)
+    if "__float__" in v:
+        return float(v["__float__"])
+    if "__complex__" in v:
+        re, im = v["__complex__"]
+        return complex(_dec_float(re), _dec_float(im))
+    if "__tuple__" in v:
+        return tuple(decode_value(x) for x in v["__tuple__"])
+    if "__path__" in v:
+        return Path(v["__path__"])
+    if "__result__" in v:
+        return result_from_dict(v["__result__"], "nested result")
+    if "__dataclass__" in v:
+        cls = _lspump_class(v["__dataclass__"], "record type")
+        return cls(**{k: decode_value(x) for k, x in v["fields"].items()})
+    if "__enum__" in v:
+        return _lspump_class(v["__enum__"], "enumeration")(decode_value(v["value"]))
+    if "__mapping__" in v:
+        return {decode_value(k): decode_value(x) for k, x in v["__mapping__"]}
+    if "__frame__" in v:
+        import pandas as pd
+
+        f = v["__frame__"]
+        cols = [decode_value(c) for c in f["columns"]]
+        data = {c: _decode_array(a) for c, a in zip(cols, f["data"])}
+        index = None if f["default_index"] else pd.Index(_decode_array(f["index"]))
+        frame = pd.DataFrame(data, index=index, columns=cols)
+        frame.index.name = decode_value(f["index_name"])
+        return frame
+    return {k: decode_value(x) for k, x in v.items()}
+
+
+def _fields(obj: Any, skip: tuple[str, ...] = ()) -> dict[str, Any]:
+    import dataclasses
+
+    return {
+        f.name: encode_value(getattr(obj, f.name))
+        for f in dataclasses.fields(obj)
+        if f.init and not f.name.startswith("_") and f.name not in skip
+    }
+
+
+def saved_fields(obj: Any, skip: tuple[str, ...] = ()) -> dict[str, Any]:
+    """``{"fields": ...}``: the dataclass fields of ``obj`` (those set by its constructor,
+    caches named ``_...`` and ``skip`` left out) encoded by :func:`encode_value`, to merge into
+    a ``to_dict`` document so that :func:`from_saved_fields` rebuilds ``obj`` exactly.
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        The result.
+    skip : tuple of str
+        Fields left out (rebuilt from elsewhere, e.g. a table).
+    """
+    return {FIELDS_KEY: _fields(obj, skip)}
+
+
+def from_saved_fields(cls: type, d: dict[str, Any], **extra: Any) -> Any:
+    """``cls`` rebuilt from the ``"fields"`` of a ``to_dict`` document (:func:`saved_fields`);
+    ``extra`` gives fields the document does not hold (e.g. a time series from a table).
+
+    Parameters
+    ----------
+    d : dict
+        The ``to_dict`` document (JSON-decoded).
+    **extra
+        Fields the document does not hold.
+    """
+    saved = d.get(FIELDS_KEY)
+    if not isinstance(saved, dict):
+        raise LspumpError(
+            f"{cls.__name__} document without its saved fields ({FIELDS_KEY!r}): a report, "
+            "not a result that loads back"
+        )
+    return cls(**{k: decode_value(x) for k, x in saved.items()}, **extra)

@@ -15,6 +15,15 @@ def dominant_frequency(t: np.ndarray, y: np.ndarray, *, rel_floor: float = 1e-9)
     refined by parabolic interpolation of the log magnitude, so a record of a few periods gives
     the frequency to well under 1 %. Returns ``None`` when the signal does not oscillate
     (peak-to-peak below ``rel_floor`` times its magnitude, or fewer than 8 samples).
+
+    Parameters
+    ----------
+    t : ndarray
+        Time [s], uniform.
+    y : ndarray
+        The signal [any unit].
+    rel_floor : float
+        Smallest peak-to-peak relative to the signal's magnitude for an oscillation [-].
     """
     t = np.asarray(t, float)
     y = np.asarray(y, float)
@@ -40,7 +49,15 @@ def dominant_frequency(t: np.ndarray, y: np.ndarray, *, rel_floor: float = 1e-9)
 
 
 def spectrum(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Single-sided amplitude spectrum of ``y`` (mean removed): (frequency [Hz], amplitude)."""
+    """Single-sided amplitude spectrum of ``y`` (mean removed): (frequency [Hz], amplitude).
+
+    Parameters
+    ----------
+    t : ndarray
+        Time [s], uniform.
+    y : ndarray
+        The signal [any unit].
+    """
     t = np.asarray(t, float)
     y = np.asarray(y, float)
     dt = (t[-1] - t[0]) / (t.size - 1)
@@ -49,7 +66,15 @@ def spectrum(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def metrics(t: np.ndarray, y: np.ndarray) -> dict[str, float | None]:
-    """``min``, ``max``, ``mean``, ``peak_to_peak``, ``dominant_frequency_hz`` of ``y(t)``."""
+    """``min``, ``max``, ``mean``, ``peak_to_peak``, ``dominant_frequency_hz`` of ``y(t)``.
+
+    Parameters
+    ----------
+    t : ndarray
+        Time [s], uniform.
+    y : ndarray
+        The signal [any unit].
+    """
     y = np.asarray(y, float)
     return {
         "min": float(y.min()),
@@ -72,6 +97,17 @@ def zero_phase_lowpass(y, fc: float, rate: float, order: int = 4) -> np.ndarray:
     nor the FFT's periodicity leak into the result (agrees with ``sosfiltfilt`` to ~1e-9 of
     the signal's range away from the first and last 12/fc seconds; measured in the tests).
     Avoids importing ``scipy.signal`` (about 1 s).
+
+    Parameters
+    ----------
+    y : ndarray
+        The signal, uniformly sampled.
+    fc : float
+        Cut-off frequency [Hz], 0 < fc < rate / 2.
+    rate : float
+        Sampling rate [Hz], > 0.
+    order : int
+        Butterworth order, >= 1.
     """
     y = np.asarray(y, dtype=float)
     n = y.size

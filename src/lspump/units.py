@@ -9,9 +9,9 @@ quantity's SI unit, so ``--set V_L=2bar`` fails with a message naming both.
 from __future__ import annotations
 
 import math
-import numbers
 import re
 
+from ._check import is_real
 from .errors import LspumpError
 
 __all__ = [
@@ -139,7 +139,13 @@ _NUM = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$"
 
 
 def canonical_unit(unit: str) -> str:
-    """Return the canonical spelling of ``unit``; raise :class:`LspumpError` if unknown."""
+    """Return the canonical spelling of ``unit``; raise :class:`LspumpError` if unknown.
+
+    Parameters
+    ----------
+    unit : str
+        A unit text (``"bar"``, ``"L/min"``, ``"m^3"``).
+    """
     if not isinstance(unit, str):
         raise LspumpError(f"unit {unit!r} is not a text such as 'bar' or 'm^3'")
     u = unit.strip()
@@ -154,7 +160,13 @@ def canonical_unit(unit: str) -> str:
 
 
 def si_unit(unit: str) -> str:
-    """The SI unit that ``unit`` converts to (``"bar"`` -> ``"Pa"``)."""
+    """The SI unit that ``unit`` converts to (``"bar"`` -> ``"Pa"``).
+
+    Parameters
+    ----------
+    unit : str
+        A unit text.
+    """
     return _UNITS[canonical_unit(unit)][1]
 
 
@@ -172,7 +184,7 @@ def to_si(value: float, unit: str, expected_si: str | None = None, *, what: str 
     what : str
         Name used in error messages (the parameter or column).
     """
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    if not is_real(value):
         raise LspumpError(f"{what}: {value!r} is not a number")
     try:
         u = canonical_unit(unit)
@@ -188,6 +200,15 @@ def parse_quantity(text: str, expected_si: str | None = None, *, what: str = "va
     """Parse ``"210bar"``, ``"2.1 MPa"``, ``"1800rpm"`` or a bare SI number into SI.
 
     Raises :class:`LspumpError` naming ``what`` if the text is not a number with a known unit.
+
+    Parameters
+    ----------
+    text : str
+        A number with an optional unit.
+    expected_si : str, optional
+        The SI unit of the quantity; a unit of another dimension is an error.
+    what : str
+        What names the value in messages (``"--set margin"``).
     """
     if not isinstance(text, str):
         raise LspumpError(f"{what}: {text!r} is not a text such as '21bar'")
@@ -201,5 +222,13 @@ def parse_quantity(text: str, expected_si: str | None = None, *, what: str = "va
 
 
 def from_si(value, unit: str):
-    """Convert an SI value (or array) to ``unit``: ``from_si(2.1e6, "bar")`` gives 21."""
+    """Convert an SI value (or array) to ``unit``: ``from_si(2.1e6, "bar")`` gives 21.
+
+    Parameters
+    ----------
+    value : float or array_like
+        SI value(s) [SI unit of ``unit``'s dimension].
+    unit : str
+        The target unit.
+    """
     return value / _UNITS[canonical_unit(unit)][0]

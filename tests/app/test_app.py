@@ -1,14 +1,14 @@
 """The design page (``lspump app``): its numbers against the library, its errors, and the page
 itself in a real browser (Debian's chromium driven by Playwright): moving the K_AG slider of
 ``thesis-scenario2`` across the stability boundary (K_AG ~ 12 N s/m) changes the verdict and
-the plotted eigenvalues, within 0.5 s."""
+the plotted eigenvalues. The update latency (target: median < 0.5 s) is measured by
+benchmarks/bench_app.py, not here: no clock in the tests."""
 
 from __future__ import annotations
 
 import os
 import shutil
 import socket
-import statistics
 import subprocess
 import sys
 import time
@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import central_difference_jacobian
+from regression_values import assert_regression
 
 from lspump.app import design, server
 from lspump.errors import LspumpError
@@ -32,18 +34,33 @@ ARGS = [
 
 
 # ---------------------------------------------------------------------- the numbers
-def test_design_numbers_are_the_library_numbers():
+def test_design_numbers_against_independent_computations():
+    """The page's eigenvalues against those of a central-difference Jacobian of the plain
+    right-hand side at the (checked) equilibrium; its describing-function intersections
+    against the harmonic balance G(jw) N = 1 evaluated here from G's state space."""
     import lspump
+    from lspump.model import equations as model
 
     d = design.evaluate("thesis-scenario2")
-    op = lspump.trim(lspump.load("thesis-scenario2"))
-    np.testing.assert_allclose(np.sort_complex(d.eigenvalues), np.sort_complex(op.eigenvalues))
+    op = lspump.trim(d.params)
+    u, c = list(model.default_inputs(d.params)), list(model.constants(d.params))
+    f = np.array(model.rhs_float(op.state, u, c, d.params.load_model))
+    assert np.all(np.abs(f / model.state_scale(d.params)) < 1e-8)  # an equilibrium [1/s]
+    ev_fd = np.linalg.eigvals(central_difference_jacobian(d.params, op.state))
+    # central differences, h = 1e-6 of each state's scale: truncation ~h^2, round-off ~eps/h
+    # ~1e-10; 1e-6 relative leaves room for the eigenvalues' conditioning (observed 5e-8)
+    for lam in d.eigenvalues:
+        assert np.min(np.abs(ev_fd - lam)) <= 1e-6 * abs(lam), lam
     assert not d.stable and d.verdict.startswith("UNSTABLE")
+    assert d.max_real_eig == pytest.approx(max(ev_fd.real), rel=1e-4) and d.max_real_eig > 0
     spool = next(c for c in d.cases if c.case == "spool")
-    ref = lspump.analyze(
-        lspump.loop_transfer(op, "spool"), lspump.saturation_for(lspump.loop_transfer(op, "spool"))
-    )
-    assert [i["omega"] for i in spool.intersections] == [i.omega for i in ref.intersections]
+    assert spool.intersections  # never an empty loop
+    G = lspump.loop_transfer(op, "spool")
+    for i in spool.intersections:
+        w = i["omega"]
+        g = (G.C @ np.linalg.solve(1j * w * np.eye(G.A.shape[0]) - G.A, G.B)).item()
+        assert abs(g.imag) <= 1e-6 * abs(g), i  # on the real axis of the Nyquist plot
+        assert g.real * i["N"] == pytest.approx(1.0, rel=1e-6), i  # G(jw) N(A) = 1
     assert "limit cycle predicted (spool case)" in d.verdict
     assert d.t.size == int(design.SIM_SECONDS / 1e-3) + 1 and np.all(np.isfinite(d.x1))
     # slider values in display units reach the model in SI
@@ -61,7 +78,8 @@ def test_exact_orbit_panel_numbers():
     o = design.exact_orbit(p)
     assert o["status"] == "orbit"
     assert o["frequency_hz"] == pytest.approx(find_orbit(p).frequency_hz, rel=1e-9)
-    assert o["frequency_hz"] == pytest.approx(47.51, abs=0.01) and o["stable"]
+    assert_regression(o["frequency_hz"], "orbit_scenario2_frequency_hz")
+    assert o["stable"]
     none = design.exact_orbit(design.evaluate("thesis").params)
     assert none["status"] == "none" and "settles" in none["reason"]
 
@@ -111,8 +129,7 @@ def page_url():
         str(port),
     ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
+    for _ in range(300):  # up to 300 x 0.2 s
         if proc.poll() is not None:
             pytest.fail(f"lspump app exited: {proc.stderr.read()}")
         try:
@@ -134,10 +151,13 @@ def page_url():
 @pytest.fixture(scope="module")
 def browser():
     if not (os.path.exists(CHROMIUM) or shutil.which("chromium")):
-        pytest.skip(
+        why = (
             "Debian's chromium is not installed at /usr/bin/chromium (.ci/run installs "
             "it with apt-get install -y chromium)"
         )
+        if os.environ.get("CI", "").lower() == "true":  # CI must run the browser test
+            pytest.fail(f"CI=true: {why}")
+        pytest.skip(why)
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:
@@ -167,9 +187,9 @@ _WAIT_CHANGED = """([cls, old]) => {
 _MAX_RE = "() => Math.max(...Bokeh.documents[0].get_model_by_name('eig_source').data.re)"
 
 
-def _drag(page, key: str, value: float, lo: float, hi: float):
-    """Drag slider ``key``'s handle to ``value`` like a user; returns the time [s] from the
-    mouse release until the rendered verdict changed."""
+def _drag(page, key: str, value: float, lo: float, hi: float) -> None:
+    """Drag slider ``key``'s handle to ``value`` like a user, then wait until the rendered
+    verdict changed."""
     slider = page.locator(f".lspump-slider-{key}")
     track = slider.locator(".noUi-base").bounding_box()
     hb = slider.locator(".noUi-handle").bounding_box()
@@ -178,10 +198,8 @@ def _drag(page, key: str, value: float, lo: float, hi: float):
     page.mouse.down()
     page.mouse.move(track["x"] + track["width"] * (value - lo) / (hi - lo), y, steps=10)
     old = _text(page, "lspump-verdict")
-    t0 = time.perf_counter()
     page.mouse.up()
     page.wait_for_function(_WAIT_CHANGED, arg=["lspump-verdict", old], polling="raf", timeout=30000)
-    return time.perf_counter() - t0
 
 
 def test_page_in_a_real_browser(browser, page_url, tmp_path):
@@ -198,9 +216,8 @@ def test_page_in_a_real_browser(browser, page_url, tmp_path):
     )
     assert "47.5" in _text(page, "lspump-orbit")
     knob = next(k for k in design.KNOBS if k.key == "K_AG")
-    latencies = []
     for target, stable in ((30.0, True), (5.0, False), (30.0, True)):
-        latencies.append(_drag(page, "K_AG", target, knob.start, knob.end))
+        _drag(page, "K_AG", target, knob.start, knob.end)
         shown = _text(page, "lspump-verdict")
         assert shown.startswith("STABLE" if stable else "UNSTABLE"), shown
         value = page.evaluate("() => Bokeh.documents[0].get_model_by_name('slider_K_AG').value")
@@ -208,9 +225,6 @@ def test_page_in_a_real_browser(browser, page_url, tmp_path):
         re = page.evaluate(_MAX_RE)  # the plotted eigenvalues moved across the axis
         assert (re < 0) if stable else (re > 0), re
         assert "update" in _text(page, "lspump-numbers")
-    print(f"browser update latencies [s]: {[round(v, 3) for v in latencies]}")
-    assert statistics.median(latencies) < 0.5, latencies
-    assert max(latencies) < 1.5, latencies
     # stable: the orbit panel says so
     page.wait_for_function(
         _WAIT_CHANGED, arg=["lspump-orbit", "exact orbit: computing..."], timeout=60000

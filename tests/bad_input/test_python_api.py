@@ -44,12 +44,12 @@ CALLS = {
     "simulate-t_end-neg": (
         lambda p, op, G: lspump.simulate(p, t_end=-1.0),
         LspumpError,
-        "t_end must be a positive",
+        "t_end must be a number > 0 s, got -1",
     ),
     "simulate-dt-neg": (
         lambda p, op, G: lspump.simulate(p, t_end=0.1, dt_save=-1e-3),
         LspumpError,
-        "dt_save must be a positive",
+        "dt_save must be a number > 0 s, got -0.001",
     ),
     "simulate-grid": (
         lambda p, op, G: lspump.simulate(p, t_end=1.0, dt_save=0.3),
@@ -100,9 +100,13 @@ CALLS = {
     "solver-rtol-0": (
         lambda p, op, G: lspump.Solver(rtol=0),
         LspumpError,
-        "rtol must be in [1e-14, 0.1]",
+        "solver rtol must be a number in [1e-14, 0.1], got 0",
     ),
-    "solver-atol-big": (lambda p, op, G: lspump.Solver(atol=1.0), LspumpError, "atol must be in"),
+    "solver-atol-big": (
+        lambda p, op, G: lspump.Solver(atol=1.0),
+        LspumpError,
+        "atol must be a number in [1e-14, 0.1], got 1.0",
+    ),
     "solver-rtol-text": (
         lambda p, op, G: lspump.Solver(rtol="1e-6"),
         LspumpTypeError,
@@ -111,7 +115,7 @@ CALLS = {
     "solver-steps-0": (
         lambda p, op, G: lspump.Solver(max_steps=0),
         LspumpError,
-        "max_steps must be in 1..",
+        "max_steps must be a whole number in [1, 1e+12], got 0",
     ),
     "solver-steps-float": (
         lambda p, op, G: lspump.Solver(max_steps=1.5),
@@ -121,7 +125,7 @@ CALLS = {
     "solver-order": (
         lambda p, op, G: lspump.Solver(max_order=7),
         LspumpError,
-        "max_order must be in 1..5",
+        "max_order must be a whole number in [1, 5], got 7",
     ),
     "solver-integrator": (
         lambda p, op, G: lspump.Solver("rk4"),
@@ -230,7 +234,7 @@ CALLS = {
     "trim-branch": (
         lambda p, op, G: lspump.trim(p, branch="middle"),
         LspumpError,
-        "branch must be 'upper', 'lower' or None",
+        "branch must be one of 'upper', 'lower', got 'middle'",
     ),
     "trim-x0": (
         lambda p, op, G: lspump.trim(p, x0=[1.0, 2.0]),
@@ -245,7 +249,7 @@ CALLS = {
     "linearize-jacobian": (
         lambda p, op, G: lspump.linearize(p, jacobian="printed"),
         LspumpError,
-        "jacobian must be 'exact' or 'appendix-b'",
+        "jacobian must be one of 'exact', 'appendix-b', got 'printed'",
     ),
     "rhs-state": (
         lambda p, op, G: lspump.model.rhs(p, [1.0, 2.0]),
@@ -281,7 +285,7 @@ CALLS = {
     "loop-A-shape": (
         lambda p, op, G: lspump.loop_transfer(op, A=np.eye(3)),
         LspumpError,
-        "A must be a finite 8x8 matrix",
+        "A must be an array of shape (8, 8), got shape (3, 3)",
     ),
     "analyze-G": (
         lambda p, op, G: lspump.analyze(1, 2),
@@ -296,7 +300,7 @@ CALLS = {
     "analyze-grid": (
         lambda p, op, G: lspump.analyze(G, lspump.Saturation(-1e-3, 1e-3), w_min=10.0, w_max=1.0),
         LspumpError,
-        "need 0 < w_min < w_max",
+        "w_max must be a number > 10 rad/s, got 1.0",
     ),
     "saturation-limits": (
         lambda p, op, G: lspump.Saturation(1.0, 2.0),
@@ -306,9 +310,13 @@ CALLS = {
     "saturation-slope": (
         lambda p, op, G: lspump.Saturation(-1.0, 1.0, k=0.0),
         LspumpError,
-        "slope k must be > 0",
+        "slope k must be a number > 0, got 0",
     ),
-    "deadzone": (lambda p, op, G: lspump.DeadZone(-1.0), LspumpError, "dead zone needs delta > 0"),
+    "deadzone": (
+        lambda p, op, G: lspump.DeadZone(-1.0),
+        LspumpError,
+        "dead zone delta must be a number > 0, got -1.0",
+    ),
     "saturation-for": (
         lambda p, op, G: lspump.saturation_for("G"),
         LspumpTypeError,
@@ -329,7 +337,7 @@ CALLS = {
     "verify-t_end": (
         lambda p, op, G: lspump.verify(lspump.analyze(G, lspump.saturation_for(G)), t_end=-1.0),
         LspumpError,
-        "t_end must be a positive",
+        "t_end must be a number > 0 s, got -1",
     ),
     "compare-op": (
         lambda p, op, G: lspump.compare_linear_nonlinear("x"),
@@ -359,7 +367,7 @@ CALLS = {
     "sweep-case": (
         lambda p, op, G: lspump.sweep(p, {"K_AG": [1]}, cases=("valve",)),
         LspumpError,
-        "case 'valve'",
+        "cases must be one of 'actuator', 'spool', got 'valve'",
     ),
     "sweep-text-values": (
         lambda p, op, G: lspump.sweep(p, {"K_AG": ["a"]}),
@@ -369,7 +377,7 @@ CALLS = {
     "sweep-sim-seconds": (
         lambda p, op, G: lspump.sweep(p, {"K_AG": [1]}, sim_seconds=-1),
         LspumpError,
-        "sim_seconds must be in (0, 60]",
+        "sim_seconds must be a number in (0, 60] s, got -1",
     ),
     # study
     "study-unknown": (

@@ -28,10 +28,13 @@ CAL = {
     ),
     "max-evals-0": (
         dict(fit=["beta"], max_nfev=0),
-        "max_nfev (--max-evals) must be a whole number >= 1",
+        "max_nfev must be a whole number >= 1, got 0",
     ),
     "thin-0": (dict(fit=["beta"], thin=0), "thin must be a whole number >= 1"),
-    "diff-step": (dict(fit=["beta"], diff_step=2.0), "diff_step must be in"),
+    "diff-step": (
+        dict(fit=["beta"], diff_step=2.0),
+        "diff_step must be a number in [1e-06, 0.5], got 2.0",
+    ),
     "fit-text": (dict(fit="beta"), "fit must be a list of parameter keys"),
     "fit-empty": (dict(fit=[]), "--fit needs at least one parameter"),
     "fit-unknown": (dict(fit=["betta"]), "did you mean beta"),
@@ -87,7 +90,7 @@ OTHER = {
     "validate-set-points": (
         lambda r: metrics.validate(lspump.load("table2"), r, set_points=1),
         LspumpError,
-        "set_points must be >= 2",
+        "set_points must be a whole number >= 2, got 1",
     ),
     "validate-set-points-float": (
         lambda r: metrics.validate(lspump.load("table2"), r, set_points=2.5),
@@ -102,7 +105,7 @@ OTHER = {
     "simulate-test-filter": (
         lambda r: simulation.simulate_test(lspump.load("table2"), r, input_filter_hz="30"),
         LspumpTypeError,
-        "input_filter_hz must be a number",
+        "input_filter_hz must be a finite number [Hz], got '30'",
     ),
     "simulate-test-nyquist": (
         lambda r: simulation.simulate_test(lspump.load("table2"), r, input_filter_hz=600.0),
@@ -112,7 +115,7 @@ OTHER = {
     "fft-index": (
         lambda r: metrics.validate(lspump.load("table2"), r).fft(9),
         LspumpError,
-        "set index 9 out of range 1..2",
+        "set_index must be a whole number in [1, 2], got 9",
     ),
     "load-path-type": (
         lambda r: data.load_test_data(5),
@@ -122,7 +125,7 @@ OTHER = {
     "resample-rate": (
         lambda r: data.resample(r, -1.0),
         LspumpError,
-        "resample rate must be a positive",
+        "resample rate must be a number > 0 Hz, got -1",
     ),
     "save-suffix": (
         lambda r: data.save_test_data(r, "r.txt"),
@@ -132,7 +135,7 @@ OTHER = {
     "profile-duration": (
         lambda r: profiles.dynamic_load_profile(duration=-1.0),
         LspumpError,
-        "duration must be a positive number",
+        "duration must be a number > 0 s, got -1",
     ),
     "profile-steps": (
         lambda r: profiles.dynamic_load_profile(duration=2.0, step=2.0),
@@ -142,12 +145,12 @@ OTHER = {
     "test-kind": (
         lambda r: profiles.make_test_inputs(lspump.load("table2"), kind="ramp"),
         LspumpError,
-        "use 'dynamic' or 'quasi-steady'",
+        "kind must be one of 'dynamic', 'quasi-steady', got 'ramp'",
     ),
     "flow-negative": (
         lambda r: profiles.fcv_area_for_flow(lspump.load("table2"), -1.0),
         LspumpError,
-        "flow must be > 0 m^3/s",
+        "flow must be a number > 0 m^3/s (or a text such as '20 L/min'), got -1",
     ),
     "flow-wrong-unit": (
         lambda r: profiles.fcv_area_for_flow(lspump.load("table2"), "20 bar"),

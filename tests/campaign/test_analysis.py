@@ -73,16 +73,16 @@ def test_sobol_indices_of_ishigami_through_the_campaign_design():
     recover the analytic first-order and total indices."""
     s = parse_spec(f'[campaign]\nsampler = "saltelli"\nn = 4096\nseed = 3\n[vary]\n{_KEYS}')
     (res,) = sobol_indices(_frame(s, lambda X: _ishigami(_to_box(X))), s)
-    assert res["keys"] == ["theta", "y_p", "x_p"]
-    assert res["S1"] == pytest.approx(_S1, abs=0.03)
-    assert res["ST"] == pytest.approx(_ST, abs=0.03)
-    assert all(c < 0.1 for c in res["S1_conf"])
+    assert res.keys == ("theta", "y_p", "x_p")
+    assert res.S1 == pytest.approx(_S1, abs=0.03)
+    assert res.ST == pytest.approx(_ST, abs=0.03)
+    assert all(c < 0.1 for c in res.S1_conf)
 
 
 def test_first_order_indices_of_ishigami_from_a_latin_hypercube():
     s = parse_spec(f'[campaign]\nsampler = "lhs"\nn = 4000\nseed = 3\n[vary]\n{_KEYS}')
     (res,) = first_order_indices(_frame(s, lambda X: _ishigami(_to_box(X))), s)
-    assert res["S1"] == pytest.approx(_S1, abs=0.05)
+    assert res.S1 == pytest.approx(_S1, abs=0.05)
 
 
 def test_indices_refuse_what_they_cannot_estimate():
@@ -95,7 +95,7 @@ def test_indices_refuse_what_they_cannot_estimate():
     df = _frame(s2, lambda X: _ishigami(_to_box(X)))
     df.loc[3, "max_real"] = np.nan
     (res,) = sobol_indices(df, s2)
-    assert "1 design(s) have no max_real" in res["error"]
+    assert "1 design(s) have no max_real" in res.error
     with pytest.raises(LspumpError, match="every design"):
         sobol_indices(df.iloc[:10], s2)
 
@@ -117,17 +117,17 @@ def test_confusion_matrices_count_a_hand_made_frame():
             "sim_hunts": [False, False, True, True, None, True, None, True],
         }
     )
-    cm = {(c["predictor"], c["truth"]): c for c in confusion_matrices(df, s)}
+    cm = {(c.predictor, c.truth): c for c in confusion_matrices(df, s)}
     e = cm[("eigenvalues", "simulation")]  # rows 0, 1, 2, 3, 5 (4 failed, 6 no sim, 7 invalid)
-    assert (e["tp"], e["fp"], e["fn"], e["tn"], e["n"]) == (3, 0, 0, 2, 5)
+    assert (e.tp, e.fp, e.fn, e.tn, e.n) == (3, 0, 0, 2, 5)
     a = cm[("df_actuator", "simulation")]
-    assert (a["tp"], a["fp"], a["fn"], a["tn"]) == (2, 1, 1, 1)
-    assert a["accuracy"] == pytest.approx(3 / 5)
+    assert (a.tp, a.fp, a.fn, a.tn) == (2, 1, 1, 1)
+    assert a.accuracy == pytest.approx(3 / 5)
     sp = cm[("df_spool", "simulation")]
-    assert (sp["tp"], sp["fn"], sp["true_positive_rate"]) == (0, 3, 0.0)
+    assert (sp.tp, sp.fn, sp.true_positive_rate) == (0, 3, 0.0)
     summ = summarize(df.assign(eig_status="ok", max_real=0.0, critical_hz=1.0), s)
-    assert summ["n_analysed"] == 7 and summ["n_unstable"] == 4  # row 6: stable unknown
-    assert summ["sim_hunts"]["n"] == 5 and summ["sim_hunts"]["count"] == 3
+    assert summ.n_analysed == 7 and summ.n_unstable == 4  # row 6: stable unknown
+    assert summ.sim_hunts is not None and (summ.sim_hunts.n, summ.sim_hunts.count) == (5, 3)
 
 
 def test_boundary_on_a_grid_is_where_direct_trims_change_verdict():

@@ -11,7 +11,7 @@ import pytest
 from lspump.campaign.batch import trim_many
 from lspump.campaign.evaluate import evaluate_chunk, schema
 from lspump.campaign.spec import parse_spec
-from lspump.errors import LspumpError
+from lspump.errors import LspumpError, ParameterRangeWarning
 from lspump.model import sets
 from lspump.solve.operating_point import trim
 from lspump.stability.describing import analyze, saturation_for
@@ -128,10 +128,11 @@ def test_eig_columns_are_trims_numbers():
 
 
 def test_invalid_and_unlucky_designs_are_rows_not_failures():
-    s = parse_spec(
-        '[campaign]\nsampler = "montecarlo"\nn = 40\nseed = 1\nlevels = ["eig", "df"]\n'
-        '[tolerance]\nK_AG = { dist = "normal", sd = 1.5 }\n'
-    )  # nominal 1: many < 0
+    with pytest.warns(ParameterRangeWarning, match=r"25\.2 % of the samples would fall outside"):
+        s = parse_spec(
+            '[campaign]\nsampler = "montecarlo"\nn = 40\nseed = 1\nlevels = ["eig", "df"]\n'
+            '[tolerance]\nK_AG = { dist = "normal", sd = 1.5 }\n'
+        )  # nominal 1: many < 0 (warned since issue 16)
     df = evaluate_chunk(s, 0).to_pandas()
     bad = df[~df["valid"]]
     assert len(bad) > 5 and (bad["K_AG"] < 0).all()
@@ -167,3 +168,18 @@ def test_sim_and_orbit_levels_agree_with_each_other_and_the_eigenvalues():
     assert hunt["orbit_amplitude_x6"] == pytest.approx(2 * hunt["sim_amplitude"], rel=0.02)
     assert calm["orbit_status"] == "stable design" and calm["sim_status"] == "ok"
     assert hunt["df_spool_limit_cycle"] and hunt["df_spool_hz"] == pytest.approx(43.85, rel=2e-3)
+
+
+def test_orbit_table_settings_reach_find_orbit():
+    """[orbit.settle] t_max = 0.3 s: the settling simulation of scenario 2's hunting design
+    (converged at 47.5 Hz with the defaults, test above) is cut before it settles, and the
+    row says so; [orbit] settings are part of the spec's hash."""
+    base = (
+        '[campaign]\nsampler = "grid"\nlevels = ["eig", "orbit"]\n'
+        "[vary]\narea_factor_control = { values = [0.34] }\n"
+    )
+    s = parse_spec(base + "[orbit.settle]\nt_max = 0.3\n")
+    assert s.orbit.settle.t_max == 0.3 and s.spec_hash != parse_spec(base).spec_hash
+    row = evaluate_chunk(s, 0).to_pandas().iloc[0]
+    assert not row["stable"] and row["orbit_done"]
+    assert row["orbit_status"].startswith("no cycle: no settled cycle"), row["orbit_status"]

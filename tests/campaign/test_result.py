@@ -61,19 +61,20 @@ def test_protocol(results, name):
 
 def test_tolerance_campaign_numbers_hang_together(results):
     res = results["CampaignResult"]
-    s = res.summary_dict
+    s = res.numbers
     df = res.frame
-    assert s["n_analysed"] == int(df["valid"].sum())
-    assert s["n_unstable"] == int((df["valid"] & ~df["stable"].astype(bool)).sum())
+    assert s.n_analysed == int(df["valid"].sum())
+    assert s.n_unstable == int((df["valid"] & ~df["stable"].astype(bool)).sum())
+    assert res.summary_dict["n_unstable"] == s.n_unstable  # the JSON layout of the same
     # K_AG = 12 is at the boundary (stable from ~11.8): a tolerance makes part of them hunt
-    assert 0 < s["fraction_unstable"] < 1
+    assert s.fraction_unstable is not None and 0 < s.fraction_unstable < 1
     un = df[~df["stable"].astype(bool)]
     assert (un["K_AG"] < 12.6).all()
     sim = df[df["sim_done"]]
     assert 5 <= len(sim) <= 20 and sim["sim_status"].eq("ok").all()
-    cm = {(c["predictor"], c["truth"]): c for c in res.confusion}
-    assert cm[("eigenvalues", "simulation")]["n"] == len(sim)
-    assert res.first_order is not None and res.first_order[0]["keys"] == ["K_AG", "k_spool"]
+    cm = {(c.predictor, c.truth): c for c in res.confusion}
+    assert cm[("eigenvalues", "simulation")].n == len(sim)
+    assert res.first_order is not None and res.first_order[0].keys == ("K_AG", "k_spool")
 
 
 def test_html_report_is_self_contained(results, tmp_path):

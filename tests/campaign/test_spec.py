@@ -162,7 +162,11 @@ BAD = [
         "levels =",
         "[campaign] levels: unknown level 'dff'; did you mean 'df'",
     ),
-    (ISSUE_FORM.replace("n = 600", "n = 0"), "n = 0", "[campaign] n: must be in 1..10000000"),
+    (
+        ISSUE_FORM.replace("n = 600", "n = 0"),
+        "n = 0",
+        "[campaign] n: must be a whole number in [1, ",
+    ),
     (ISSUE_FORM.replace("n = 600", 'n = "600"'), "n = ", "[campaign] n: must be a whole number"),
     (
         ISSUE_FORM.replace('params = "thesis"', 'params = "thesiss"'),
@@ -301,3 +305,100 @@ def test_sub_table_form_locates_fields():
     with pytest.raises(LspumpError) as e:
         parse_spec(text, source="s.toml")
     assert str(e.value).startswith("s.toml:7: [vary] K_AG.scale:"), str(e.value)
+
+
+ORBIT_FORM = ISSUE_FORM.replace('["eig", "df"]', '["eig", "sim", "orbit"]')
+
+
+def test_orbit_and_sim_tables_take_the_option_objects():
+    """[orbit] takes every ShootingOptions field, [orbit.settle] the SettleOptions,
+    [orbit.solver] and [sim.solver] a Solver; the defaults keep the hash of a spec written
+    before these tables existed, and the options survive the store's round trip."""
+    from lspump import Solver
+    from lspump.orbits.options import SettleOptions, ShootingOptions
+
+    plain = parse_spec(ORBIT_FORM, source="spec.toml")
+    assert plain.orbit == ShootingOptions() and plain.sim.solver == Solver()
+    assert "orbit" not in plain.identity()  # unchanged hash for the defaults
+    text = ORBIT_FORM + textwrap.dedent(
+        """\
+        [sim]
+        t_end = 2.0
+        [sim.solver]
+        rtol = 1e-7
+        integrator = "casadi"
+        [orbit]
+        fraction = 0.5
+        segments = 4
+        tol = 1e-6
+        max_iter = 40
+        max_period_ratio = 3.0
+        [orbit.settle]
+        t_max = 12.0
+        settle_tol = 0.02
+        [orbit.solver]
+        rtol = 1e-10
+        atol = 1e-10
+        """
+    )
+    s = parse_spec(text, source="spec.toml")
+    assert s.orbit == ShootingOptions(
+        segments=4,
+        tol=1e-6,
+        max_iter=40,
+        max_period_ratio=3.0,
+        settle=SettleOptions(t_max=12.0, settle_tol=0.02),
+    )
+    assert s.orbit_solver == Solver(rtol=1e-10, atol=1e-10)
+    assert s.sim.solver == Solver(integrator="casadi", rtol=1e-7, atol=1e-6)
+    assert s.fraction("orbit") == 0.5 and s.sim.t_end == 2.0
+    assert s.spec_hash != plain.spec_hash
+    back = CampaignSpec.from_dict(s.to_dict())
+    assert back.spec_hash == s.spec_hash and back.orbit == s.orbit
+    assert back.sim == s.sim and back.orbit_solver == s.orbit_solver
+    # [sim] rtol/atol of the older form still read, into the solver
+    old = parse_spec(ORBIT_FORM + "[sim]\nrtol = 1e-8\natol = 1e-7\n", source="spec.toml")
+    assert old.sim.solver == Solver(rtol=1e-8, atol=1e-7) and old.sim.rtol == 1e-8
+
+
+@pytest.mark.parametrize(
+    "extra, line_has, needle",
+    [
+        ("[orbit]\ntol = -1\n", "tol = -1", "[orbit] tol: tol must be a number in (0, 0.1]"),
+        ("[orbit]\nmax_iter = 0\n", "max_iter", "[orbit] max_iter: max_iter must be a whole"),
+        ("[orbit]\nsegments = 2.0\n", "segments", "[orbit] segments: segments must be a whole"),
+        ("[orbit]\nsegmets = 2\n", "segmets", "[orbit] segmets: unknown key; did you mean"),
+        (
+            "[orbit.settle]\nt_max = 0\n",
+            "t_max",
+            "[orbit] settle.t_max: t_max must be a number in (0, 3600] s",
+        ),
+        ("[orbit.settle]\ntmax = 3\n", "tmax", "[orbit] settle.tmax: unknown key; did you mean"),
+        ("[orbit.solver]\nrtol = 1.0\n", "rtol = 1.0", "[orbit] solver.rtol: "),
+        ("[orbit]\nsolver = 3\n", "solver = 3", "[orbit] solver: must be a table"),
+        ("[sim.solver]\natol = -1\n", "atol = -1", "[sim] solver.atol: "),
+        ("[sim.solver]\nrtl = 1e-6\n", "rtl", "[sim] solver.rtl: unknown key; did you mean"),
+        ("[sim]\nrtol = 0.5\n", "rtol = 0.5", "[sim] rtol: "),
+        (
+            "[sim]\nrtol = 1e-7\n[sim.solver]\nrtol = 1e-8\n",
+            "rtol = 1e-7",
+            "[sim] rtol: rtol is given here and in [sim.solver]",
+        ),
+        ("[sim]\nt_end = true\n", "t_end", "[sim] t_end: must be a number in (0, 60] s"),
+    ],
+)
+def test_orbit_and_sim_tables_reject_bad_values_at_their_line(extra, line_has, needle):
+    text = ORBIT_FORM + extra
+    with pytest.raises(LspumpError) as e:
+        parse_spec(text, source="spec.toml")
+    msg = str(e.value)
+    assert msg.startswith(f"spec.toml:{_line(text, line_has)}: "), msg
+    assert needle in msg, msg
+
+
+def test_orbit_settings_are_named_among_the_differences():
+    plain = parse_spec(ORBIT_FORM)
+    tuned = parse_spec(ORBIT_FORM + "[orbit]\nsegments = 4\n")
+    assert plain.differences(tuned.identity()) == ["orbit"]
+    assert tuned.differences(plain.identity()) == ["orbit"]
+    assert plain.differences(plain.identity()) == []

@@ -150,11 +150,11 @@ def test_store_errors(cli, cli_error, spec, tmp_path):
     cli_error(cli("campaign", "report", tmp_path), "not a campaign store")
     cli_error(
         cli("campaign", "run", spec, "--store", tmp_path / "t", "--engine", "spark"),
-        "engine must be one of dask, processes, serial",
+        "--engine must be one of 'dask', 'processes', 'serial'",
     )
     cli_error(
         cli("campaign", "run", spec, "--store", tmp_path / "t", "--workers", "0"),
-        "workers must be a whole number in 1..1024",
+        "workers must be a whole number in [1, 1024], got 0",
     )
     cli_error(
         cli("campaign", "report", tmp_path / "s", "--html", tmp_path / "r.txt"),
@@ -186,7 +186,7 @@ def test_sensitivity_json_contract(cli, tmp_path):
 
 def test_sensitivity_errors(cli, cli_error):
     cli_error(cli("sensitivity", "--set", "bogus=1"), "unknown parameter 'bogus'")
-    cli_error(cli("sensitivity", "--top", "0"), "--top must be >= 1")
+    cli_error(cli("sensitivity", "--top", "0"), "--top must be a whole number >= 1, got 0")
     cli_error(cli("sensitivity", "--plot", "x.txt"), "use a .png or .svg or .pdf suffix")
 
 

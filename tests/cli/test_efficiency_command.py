@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from regression_values import assert_regression
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "cycles"
 EXCAVATOR = EXAMPLES / "excavator_dig_lift_swing_dump.toml"
@@ -69,7 +70,7 @@ def test_json_contract_and_files(cli, tmp_path):
         isinstance(v, float) for v in d["losses_j"].values()
     )
     assert d["parameter_set"] == "table2" and d["duration_s"] == 16.0
-    assert d["energy_in_j"] == pytest.approx(395763, rel=1e-4)
+    assert_regression(d["energy_in_j"], "cycle_excavator_energy_in_j")
     assert d["efficiency"] == pytest.approx(d["energy_out_j"] / d["energy_in_j"])
     assert abs(d["balance_error"]) < 1e-6
     assert [ph["name"] for ph in d["phases"]] == [

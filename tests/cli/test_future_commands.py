@@ -125,11 +125,14 @@ def test_phase_plane_json(cli):
 @pytest.mark.parametrize(
     "args, needle",
     [
-        (("reduce", "--order", "9"), "--order must be in 1..7"),
-        (("reduce", "--order", "0", "--method", "modal"), "--order must be in 1..7"),
+        (("reduce", "--order", "9"), "--order must be a whole number in [1, 7], got 9"),
+        (
+            ("reduce", "--order", "0", "--method", "modal"),
+            "--order must be a whole number in [1, 7], got 0",
+        ),
         (
             ("reduce", "--order", "4", "--method", "hankel"),
-            "--method must be one of balanced, modal, singular-perturbation",
+            "--method must be one of 'balanced', 'modal', 'singular-perturbation', got 'hankel'",
         ),
         (
             ("reduce", "--order", "3", "--method", "singular-perturbation"),
@@ -146,7 +149,10 @@ def test_phase_plane_json(cli):
         (("routh", "--symbols", "bogus"), "--symbols: unknown parameter 'bogus'"),
         (("routh", "--symbols", "K_AG", "--order", "5"), "--order: order must be one of"),
         (("routh", "--symbols", "K_AG,K_SV,k_1,d"), "--symbols: give 1 to 3"),
-        (("routh", "--symbols", "K_AG", "--grid", "1"), "--grid must be in 2..60"),
+        (
+            ("routh", "--symbols", "K_AG", "--grid", "1"),
+            "--grid must be a whole number in [2, 60], got 1",
+        ),
         (("routh", "--symbols", "K_AG", "--range", "K_SV=1:2"), "--range K_SV: not one of"),
         (("routh", "--symbols", "K_AG", "--range", "K_AG=1"), "expected KEY=START:STOP"),
         (("routh", "--symbols", "K_AG", "--range", "K_AG=-5:5"), "--range K_AG=-5: parameter K_AG"),
@@ -162,8 +168,8 @@ def test_phase_plane_json(cli):
         (("rlocus", "--vary", "d=5mm:5mm:3"), "START equals STOP"),
         (("rlocus", "--vary", "d=-1mm:5mm:3"), "d = -0.001 is invalid"),
         (("rlocus", "--vary", "d=5mm:9mm:3", "--vary", "d=1mm:2mm:3"), "each key once"),
-        (("phase-plane", "--grid", "3"), "--grid must be in 5..81"),
-        (("phase-plane", "--t-full", "0"), "--t-full must be in (0, 20]"),
+        (("phase-plane", "--grid", "3"), "--grid must be a whole number in [5, 81], got 3"),
+        (("phase-plane", "--t-full", "0"), "--t-full must be a number in (0, 20] s, got 0"),
     ],
 )
 def test_bad_input_is_one_line_exit_2(cli, cli_error, tmp_path, args, needle):

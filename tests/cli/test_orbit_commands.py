@@ -5,8 +5,11 @@ import json
 
 import pandas as pd
 import pytest
+from helpers import stability_boundary
+from regression_values import assert_regression
 from typer.testing import CliRunner
 
+import lspump
 from lspump.cli import app
 
 runner = CliRunner()
@@ -38,7 +41,7 @@ def test_orbit_json_contract_scenario2(tmp_path):
         "contact_fraction",
     }
     assert d["converged"] is True and d["residual"] <= 1e-5
-    assert abs(d["frequency_hz"] - 47.5103) < 1e-3
+    assert_regression(d["frequency_hz"], "orbit_scenario2_frequency_hz")
     assert d["period_s"] == pytest.approx(1 / d["frequency_hz"])
     assert len(d["floquet_multipliers"]) == 8
     assert all(len(m) == 2 for m in d["floquet_multipliers"])
@@ -90,13 +93,16 @@ def test_continuation_json_contract_hopf_and_cycles(tmp_path):
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
     assert set(d) >= {"equilibria", "bifurcations", "cycles"}
+    # independent reference: bisection of trim's stability verdict (fresh Newton solves)
+    k_hopf, hz = stability_boundary(lspump.load("thesis-scenario2"), "K_AG", 10.0, 14.0)
+    assert d["equilibria"]  # never an empty loop
     for e in d["equilibria"]:
         assert set(e) >= {"value", "branch", "stable", "max_real"}
-        assert e["stable"] == (e["max_real"] < 0) == (e["value"] > 11.7769)
+        assert e["stable"] == (e["max_real"] < 0) == (e["value"] > k_hopf)
     hopf = [b for b in d["bifurcations"] if b["type"] == "hopf"]
     assert len(hopf) == 1
-    assert hopf[0]["value"] == pytest.approx(11.776864, rel=1e-6)
-    assert hopf[0]["frequency_hz"] == pytest.approx(42.2148, rel=1e-4)
+    assert hopf[0]["value"] == pytest.approx(k_hopf, rel=1e-8)
+    assert hopf[0]["frequency_hz"] == pytest.approx(hz, rel=1e-6)
     assert hopf[0]["criticality"] == "supercritical"
     assert {b["type"] for b in d["bifurcations"]} <= {
         "hopf",
@@ -134,6 +140,15 @@ def test_continuation_accepts_units_in_the_span():
         (("continuation", "--vary", "K_AG=1:2", "--max-cycle-points", "0"), "--max-cycle-points"),
         (("continuation", "--vary", "K_AG=1:2", "--plot", "x.txt"), "--plot"),
         (("orbit", "--segments", "0"), "--segments"),
+        (("orbit", "--tol", "-1"), "--tol: tol must be a number in (0, 0.1], got -1"),
+        (("orbit", "--max-iter", "0"), "--max-iter: max_iter must be a whole number in [1,"),
+        (("orbit", "--min-period-ratio", "1.5"), "--min-period-ratio: "),
+        (("orbit", "--settle-t-max", "0"), "--settle-t-max: t_max must be a number in (0, 3600]"),
+        (("orbit", "--settle-tol", "2"), "--settle-tol: settle_tol must be a number"),
+        (("continuation", "--vary", "K_AG=1:2", "--h0", "1"), "--h0: h0 must lie between"),
+        (("continuation", "--vary", "K_AG=1:2", "--cycle-tol", "0"), "--cycle-tol: "),
+        (("continuation", "--vary", "K_AG=1:2", "--max-points", "1"), "--max-points: "),
+        (("continuation", "--vary", "K_AG=1:2", "--hopf-xtol", "-1e-9"), "--hopf-xtol: "),
         (("orbit", "--out", "orbit.txt"), "--out"),
         (("orbit", "--params", "nope"), "unknown parameter set 'nope'"),
         (("scoreboard", "--random", "-1"), "--random"),
@@ -197,3 +212,22 @@ def test_continuation_overlay_bad_options(args, needle, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     r = run("continuation", "--vary", "K_AG=1:2", *args)
     assert r.exit_code == 2 and needle in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_continuation_flags_reach_the_algorithm_and_the_json():
+    """--h-max caps the equilibrium steps (each step along K_AG at most h_max of the range:
+    the tangent's parameter component is at most 1) and the JSON records the options."""
+    counts = {}
+    for h_max in ("0.1", "0.02"):
+        r = run("continuation", "--vary", "K_AG=10:14", "--no-cycles", "--h-max", h_max, "--json")
+        assert r.exit_code == 0, r.output
+        d = json.loads(r.stdout)
+        assert d["options"]["h_max"] == float(h_max) and d["options"]["segments"] == 4
+        v = [e["value"] for e in d["equilibria"]]
+        assert max(b - a for a, b in zip(v, v[1:])) <= float(h_max) * 4 * (1 + 1e-9)
+        counts[h_max] = len(v)
+        (h,) = [b for b in d["bifurcations"] if b["type"] == "hopf"]
+        # the same point either way: a bisection of trim's stability verdicts
+        k_hopf, _ = stability_boundary(lspump.load("thesis-scenario2"), "K_AG", 10.0, 14.0)
+        assert h["value"] == pytest.approx(k_hopf, rel=1e-8)
+    assert counts["0.02"] > counts["0.1"] + 20

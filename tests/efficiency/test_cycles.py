@@ -1,12 +1,14 @@
 """The two shipped work cycles: the energy balance closes (residual computed from the end
-states and the integrated powers), independent quadratures agree, and the measured numbers
-(docs/future-work.md (dynamic efficiency)) are reproduced."""
+states and the integrated powers), independent quadratures agree, the efficiencies follow from
+their definitions with volumes integrated here; the numbers docs/future-work.md (dynamic
+efficiency) quotes are regression values (tests/regression_values.py), not references."""
 
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
+from regression_values import assert_regression
 
 import lspump
 from lspump.efficiency import cycle_efficiency, load_cycle
@@ -17,8 +19,6 @@ FILES = {
     "excavator": EXAMPLES / "excavator_dig_lift_swing_dump.toml",
     "duty": EXAMPLES / "duty_step_ramp.toml",
 }
-#: docs/future-work.md (dynamic efficiency): energy in, energy out [J], efficiency, volumetric efficiency
-DOC = {"excavator": (395763, 299603, 0.7570, 0.9498), "duty": (348176, 273629, 0.7859, 0.9521)}
 
 
 @pytest.fixture(scope="module")
@@ -81,13 +81,35 @@ def test_independent_quadratures(runs, key):
 
 
 @pytest.mark.parametrize("key", sorted(FILES))
-def test_documented_numbers(runs, key):
-    e_in, e_out, eff, veff = DOC[key]
+def test_efficiencies_from_their_definitions_and_the_regression_values(runs, key):
+    """Overall E_out / E_in; volumetric V_delivered / (V_displaced + V_control supply) with the
+    delivered and displaced volumes integrated here (Simpson) from the states (Eqs. 5-7; into
+    the motor V_m x8, or through the load valve by Eq. 6). Then the regression values."""
     r = runs[key]
-    assert r.energy_in == pytest.approx(e_in, rel=1e-4)
-    assert r.energy_out == pytest.approx(e_out, rel=1e-4)
-    assert r.efficiency == pytest.approx(eff, abs=2e-4)
-    assert r.volumetric_efficiency == pytest.approx(veff, abs=2e-4)
+    p, sim = r.params, r.sim
+    assert r.efficiency == pytest.approx(r.energy_out / r.energy_in, rel=1e-12)
+    x1 = sim.x[:, 0]
+    x6 = sim.x[:, 4 if p.load_model == "testbed" else 5]
+    q_disp = p.V_d * np.arctan((p.y_max - x6) / p.L) / p.alpha_max * sim.u[:, 1]
+    if p.load_model == "motor":
+        q_del = p.V_m * sim.x[:, 7]
+    else:
+        dp = x1 - sim.u[:, 2]
+        q_del = (
+            sim.u[:, 0] * p.C_d * math.sqrt(2 / p.rho) * dp / (dp * dp + p.dp_laminar**2) ** 0.25
+        )
+    v_disp, v_del = integrate(sim.t, q_disp, "simpson"), integrate(sim.t, q_del, "simpson")
+    # the PDFCV supply edge's flow, from the accounting's series (no closed form in the states)
+    v_supply = integrate(sim.t, r.powers["flows"]["q_meter_supply"], "simpson")
+    assert 0 < v_supply < 0.1 * v_disp
+    assert r.volumetric_efficiency == pytest.approx(v_del / (v_disp + v_supply), rel=1e-6)
+    for name, value in (
+        ("energy_in_j", r.energy_in),
+        ("energy_out_j", r.energy_out),
+        ("efficiency", r.efficiency),
+        ("volumetric_efficiency", r.volumetric_efficiency),
+    ):
+        assert_regression(value, f"cycle_{key}_{name}")
     rows = r.phase_table()
     assert [row["name"] for row in rows] == [ph.name for ph in load_cycle(FILES[key]).phases]
     assert sum(row["energy_in_j"] for row in rows) == pytest.approx(r.energy_in, rel=1e-12)

@@ -369,9 +369,12 @@ def test_export_fmu_command(cli, tmp_path):
     "args,needle",
     [
         (["--out", "x.zip"], "use a .fmu suffix"),
-        (["--out", "x.fmu", "--fmi-version", "1.0"], "--fmi-version must be one of 2.0, 3.0"),
+        (
+            ["--out", "x.fmu", "--fmi-version", "1.0"],
+            "--fmi-version must be one of '2.0', '3.0', got '1.0'",
+        ),
         (["--out", "x.fmu", "--start", "trim"], "--start must be"),
-        (["--out", "x.fmu", "--stop-time", "-1"], "--stop-time must be a positive"),
+        (["--out", "x.fmu", "--stop-time", "-1"], "--stop-time must be a number > 0 s, got -1"),
         (["--out", "x.fmu", "--params", "nope"], "nope"),
         (["--out", "x.fmu", "--set", "K_AG=-1"], "K_AG"),
         (["--out", "missing/x.fmu"], "does not exist"),

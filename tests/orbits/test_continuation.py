@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import assert_printed, stability_boundary
 from orbit_systems import hopf_normal_form
 
 import lspump
@@ -26,18 +27,21 @@ def test_hopf_normal_form_branch(a, kind):
     fam = entry_family(s, 0, "mu")
     lo, hi = (-0.3, 0.3) if a < 0 else (0.3, -0.3)
     r = continue_system(s, fam, np.zeros(2), lo, lo, hi, max_cycle_points=60)
-    (h,) = [b for b in r.bifurcations if b["type"] == "hopf"]
-    assert abs(h["value"]) < 1e-10 and h["criticality"] == kind
-    assert h["frequency_hz"] == pytest.approx(2 / (2 * math.pi), rel=1e-10)
-    assert h["l1"] == pytest.approx(2 * a / 2.0, rel=1e-8)  # 2 Re c1 / omega (module docs)
-    assert len(r.cycles) >= 8
-    assert max(abs(c["value"]) for c in r.cycles) > 0.28  # followed to the end of the range
-    for c in r.cycles[1:]:
-        rad = math.sqrt(-c["value"] / a)
-        assert (c["max"]["x"] - c["min"]["x"]) / 2 == pytest.approx(rad, rel=1e-3)
-        assert c["period_s"] == pytest.approx(2 * math.pi / (2 + 0.5 * rad * rad), rel=2e-5)
-        assert c["stable"] is (a < 0)
-    assert all(e["stable"] is (e["value"] < 0) for e in r.equilibria if abs(e["value"]) > 1e-9)
+    (h,) = r.special_points("hopf")
+    assert abs(h.value) < 1e-10 and h.criticality == kind
+    assert h.frequency_hz == pytest.approx(2 / (2 * math.pi), rel=1e-10)
+    assert h.l1 == pytest.approx(2 * a / 2.0, rel=1e-8)  # 2 Re c1 / omega (module docs)
+    (b,) = r.branches
+    c = b.frame
+    assert b.origin == "hopf" and len(c) >= 8
+    assert c["value"].abs().max() > 0.28  # followed to the end of the range
+    for row in c.iloc[1:].itertuples():
+        rad = math.sqrt(-row.value / a)
+        assert (row.max_x - row.min_x) / 2 == pytest.approx(rad, rel=1e-3)
+        assert row.period_s == pytest.approx(2 * math.pi / (2 + 0.5 * rad * rad), rel=2e-5)
+        assert row.stable == (a < 0)
+    e = r.equilibria[r.equilibria["value"].abs() > 1e-9]
+    assert ((e["value"] < 0) == e["stable"]).all()
 
 
 def test_lyapunov_coefficient_closed_form():
@@ -56,7 +60,7 @@ def s2_equilibria():
 def test_pump_hopf_point_matches_bisection_on_the_eigenvalues(s2_equilibria):
     """The continuation's Hopf point in K_AG (scenario 2) against an independent bisection of
     trim's stability verdict (each a fresh Newton solve and eigenvalues) to 1e-8 relative."""
-    (h,) = [b for b in s2_equilibria.bifurcations if b["type"] == "hopf"]
+    (h,) = s2_equilibria.special_points("hopf")
     p = lspump.load("thesis-scenario2")
     lo, hi = 1.0, 20.0
     assert not lspump.trim(p.replace(K_AG=lo)).stable and lspump.trim(p.replace(K_AG=hi)).stable
@@ -66,17 +70,23 @@ def test_pump_hopf_point_matches_bisection_on_the_eigenvalues(s2_equilibria):
             hi = mid
         else:
             lo = mid
-    assert h["value"] == pytest.approx(0.5 * (lo + hi), rel=1e-8)
-    assert h["value"] == pytest.approx(11.7769, abs=1e-3)  # pinned (docs/stability.md)
-    assert h["criticality"] == "supercritical" and h["l1"] < 0
-    assert h["frequency_hz"] == pytest.approx(42.215, rel=1e-3)
+    assert h.value == pytest.approx(0.5 * (lo + hi), rel=1e-8)
+    assert_printed(0.5 * (lo + hi), "11.776864", "the Hopf K_AG docs/stability.md prints")
+    assert h.criticality == "supercritical" and h.l1 < 0
+    # the frequency of the critical pair of a fresh trim at the bisected point
+    ev = lspump.trim(p.replace(K_AG=0.5 * (lo + hi))).eigenvalues
+    crit = ev[np.argmax(ev.real)]
+    assert h.frequency_hz == pytest.approx(abs(crit.imag) / (2 * math.pi), rel=1e-6)
+    assert_printed(h.frequency_hz, "42.215", "the Hopf frequency docs/stability.md prints")
 
 
 def test_equilibria_branch_and_stability(s2_equilibria):
     eq = s2_equilibria.equilibria
-    assert eq[0]["value"] == 1.0 and eq[-1]["value"] == pytest.approx(20.0)
-    assert all(e["branch"] == "upper" for e in eq)
-    assert [e["stable"] for e in eq] == [e["value"] > 11.7769 for e in eq]
+    assert eq["value"].iloc[0] == 1.0 and eq["value"].iloc[-1] == pytest.approx(20.0)
+    assert eq["stable"].dtype == bool and eq["n_unstable"].dtype == np.int64
+    assert (eq["branch"] == "upper").all()
+    (h,) = s2_equilibria.special_points("hopf")  # checked against a bisection above
+    assert list(eq["stable"]) == list(eq["value"] > h.value)
     d = s2_equilibria.to_dict()
     assert {"equilibria", "bifurcations", "cycles"} <= set(d)
     assert {"value", "branch", "stable", "max_real"} <= set(d["equilibria"][0])
@@ -86,11 +96,11 @@ def test_branch_change_in_the_bias_area():
     """Shrinking the bias piston moves the equilibrium from the regulating to the vented branch
     (scenario 3 lies in the vented one): a branch_change is located between."""
     r = continuation(lspump.load_set("thesis"), "area_factor_bias", 1.0, 0.5, cycles=False)
-    (b,) = [x for x in r.bifurcations if x["type"] == "branch_change"]
-    assert 0.5 < b["value"] < 1.0 and b["from"] == "upper" and b["to"] == "lower"
+    (b,) = r.special_points("branch_change")
+    assert 0.5 < b.value < 1.0 and b.from_branch == "upper" and b.to_branch == "lower"
     p = lspump.load("thesis")
-    assert lspump.trim(p.replace(area_factor_bias=b["value"] + 0.01)).branch == "upper"
-    assert lspump.trim(p.replace(area_factor_bias=b["value"] - 0.01)).branch == "lower"
+    assert lspump.trim(p.replace(area_factor_bias=b.value + 0.01)).branch == "upper"
+    assert lspump.trim(p.replace(area_factor_bias=b.value - 0.01)).branch == "lower"
 
 
 @pytest.mark.slow
@@ -100,23 +110,24 @@ def test_pump_cycles_period_doubling_and_unstable_multiplier():
     cycle's multiplier predicts the growth of a perturbation along its eigenvector (central
     differences of the flow map)."""
     r = continuation(lspump.load_set("thesis-scenario2"), "K_AG", 1.0, 20.0, max_cycle_points=40)
-    kinds = [b["type"] for b in r.bifurcations]
+    kinds = [b.kind for b in r.bifurcations]
     assert "hopf" in kinds and "period_doubling" in kinds
-    pd = min(b["value"] for b in r.bifurcations if b["type"] == "period_doubling")
+    pd = min(b.value for b in r.special_points("period_doubling"))
     assert 8.0 < pd < 11.0
-    c1 = min(r.cycles, key=lambda c: c["value"])
+    cyc = r.cycles
+    c1 = cyc.loc[cyc["value"].idxmin()]
     assert c1["value"] == 1.0 and c1["frequency_hz"] == pytest.approx(47.51, rel=1e-3)
     assert c1["stable"]
-    bad = [c for c in r.cycles if not c["stable"] and c["origin"] == "simulation"]
-    c = min(bad, key=lambda c: abs(c["value"] - 10.3))
-    mu = [complex(*m) for m in c["floquet_multipliers"]]
+    bad = cyc[~cyc["stable"] & (cyc["origin"] == "simulation")]
+    c = bad.loc[(bad["value"] - 10.3).abs().idxmin()]
+    mu = [complex(c[f"mu_re_{k}"], c[f"mu_im_{k}"]) for k in range(1, 9)]
     crit = max(mu, key=abs)
     assert abs(crit.imag) < 1e-9 and crit.real < -1  # the period-doubling multiplier
     assert c["trivial_multiplier_error"] < 1e-4
     # independent check: the same orbit by shooting at fixed K_AG, then the flow map
     p = lspump.load("thesis-scenario2", {"K_AG": c["value"]})
     s = pump_system(p)
-    x0 = np.array([c["x0"][n] for n in s.state_names])
+    x0 = np.array([c[f"x0_{n}"] for n in s.state_names])
     o = shoot(s, OrbitGuess(x0, c["period_s"]), segments=4)
     assert o.converged and o.period == pytest.approx(c["period_s"], rel=1e-6)
     mu_o = max(o.nontrivial_multipliers, key=abs)
@@ -142,38 +153,54 @@ def test_bad_continuation_inputs():
         continuation(lspump.load_set("thesis"), "K_A", 1.0, 2.0)
     with pytest.raises(LspumpError, match="outside the physical range"):
         continuation(lspump.load_set("thesis"), "beta", 1e9, 1e300)
-    with pytest.raises(LspumpError, match="segments must be in 2..16"):
+    with pytest.raises(LspumpError, match=r"segments must be a whole number in \[2, 16\], got 1"):
         continuation(lspump.load_set("thesis"), "K_AG", 1.0, 2.0, segments=1)
 
 
 def test_cycle_branch_through_a_grazing_contact_with_a_penalty_stop():
     """Van der Pol (mu = 1) on a penalty stop at x = level, continued in the level from 2.3
     down to 1.6: above the free cycle's maximum (2.008620, an independent shooting of the
-    free oscillator) nothing depends on the level; the branch touches the stop exactly there,
-    and below it the period shortens as the stop cuts the cycle."""
+    free oscillator, and of SciPy's DOP853 here) nothing depends on the level; the branch
+    touches the stop exactly there, and below it the period shortens as the stop cuts the
+    cycle."""
     from orbit_systems import stop_oscillator, van_der_pol
+    from scipy.integrate import solve_ivp
 
     from lspump.orbits.continuation import continue_orbit
 
     free = shoot(van_der_pol(1.0), OrbitGuess(np.array([2.0, 0.0]), 6.66), segments=3, tol=1e-9)
     xmax = free.maximum["x"]
-    assert xmax == pytest.approx(2.00862, abs=1e-5)
+    # independent: the free cycle's maximum of x (where v = 0 going down) after 60 s (~9
+    # periods, the transient from (2, 0) decays by e^-9 per period) with SciPy at rtol 1e-12
+    ref = solve_ivp(
+        lambda t, z: [z[1], (1 - z[0] ** 2) * z[1] - z[0]],
+        (0, 60.0),
+        [2.0, 0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-12,
+        events=lambda t, z: z[1],
+    )
+    x_peaks = [z[0] for z in ref.y_events[0] if z[0] > 0]
+    assert len(x_peaks) >= 8 and abs(x_peaks[-1] - x_peaks[-2]) < 1e-9
+    assert xmax == pytest.approx(x_peaks[-1], abs=1e-6)  # shooting tol 1e-9, dense maximum
     s = stop_oscillator(level=2.3)
     o = shoot(s, OrbitGuess(np.array([2.0, 0.0]), 6.66), segments=3, tol=1e-6)
     assert o.converged
     r = continue_orbit(s, entry_family(s, 1, "level"), o, 2.3, 2.3, 1.6, max_cycle_points=40)
-    (touch,) = [e for e in r.contacts if e["change"] == "touches"]
-    free_side = [c for c in r.cycles if c["contact_fraction"]["stop"] == 0]
-    cut = [c for c in r.cycles if c["contact_fraction"]["stop"] > 0]
-    assert free_side and cut
-    lo, hi = cut[0]["value"], free_side[-1]["value"]
+    (touch,) = [e for e in r.contacts if e.change == "touches"]
+    (branch,) = r.branches
+    c = branch.frame
+    free_side = c[c["contact_stop"] == 0]
+    cut = c[c["contact_stop"] > 0]
+    assert len(free_side) and len(cut)
+    lo, hi = cut["value"].iloc[0], free_side["value"].iloc[-1]
     assert lo < xmax < hi and hi - lo < 0.01  # the event brackets the grazing point
-    assert touch["value"] == pytest.approx(0.5 * (lo + hi))
-    for c in free_side:
-        assert c["period_s"] == pytest.approx(free.period, rel=1e-7)
-    periods = [c["period_s"] for c in cut]
+    assert touch.value == pytest.approx(0.5 * (lo + hi))
+    assert np.allclose(free_side["period_s"], free.period, rtol=1e-7, atol=0)
+    periods = list(cut["period_s"])
     assert all(a > b for a, b in zip(periods, periods[1:]))  # shorter as the stop moves in
-    assert all(c["max"]["x"] < c["value"] + 0.01 for c in cut)  # the stop holds it
+    assert (cut["max_x"] < cut["value"] + 0.01).all()  # the stop holds it
     with pytest.raises(LspumpError, match="converged PeriodicOrbit"):
         continue_orbit(
             s, entry_family(s, 1, "level"), dataclasses.replace(o, converged=False), 2.3, 2.3, 1.6
@@ -185,36 +212,38 @@ def test_pump_cycle_branches_end_at_the_grazing_of_the_full_stroke_stop():
     K_AG falls, folds at 11.570 and ends where its lowest x6 reaches the full-stroke stop
     x6 = 0 (grazing, near 11.628): reported with the stop and the closest approach."""
     r = continuation(lspump.load_set("thesis-scenario2"), "K_AG", 11.45, 11.9, max_cycle_points=60)
-    types = [b["type"] for b in r.bifurcations]
+    types = [b.kind for b in r.bifurcations]
     assert "hopf" in types and "fold_cycle" in types
-    (g,) = [b for b in r.bifurcations if b["type"] == "grazing"]
-    assert g["stop"] == "actuator_full_stroke" and g["clearance"] < 2e-3
-    assert 11.60 < g["value"] < 11.65
-    (f,) = [b for b in r.bifurcations if b["type"] == "fold_cycle"]
-    assert 11.54 < f["value"] < 11.59
-    last = [c for c in r.cycles if c["origin"] == "hopf"][-1]
-    assert last["min"]["x6"] < 1e-3 * last["amplitude"]["x6"] + 1e-12
+    (g,) = r.special_points("grazing")
+    assert g.stop == "actuator_full_stroke" and g.clearance < 2e-3
+    assert 11.60 < g.value < 11.65
+    (f,) = r.special_points("fold_cycle")
+    assert 11.54 < f.value < 11.59
+    last = [b for b in r.branches if b.origin == "hopf"][-1].frame.iloc[-1]
+    assert last["min_x6"] < 1e-3 * last["amplitude_x6"] + 1e-12
     assert any("grazes the actuator_full_stroke stop" in n for n in r.notes)
 
 
 @pytest.mark.parametrize(
-    "name,lo,hi,value,hz",
+    "name,lo,hi,printed",
     [
-        ("thesis", 1e-7, 1e-6, 4.071573782e-07, 139.46),
-        ("thesis-scenario2", 5e-6, 8e-6, 6.448420585e-06, 42.338),
+        ("thesis", 1e-7, 1e-6, "4.0716e-7"),  # docs/future-work.md prints the Hopf points
+        ("thesis-scenario2", 5e-6, 8e-6, "6.4484e-6"),
     ],
 )
-def test_leakage_k_sva_is_stabilising(name, lo, hi, value, hz):
+def test_leakage_k_sva_is_stabilising(name, lo, hi, printed):
     """Ch. 8 asks whether the constant-orifice leakage K_SVA stabilises: one supercritical Hopf
-    point in K_SVA, the equilibrium stable above it (more leakage), checked against the
-    stability of independent trims on either side."""
+    point in K_SVA, the equilibrium stable above it (more leakage). The point and its frequency
+    against an independent bisection of trim's stability verdict (helpers.stability_boundary)."""
     r = continuation(lspump.load_set(name), "K_SVA", lo, hi, cycles=False)
-    (h,) = [b for b in r.bifurcations if b["type"] == "hopf"]
-    assert h["value"] == pytest.approx(value, rel=1e-7)
-    assert h["frequency_hz"] == pytest.approx(hz, abs=0.01)
-    assert h["criticality"] == "supercritical"
+    (h,) = r.special_points("hopf")
+    value, hz = stability_boundary(lspump.load(name), "K_SVA", lo, hi, rel=1e-10)
+    assert h.value == pytest.approx(value, rel=1e-8)
+    assert h.frequency_hz == pytest.approx(hz, rel=1e-6)
+    assert_printed(value, printed, "docs/future-work.md")
+    assert h.criticality == "supercritical"
     for f, stable in ((0.99, False), (1.01, True)):
-        assert lspump.trim(lspump.load(name, {"K_SVA": h["value"] * f})).stable is stable
+        assert lspump.trim(lspump.load(name, {"K_SVA": h.value * f})).stable is stable
 
 
 def test_period_doubling_event_interpolates_the_multiplier_through_minus_one():

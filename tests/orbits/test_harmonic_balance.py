@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from helpers import assert_printed
+from regression_values import assert_regression
 
 from lspump.errors import LspumpError, LspumpTypeError
 from lspump.orbits.harmonic_balance import (
@@ -157,7 +159,7 @@ def test_forced_duffing_h1_satisfies_the_classical_amplitude_relation():
     u = np.roots([(0.75 * gamma) ** 2, 1.5 * gamma * k, k * k + d, -F * F])
     u = u[np.abs(u.imag) < 1e-12].real
     assert u.size == 1 and A == pytest.approx(math.sqrt(u[0]), rel=1e-7)
-    assert A == pytest.approx(0.355943, abs=2e-6)
+    assert_printed(A, "0.3559")  # the comment's number (the closed form above is the check)
     # and H = 3 moves it (the y³ term has a third harmonic), slightly
     r3 = harmonic_balance(sysm, 3, guess=r)
     A3 = float(np.hypot(r3.coefficients[1, 2], r3.coefficients[4, 2]))
@@ -237,13 +239,13 @@ def test_event_aware_quadrature_is_continuous_where_plain_sampling_jumps():
 def test_scenario2_converges_slowly_towards_the_exact_orbit(s2_conv):
     """Measured (N = 4096 AFT samples): 56.064 Hz at H = 1, 53.473 at H = 5, 51.057 at H = 15
     against the exact 47.510 Hz (+18 %, +12.6 %, +7.5 %): algebraic convergence, because the
-    actuator hits its stop (velocity jump: |c_k| of x7 ∝ k^-1)."""
+    actuator hits its stop (velocity jump: |c_k| of x7 ∝ k^-1). The frequencies are regression
+    values (tests/regression_values.py); the errors against the exact orbit are the check."""
     cv = s2_conv
     rows = {r["H"]: r for r in cv.rows}
     assert all(r["converged"] and r["residual"] <= 1e-8 for r in cv.rows)
-    assert rows[1]["frequency_hz"] == pytest.approx(56.0636, rel=2e-4)
-    assert rows[5]["frequency_hz"] == pytest.approx(53.4734, rel=2e-4)
-    assert rows[15]["frequency_hz"] == pytest.approx(51.0573, rel=2e-4)
+    for h in (1, 5, 15):
+        assert_regression(rows[h]["frequency_hz"], f"hb_scenario2_H{h}_frequency_hz")
     errs = [rows[h]["freq_rel_error"] for h in (1, 5, 15)]
     assert errs[0] > errs[1] > errs[2] > 0.07
     # peak-to-peak: the actuator stroke within 8 %, the spool within 13 %

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 from orbit_systems import hopf_normal_form, stop_oscillator, van_der_pol
+from regression_values import assert_regression
 from scipy.integrate import solve_ivp
 
 import lspump
@@ -159,18 +160,26 @@ def test_thesis_orbits_against_long_simulation(tight_tail, name):
     assert o.stable
 
 
-def test_scenario_orbits_pinned():
-    """What lspump computes for the thesis's two hunting scenarios (docs/stability.md)."""
+def test_scenario_orbits_regression_values():
+    """What lspump computes for the thesis's two hunting scenarios (docs/stability.md): regression
+    values (tests/regression_values.py; the independent check is the long simulation above)."""
     o2 = find_orbit(lspump.load_set("thesis-scenario2"))
-    assert o2.frequency_hz == pytest.approx(47.5103, rel=1e-5)
-    assert o2.max_multiplier == pytest.approx(0.8892, abs=1e-3) and o2.stable
-    assert o2.contact_fraction["actuator_full_stroke"] == pytest.approx(0.0115, abs=5e-4)
+    assert_regression(o2.frequency_hz, "orbit_scenario2_frequency_hz")
+    assert_regression(o2.max_multiplier, "orbit_scenario2_max_multiplier")
+    assert o2.stable
+    assert_regression(
+        o2.contact_fraction["actuator_full_stroke"], "orbit_scenario2_contact_actuator_full_stroke"
+    )
     assert o2.contact_fraction["spool_low"] == 0 and o2.contact_fraction["vented_branch"] == 0
     o3 = find_orbit(lspump.load_set("thesis-scenario3"))
-    assert o3.frequency_hz == pytest.approx(4.5846, rel=1e-4)
+    assert_regression(o3.frequency_hz, "orbit_scenario3_frequency_hz")
     assert o3.contact_fraction["spool_low"] == pytest.approx(1.0)  # the spool never leaves its stop
-    assert o3.contact_fraction["actuator_zero_stroke"] == pytest.approx(0.302, abs=5e-3)
-    assert o3.contact_fraction["actuator_full_stroke"] == pytest.approx(0.092, abs=5e-3)
+    assert_regression(
+        o3.contact_fraction["actuator_zero_stroke"], "orbit_scenario3_contact_actuator_zero_stroke"
+    )
+    assert_regression(
+        o3.contact_fraction["actuator_full_stroke"], "orbit_scenario3_contact_actuator_full_stroke"
+    )
     assert o3.max_multiplier < 0.01
 
 

@@ -91,10 +91,10 @@ def test_df_prediction_of_scenario_2():
     """Order 6 keeps scenario 2's spool-case DF limit cycle; order 2 loses it."""
     r6 = reduce_linear(load_set("thesis-scenario2"), 6, "balanced")
     e = r6.df_error
-    assert e["predicted_full"] and e["predicted_reduced"] and e["verdict_agrees"]
-    assert abs(e["frequency_rel"]) < 1e-3 and abs(e["amplitude_rel"]) < 1e-2
+    assert e.predicted_full and e.predicted_reduced and e.verdict_agrees
+    assert abs(e.frequency_rel) < 1e-3 and abs(e.amplitude_rel) < 1e-2
     r2 = reduce_linear(load_set("thesis-scenario2"), 2, "balanced")
-    assert not r2.df_error["verdict_agrees"]
+    assert not r2.df_error.verdict_agrees
     d = r6.to_dict()
     assert {"order", "method", "eigenvalues", "hankel_singular_values", "error"} <= set(d)
     assert d["error"]["hinf_rel"] == r6.hinf_rel and len(d["eigenvalues"]) == 6
@@ -104,9 +104,11 @@ def test_df_prediction_of_scenario_2():
 
 def test_bad_input(loops):
     G = loops[("thesis-scenario2", "actuator")]
-    with pytest.raises(LspumpError, match="order must be a whole number in 1..8"):
+    with pytest.raises(LspumpError, match=r"order must be a whole number in \[1, 8\], got 9"):
         reduce_loop(G, 9)
-    with pytest.raises(LspumpError, match="method must be one of balanced, modal"):
+    with pytest.raises(
+        LspumpError, match="method must be one of 'balanced', 'modal', got 'hankel'"
+    ):
         reduce_loop(G, 4, "hankel")
     with pytest.raises(LspumpError, match="below the 3 unstable poles"):
         reduce_loop(G, 2, "balanced")

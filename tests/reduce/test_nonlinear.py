@@ -111,8 +111,8 @@ def test_reductions_against_the_full_model():
     assert e6["hunting"]["thesis-scenario2"] == "kept"
     assert e2["hunting"]["thesis-scenario2"] == "lost" and e2["p2p_rel"]["thesis-scenario2"] < -0.9
     assert e2["nrms"] > e6["nrms"]
-    row = r.row(6)["scenarios"]["thesis-scenario2"]
-    assert row["frequency_full_hz"] == pytest.approx(47.5, abs=0.3)
+    row = r.row(6).scenarios["thesis-scenario2"]
+    assert row.frequency_full_hz == pytest.approx(47.5, abs=0.3)
     assert set(r.plot()) == {"step", "thesis-scenario2"}
     assert len(r.to_frame()) == 2 and "hunting kept" in r.summary()
     with pytest.raises(LspumpError, match="no reduction of order 4"):
@@ -120,7 +120,7 @@ def test_reductions_against_the_full_model():
 
 
 def test_compare_bad_input():
-    with pytest.raises(LspumpError, match="t_measure < t_osc"):
+    with pytest.raises(LspumpError, match=r"t_measure must be a number in \(0, 0.5\) s, got 0.6"):
         compare_reduction((6,), t_osc=0.5, t_measure=0.6)
     with pytest.raises(LspumpError, match="order must be one of"):
         compare_reduction((5,))

@@ -26,9 +26,9 @@ def test_scenario_2_stable_focus_and_the_full_models_hunting():
     ps = load_set("thesis-scenario2")
     pp = phase_plane(ps, n_grid=9, n_null=21, t_full=0.6)
     (eq,) = pp.equilibria
-    assert eq["type"] == "stable focus" and eq["stable"]
+    assert eq.type == "stable focus" and eq.stable
     red = singular_perturbation(ps, 2)
-    np.testing.assert_allclose(eq["eigenvalues"].real.max(), red.eigenvalues.real.max())
+    np.testing.assert_allclose(np.real(eq.eigenvalues).max(), red.eigenvalues.real.max())
     # the vector field is the reduction's right-hand side
     i, j = 3, 5
     f = red.rhs(np.array([pp.grid_x[i, j], pp.grid_y[i, j]]))
@@ -50,7 +50,7 @@ def test_scenario_3_limit_cycle_of_the_reduction():
     the cycle's frequency agrees with the reduction's own longer simulation."""
     ps = load_set("thesis-scenario3")
     pp = phase_plane(ps, n_grid=7, n_null=15, t_full=0.8, t_reduced=2.0)
-    assert pp.equilibria[0]["type"] == "unstable focus"
+    assert pp.equilibria[0].type == "unstable focus"
     assert pp.cycle is not None and pp.cycle_frequency_hz > 0
     red = singular_perturbation(ps, 2)
     x0 = red._op.state.copy()
@@ -64,7 +64,7 @@ def test_scenario_3_limit_cycle_of_the_reduction():
 
 
 def test_bad_input():
-    with pytest.raises(LspumpError, match="n_grid must be an integer in 5..81"):
+    with pytest.raises(LspumpError, match=r"n_grid must be a whole number in \[5, 81\], got 2"):
         phase_plane(load_set("thesis"), n_grid=2)
 
 
@@ -83,13 +83,13 @@ def test_solver_messages_are_not_printed(capfd):
 @pytest.mark.parametrize(
     "kw, message",
     [
-        ({"n_grid": 5.5}, "n_grid must be an integer in 5..81"),
-        ({"n_grid": "7"}, "n_grid must be an integer"),
-        ({"n_grid": None}, "n_grid must be an integer"),
-        ({"n_null": 3}, "n_null must be an integer in 11..201"),
+        ({"n_grid": 5.5}, r"n_grid must be a whole number in \[5, 81\], got 5.5"),
+        ({"n_grid": "7"}, r"n_grid must be a whole number in \[5, 81\], got '7'"),
+        ({"n_grid": None}, r"n_grid must be a whole number in \[5, 81\], got None"),
+        ({"n_null": 3}, r"n_null must be a whole number in \[11, 201\], got 3"),
         ({"cycle_rtol": -1}, r"cycle_rtol must be a number in \(0, 1\]"),
         ({"t_full": 0}, "t_full"),
-        ({"kick": 2.0}, r"kick \[y_max\] must be a number in \[-1, 1\]"),
+        ({"kick": 2.0}, r"kick must be a number in \[-1, 1\] \[y_max\], got 2.0"),
         ({"dt_save": float("nan")}, "dt_save"),
         ({"progress": 5}, "progress must be a callable"),
     ],

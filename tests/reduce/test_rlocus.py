@@ -23,35 +23,35 @@ def test_tracked_mode_matches_fine_step_reference():
     fine = root_locus(ps, {"area_factor_control": (0.2, 1.0, 401)})
     c, f = coarse.loci[0], fine.loci[0]
     # nearest-eigenvalue continuation on the fine grid, from the coarse start
-    ev = f["eigenvalues"]
-    ref = [c["critical"][0]]
+    ev = f.eigenvalues
+    ref = [c.critical[0]]
     for row in ev[1:]:
         ref.append(row[np.argmin(np.abs(row - ref[-1]))])
     ref = np.array(ref)
-    np.testing.assert_allclose(c["critical"], ref[::20], rtol=1e-9)
+    np.testing.assert_allclose(c.critical, ref[::20], rtol=1e-9)
     # crossing: a stabilising Hopf between the hunting 0.34 and the stable 0.54
-    (cr,) = c["crossings"]
-    assert 0.34 < cr["value"] < 0.54 and cr["direction"] == "stabilising"
-    assert cr["value"] == pytest.approx(f["crossings"][0]["value"], rel=1e-9)
-    for v, sign in ((cr["value"] * (1 - 1e-6), 1), (cr["value"] * (1 + 1e-6), -1)):
+    (cr,) = c.crossings
+    assert 0.34 < cr.value < 0.54 and cr.direction == "stabilising"
+    assert cr.value == pytest.approx(f.crossings[0].value, rel=1e-9)
+    for v, sign in ((cr.value * (1 - 1e-6), 1), (cr.value * (1 + 1e-6), -1)):
         lam = np.linalg.eigvals(trim(ps.params.replace(area_factor_control=v)).jacobian())
-        k = np.argmin(np.abs(lam - 1j * cr["imag"]))
+        k = np.argmin(np.abs(lam - 1j * cr.imag))
         assert np.sign(lam[k].real) == sign
-        assert abs(lam[k].imag) == pytest.approx(cr["imag"], rel=1e-4)
+        assert abs(lam[k].imag) == pytest.approx(cr.imag, rel=1e-4)
 
 
 def test_ksva_hopf_points_and_several_keys_in_one_call():
     rl = root_locus(load_set("thesis"), {"K_SVA": (1e-7, 1e-6, 11), "k_1": (1e3, 1e5, 11)})
     ks, k1 = rl.loci
-    (c,) = ks["crossings"]
-    assert c["value"] == pytest.approx(4.072e-7, rel=1e-3)  # docs: supercritical Hopf
-    assert c["frequency_hz"] == pytest.approx(139.46, rel=1e-3)
-    assert c["direction"] == "stabilising"
-    (c1,) = k1["crossings"]
-    assert c1["direction"] == "destabilising" and 5e4 < c1["value"] < 1e5
+    (c,) = ks.crossings
+    assert c.value == pytest.approx(4.072e-7, rel=1e-3)  # docs: supercritical Hopf
+    assert c.frequency_hz == pytest.approx(139.46, rel=1e-3)
+    assert c.direction == "stabilising"
+    (c1,) = k1.crossings
+    assert c1.direction == "destabilising" and 5e4 < c1.value < 1e5
     d = json.loads(rl.to_json())
     assert [lc["key"] for lc in d["loci"]] == ["K_SVA", "k_1"]
-    assert d["loci"][0]["crossings"][0]["value"] == c["value"]
+    assert d["loci"][0]["crossings"][0]["value"] == c.value
     assert len(d["loci"][0]["critical_mode"]) == 11
     assert rl.plot().axes and "crossing at K_SVA" in rl.summary()
     assert len(rl.to_frame()) == 22
@@ -79,7 +79,7 @@ def test_bad_input():
     ps = load_set("thesis")
     with pytest.raises(LspumpError, match="unknown parameter"):
         root_locus(ps, {"bogus": (1, 2, 3)})
-    with pytest.raises(LspumpError, match="integer 2..2000"):
+    with pytest.raises(LspumpError, match=r"d n must be a whole number in \[2, 2000\], got 1"):
         root_locus(ps, {"d": (0.005, 0.009, 1)})
     with pytest.raises(LspumpError, match="START equals STOP"):
         root_locus(ps, {"d": (0.005, 0.005, 5)})
@@ -95,11 +95,11 @@ def test_bad_input():
         ({"K_AG": (1.0, 2.0, 5)}, {"min_match": 1.01}, r"min_match .* in \(0, 1\]"),
         ({"K_AG": (1.0, 2.0, 5)}, {"min_match": "x"}, "min_match"),
         ({"K_AG": (1.0, 2.0, 5)}, {"min_match": float("nan")}, "min_match"),
-        ({"K_AG": (1.0, 2.0, 5)}, {"n": 2.5}, "integer 2..2000"),
-        ({"K_AG": (1.0, 2.0)}, {"n": None}, "integer 2..2000"),
+        ({"K_AG": (1.0, 2.0, 5)}, {"n": 2.5}, r"^n must be a whole number in \[2, 2000\], got 2.5"),
+        ({"K_AG": (1.0, 2.0)}, {"n": None}, r"^n must be a whole number in \[2, 2000\], got None"),
         ({"K_AG": (1.0, 2.0, 5)}, {"progress": 5}, "progress must be a callable"),
-        ({"K_AG": (1.0, 2.0, 2.5)}, {}, "integer 2..2000"),
-        ({"K_AG": (1.0, 2.0, True)}, {}, "integer 2..2000"),
+        ({"K_AG": (1.0, 2.0, 2.5)}, {}, r"K_AG n must be a whole number in \[2, 2000\], got 2.5"),
+        ({"K_AG": (1.0, 2.0, True)}, {}, r"K_AG n must be a whole number in \[2, 2000\], got True"),
         ({"K_AG": "1:2:5"}, {}, "give a range"),
         ({"K_AG": ("a", "b", 3)}, {}, "a range is"),
         ({"K_AG": None}, {}, "give a range"),
@@ -119,16 +119,16 @@ def test_bad_arguments_are_named(vary, kw, message):
 
 def test_a_list_is_the_values_and_a_tuple_the_range():
     ps = load_set("thesis")
-    assert list(root_locus(ps, {"K_AG": [100.0, 200.0]}).loci[0]["values"]) == [100.0, 200.0]
-    assert list(root_locus(ps, {"K_AG": (1.0, 2.0, 3)}).loci[0]["values"]) == [1.0, 1.5, 2.0]
+    assert list(root_locus(ps, {"K_AG": [100.0, 200.0]}).loci[0].values) == [100.0, 200.0]
+    assert list(root_locus(ps, {"K_AG": (1.0, 2.0, 3)}).loci[0].values) == [1.0, 1.5, 2.0]
 
 
 def test_a_jump_is_not_reported_as_a_hopf_point():
     """Scenario 2 over the FCV area: near 6.46e-5 m^2 the equilibrium's eigenvalues change
     discontinuously (the pump reaches its full-stroke stop); the sign change is a jump."""
     rl = root_locus(load_set("thesis-scenario2"), {"A_o": (3e-5, 9e-5, 13)})
-    (c,) = rl.loci[0]["crossings"]
-    assert c["kind"] == "jump" and not c["continuous"]
-    assert 6.4e-5 < c["value"] < 6.5e-5
+    (c,) = rl.loci[0].crossings
+    assert c.kind == "jump" and not c.continuous
+    assert 6.4e-5 < c.value < 6.5e-5
     rl = root_locus(load_set("thesis-scenario2"), {"K_SVA": (1e-6, 1e-5, 11)})
-    assert rl.loci[0]["crossings"][0]["kind"] == "hopf"
+    assert rl.loci[0].crossings[0].kind == "hopf"

@@ -95,7 +95,7 @@ def test_k_ag_order_2_is_a_polynomial_and_agrees_everywhere(ps2):
     K = sp.Symbol("K_AG", real=True)
     assert cp is not None and all(sp.Poly(c, K).degree() <= 1 for c in cp)
     chk = rh.run_check(n=9)
-    assert chk["agree"] == 9 and chk["disagree"] == 0 and chk["max_root_error"] < 1e-10
+    assert chk.agree == 9 and chk.disagree == 0 and chk.max_root_error < 1e-10
     # the roots of P(s) are the reduced model's eigenvalues
     b = rh.coefficients_at()
     lam = singular_perturbation(ps2, 2).eigenvalues
@@ -113,14 +113,14 @@ def test_order_6_two_symbols_grid_check(ps2):
     chk = rh.run_check(
         {"area_factor_control": np.linspace(0.15, 1.4, 8), "K_AG": np.linspace(0.0, 3000.0, 4)}
     )
-    assert chk["n_points"] == 32 and chk["disagree"] == 0 and chk["no_equilibrium"] == 0
-    on = [p for p in chk["points"] if p["nominal_branch"]]
-    assert len(on) == 32 - chk["off_branch"] and chk["agree"] >= 28
-    assert chk["max_root_error"] < 1e-8
+    assert chk.n_points == 32 and chk.disagree == 0 and chk.no_equilibrium == 0
+    on = [p for p in chk.points if p.nominal_branch]
+    assert len(on) == 32 - chk.off_branch and chk.agree >= 28
+    assert chk.max_root_error < 1e-8
     d = json.loads(rh.to_json())
     assert d["order"] == 6 and d["symbols"] == ["area_factor_control", "K_AG"]
     assert len(d["coefficients"]) == 7 and d["stable_nominal"] is False
-    assert set(d["entries"]) and d["check"]["agree"] == chk["agree"]
+    assert set(d["entries"]) and d["check"]["agree"] == chk.agree
     fig = rh.plot()
     assert fig.axes
 

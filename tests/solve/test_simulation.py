@@ -130,7 +130,15 @@ def test_testbed_mode_follows_load_pressure():
     res = simulate(p, t_end=3.0, x0=op.state, inputs=Inputs.from_params(p, p_load=(t, pl)))
     assert res.x.shape[1] == 6
     late = res.t > 2.5
-    assert res.signal("margin_pressure")[late].mean() == pytest.approx(2.95e6, rel=0.05)
+    # independent reference: trim (Newton on the static equations) at the new load. 1.5 s after
+    # the step the slowest mode (-29.3 1/s) has decayed by e^-44: what is left is the
+    # integrator's tolerance, so 1e-6 relative; the step itself moved the margin by 0.7 %.
+    op8 = O.trim(p, np.array([p.A_o, p.omega_p, 8e6]))
+    assert max(op8.eigenvalues.real) < -25
+    m = res.signal("margin_pressure")[late]
+    assert m.mean() == pytest.approx(op8.margin_pressure, rel=1e-6)
+    assert np.ptp(m) < 1e-6 * op8.margin_pressure
+    assert abs(op8.margin_pressure / op.margin_pressure - 1) > 5e-3
 
 
 @pytest.mark.parametrize(

@@ -17,24 +17,72 @@ from lspump.stability.sensitivity import (
 )
 
 
+def _critical_log_derivative(p, op, key, rel=1e-5):
+    """d lambda_crit / d ln p_key by *central* differences of re-trimmed designs, written here
+    (independent of the module's own ``check=True`` differences): both sides must trim on the
+    same branch, or the test fails rather than falling back to a one-sided difference."""
+    v = float(getattr(p, key))
+    lam0 = op.eigenvalues[np.argmax(op.eigenvalues.real + 1e-12 * op.eigenvalues.imag)]
+    side = []
+    for val in (v * (1 + rel), v * (1 - rel)):
+        o = trim(p.replace(**{key: val}), x0=op.state)
+        assert o.branch == op.branch, (key, val, o.branch)
+        side.append(o.eigenvalues[np.argmin(np.abs(o.eigenvalues - lam0))])
+    return (side[0] - side[1]) / (2 * rel)
+
+
+def _critical_derivative_at_zero(p, op, key):
+    """d lambda_crit / d p_key for a parameter whose value is 0 (an extension switched off):
+    central differences where its range extends below 0, else the second-order *forward*
+    formula (-3 f(0) + 4 f(h) - f(2h)) / 2h, one-sided by necessity and said so here."""
+    from lspump.model.parameters import check_key
+
+    typ = check_key(key).metadata["typical"]
+    h = 1e-5 * max(abs(typ.lo), abs(typ.hi))
+    lam0 = op.eigenvalues[np.argmax(op.eigenvalues.real + 1e-12 * op.eigenvalues.imag)]
+
+    def at(val):
+        o = trim(p.replace(**{key: val}), x0=op.state)
+        assert o.branch == op.branch, (key, val, o.branch)
+        return o.eigenvalues[np.argmin(np.abs(o.eigenvalues - lam0))]
+
+    if typ.lo < 0:
+        return (at(h) - at(-h)) / (2 * h)
+    return (-3 * lam0 + 4 * at(h) - at(2 * h)) / (2 * h)
+
+
 @pytest.mark.parametrize("name", ["thesis", "thesis-scenario2"])
-def test_exact_sensitivities_match_finite_differences(name):
-    s = eigen_sensitivity(sets.load_set(name), check=True)
-    scale = max(abs(r["d_max_real_d_log_p"]) for r in s.ranking())
-    fscale = max(abs(r["d_frequency_hz_d_log_p"]) for r in s.ranking())
-    checked = 0
-    for r in s.ranking():
-        if r["fd_d_max_real_d_log_p"] is None:
-            assert r["key"] == "N" or r["value"] == 0
+def test_exact_sensitivities_match_central_differences(name):
+    p = sets.load(name)
+    s = eigen_sensitivity(p)
+    rows = s.ranking()
+    scale = max(abs(r["d_max_real_d_log_p"]) for r in rows)
+    fscale = max(abs(r["d_frequency_hz_d_log_p"]) for r in rows)
+    dscale = max(abs(r["d_max_real_d_p"]) * max(abs(r["value"]), 1e-300) for r in rows)
+    checked, skipped = 0, []
+    for r in rows:
+        # N: an integer (the number of pistons); Re_critical = 0 selects the other orifice law
+        # (the laminar band, equations._phi), so at 0 it is a switch, not a derivative
+        if r["key"] in ("N", "Re_critical"):
+            skipped.append(r["key"])
             continue
+        if r["value"] == 0:  # ln p undefined: the plain derivative instead
+            fd = _critical_derivative_at_zero(p, s.op, r["key"])
+            exact = r["d_max_real_d_p"]
+            assert exact == pytest.approx(fd.real, rel=2e-3, abs=1e-6 * dscale), r["key"]
+            checked += 1
+            continue
+        fd = _critical_log_derivative(p, s.op, r["key"])
         checked += 1
-        assert r["d_max_real_d_log_p"] == pytest.approx(
-            r["fd_d_max_real_d_log_p"], rel=1e-3, abs=1e-5 * scale
-        ), r["key"]
+        # central differences, rel step 1e-5: truncation ~1e-10, round-off of the re-trims
+        # (Newton to ~1e-12) over 2e-5 ~ 1e-7 relative; 1e-3 leaves room, never hides a sign
+        exact = r["d_max_real_d_log_p"]
+        assert exact == pytest.approx(fd.real, rel=1e-3, abs=1e-5 * scale), r["key"]
         assert r["d_frequency_hz_d_log_p"] == pytest.approx(
-            r["fd_d_frequency_hz_d_log_p"], rel=1e-3, abs=1e-5 * fscale
+            fd.imag / (2 * math.pi), rel=1e-3, abs=1e-5 * fscale
         ), r["key"]
-    assert checked >= 40
+    assert checked == len(rows) - 2 and sorted(skipped) == ["N", "Re_critical"], skipped
+    assert checked >= 50
 
 
 def test_every_eigenvalue_and_the_operating_point_move_as_finite_differences_say():

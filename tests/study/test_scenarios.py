@@ -1,6 +1,7 @@
 """The Ch. 6 study chain and its report."""
 
 import pytest
+from regression_values import assert_regression
 
 
 def test_study_and_report(tmp_path):
@@ -41,7 +42,7 @@ def test_study_sets_the_exact_orbit_beside_each_df_case():
     st = run_study("scenario2", t_end=0.5)
     o = st.orbit
     assert o is not None and o.converged and o.stable
-    assert abs(o.frequency_hz - 47.5103) < 1e-3
+    assert_regression(o.frequency_hz, "orbit_scenario2_frequency_hz")
     rows = {r["case"]: r for r in st.exact_rows()}
     assert rows["actuator"]["existence"] == "wrong"
     assert rows["actuator"]["frequency_error"] is None

@@ -128,7 +128,9 @@ def test_default_designs_cover_the_named_sets_and_ranges():
     assert min(kag) == pytest.approx(1.0) and max(kag) == pytest.approx(20.0)
     area = [v["area_factor_control"] for k, v in d if k.startswith("thesis area")]
     assert min(area) == pytest.approx(0.3) and max(area) == pytest.approx(1.0)
-    assert default_designs(n_random=5, seed=3) == default_designs(n_random=5, seed=3)
+    # the seed fixes the random designs: two calls agree, another seed differs
+    first, again = default_designs(n_random=5, seed=3), default_designs(n_random=5, seed=3)
+    assert first == again and first != default_designs(n_random=5, seed=4)
     for _, spec in d[20:]:
         assert 0.3 <= spec["area_factor_control"] <= 1.0
         assert math.isfinite(spec["V_L"]) and spec["V_L"] > 0

@@ -4,6 +4,6 @@ map, the Nyquist picture with −1/N(A) and its intersections, a simulated respo
 orbit (docs/app.md)."""
 
 from .design import KNOBS, DesignPoint, evaluate, exact_orbit
-from .server import make_server, serve
+from .server import serve
 
-__all__ = ["evaluate", "exact_orbit", "DesignPoint", "KNOBS", "make_server", "serve"]
+__all__ = ["serve", "evaluate", "exact_orbit", "DesignPoint", "KNOBS"]

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import LspumpError, NoCycleError, NoEquilibriumError, SolverError
+from ..errors import LspumpError, LspumpTypeError, NoCycleError, NoEquilibriumError, SolverError
 from ..model import sets
 from ..model.parameters import Parameters
 from ..units import from_si, to_si
@@ -68,7 +68,13 @@ KNOBS = (
 
 
 def knob_defaults(p: Parameters) -> dict[str, float]:
-    """The slider values [display units] of a parameter set."""
+    """The slider values [display units] of a parameter set.
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    """
     return {k.key: k.from_si(getattr(p, k.key)) for k in KNOBS}
 
 
@@ -85,7 +91,41 @@ class CaseView:
 
 @dataclass
 class DesignPoint:
-    """Everything the page shows for one design (SI inside, except where named)."""
+    """Everything the page shows for one design (SI inside, except where named).
+
+    Attributes
+    ----------
+    name : str
+        The parameter set's name.
+    params : Parameters
+        The design [SI].
+    values : dict of str to float
+        The slider values [display units of each knob, :data:`KNOBS`].
+    branch : str or None
+        The PDFCV branch of the operating point; ``None`` without an equilibrium.
+    stable : bool
+        Every eigenvalue of the exact Jacobian in the left half plane.
+    eigenvalues : ndarray
+        Eigenvalues at the operating point [rad/s].
+    margin_pressure : float or None
+        x1 − x3 at the operating point [Pa].
+    swash_angle : float or None
+        Swash-plate angle at the operating point [rad].
+    cases : list of CaseView
+        The Nyquist picture of each saturation case.
+    t : ndarray
+        Time of the simulated response [s].
+    x1 : ndarray
+        Discharge pressure of that response [Pa].
+    swash : ndarray
+        Swash-plate angle of that response [rad].
+    sim_note : str or None
+        Why there is no simulated response, if there is none.
+    seconds : dict of str to float
+        Wall time of each step of the evaluation [s].
+    error : str or None
+        The error of an evaluation that failed (shown on the page).
+    """
 
     name: str
     params: Parameters
@@ -148,7 +188,16 @@ def _decimate(w: np.ndarray, g: np.ndarray, n: int = 1500) -> np.ndarray:
 
 
 def evaluate(name: str, values: dict[str, float] | None = None) -> DesignPoint:
-    """The page's numbers for parameter set ``name`` with slider ``values`` [display units]."""
+    """The page's numbers for parameter set ``name`` with slider ``values`` [display units].
+
+    Parameters
+    ----------
+    name : str
+        A parameter set name (:func:`lspump.model.sets.list_sets`) or TOML path.
+    values : dict of str to float, optional
+        ``{knob: value}`` of the sliders (:data:`KNOBS`) [display units of each knob];
+        default the set's own values.
+    """
     from ..solve.operating_point import trim
     from ..solve.simulation import simulate
     from ..stability.describing import analyze, saturation_for
@@ -156,6 +205,10 @@ def evaluate(name: str, values: dict[str, float] | None = None) -> DesignPoint:
 
     t0 = time.perf_counter()
     knobs = {k.key: k for k in KNOBS}
+    if values is not None and not isinstance(values, dict):  # H6: a ValueError from dict()
+        raise LspumpTypeError(
+            f"evaluate: values must be a dict {{knob: value}}, got {type(values).__name__}"
+        )
     values = dict(values or {})
     bad = sorted(set(values) - set(knobs))
     if bad:
@@ -244,7 +297,13 @@ def exact_orbit(p: Parameters) -> dict:
     """The exact periodic orbit of a design (``lspump.orbits.find_orbit``) as plain numbers:
     ``{"status": "orbit", "frequency_hz", "amplitude_mm" (x6 peak-to-peak), "stable", "t",
     "x1", "x6", "seconds"}``, or ``{"status": "none", "reason"}`` when the simulation settles
-    (no cycle) or the shooting fails."""
+    (no cycle) or the shooting fails.
+
+    Parameters
+    ----------
+    p : Parameters
+        The design.
+    """
     t0 = time.perf_counter()
     try:
         from ..orbits import find_orbit

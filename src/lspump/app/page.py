@@ -78,7 +78,15 @@ class _PageState:
 
 
 def build_document(doc, name: str = "thesis") -> None:
-    """Fill a Bokeh ``Document`` with the design page of parameter set ``name``."""
+    """Fill a Bokeh ``Document`` with the design page of parameter set ``name``.
+
+    Parameters
+    ----------
+    doc : bokeh.document.Document
+        The document filled.
+    name : str
+        The parameter set (a motor-load set).
+    """
     from bokeh.layouts import column, gridplot, row
     from bokeh.models import ColumnDataSource, Range1d
 

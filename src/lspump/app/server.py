@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from functools import partial
 
+from .._check import integer
 from ..errors import LspumpError
 
 __all__ = ["make_server", "serve"]
@@ -12,7 +13,17 @@ __all__ = ["make_server", "serve"]
 
 def make_server(name: str = "thesis", port: int = 5006, address: str = "127.0.0.1"):
     """A started-but-not-running :class:`bokeh.server.server.Server` of the design page of
-    parameter set ``name`` at ``http://address:port/``."""
+    parameter set ``name`` at ``http://address:port/``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter set the page starts with (a motor-load set).
+    port : int
+        TCP port, 1 .. 65535.
+    address : str
+        Address to listen on (default the local machine only).
+    """
     from bokeh.application import Application
     from bokeh.application.handlers.function import FunctionHandler
     from bokeh.server.server import Server
@@ -20,8 +31,13 @@ def make_server(name: str = "thesis", port: int = 5006, address: str = "127.0.0.
     from ..model import sets
     from .page import build_document
 
-    if isinstance(port, bool) or not isinstance(port, int) or not 0 < port < 65536:
-        raise LspumpError(f"port must be a whole number 1 .. 65535, got {port!r}")
+    port = integer(port, "port", lo=1, hi=65535)
+    if not isinstance(address, str) or not address.strip():  # H6: Bokeh's ValueError before
+        raise LspumpError(
+            f"address must be a host name or IP address text, got {address!r}",
+            argument="address",
+            value=address,
+        )
     base = sets.load(name)  # a bad name fails here, before any socket is opened
     if base.load_model != "motor":
         raise LspumpError(
@@ -48,7 +64,21 @@ def serve(
     on_start=None,
 ) -> None:
     """Run the design page until interrupted (Ctrl+C). ``on_start(url)`` is called once the
-    server listens."""
+    server listens.
+
+    Parameters
+    ----------
+    name : str
+        The parameter set the page starts with (a motor-load set).
+    port : int
+        TCP port, 1 .. 65535.
+    address : str
+        Address to listen on (default the local machine only).
+    open_browser : bool
+        Open the page in the default browser.
+    on_start : callable, optional
+        ``on_start(url)`` once the server listens.
+    """
     server = make_server(name, port, address)
     server.start()
     url = f"http://{address}:{port}/"

@@ -27,12 +27,12 @@ from .analysis import (
     summarize,
     wilson_interval,
 )
-from .engine import ENGINES, CampaignRun, default_workers, engine_runner, run_campaign
-from .evaluate import evaluate_chunk, evaluate_design, schema
+from .engine import CampaignRun, run_campaign
+from .engine import default_workers as default_workers  # (for benchmarks; not in __all__)
+from .evaluate import evaluate_chunk as evaluate_chunk  # (for benchmarks; not in __all__)
 from .result import CampaignResult, load_campaign
-from .sampling import design_values, level_mask
 from .spec import CampaignSpec, Tolerance, VaryKey, load_spec, parse_spec
-from .store import CampaignStore
+from .store import CampaignStore as CampaignStore  # (the store; users read it via load_campaign)
 
 __all__ = [
     "CampaignSpec",
@@ -42,17 +42,8 @@ __all__ = [
     "parse_spec",
     "run_campaign",
     "CampaignRun",
-    "engine_runner",
-    "default_workers",
-    "ENGINES",
-    "CampaignStore",
     "CampaignResult",
     "load_campaign",
-    "evaluate_chunk",
-    "evaluate_design",
-    "schema",
-    "design_values",
-    "level_mask",
     "summarize",
     "wilson_interval",
     "stability_map",

@@ -21,6 +21,7 @@ the stable/hunting boundary, global sensitivity indices, and how the predictions
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -38,14 +39,237 @@ __all__ = [
     "sobol_indices",
     "first_order_indices",
     "confusion_matrices",
+    "CampaignSummary",
+    "Proportion",
+    "OrbitCounts",
+    "Confusion",
+    "IndexBlock",
     "Z95",
 ]
 
 Z95 = 1.959963984540054
 
 
+@dataclass(frozen=True)
+class Proportion:
+    """``count`` of ``n`` designs, the ``fraction`` (``None`` for n = 0) and its 95 % Wilson
+    interval ``ci95``."""
+
+    n: int
+    count: int
+    fraction: float | None
+    ci95: tuple[float, float] | None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "n": self.n,
+            "count": self.count,
+            "fraction": self.fraction,
+            "ci95": None if self.ci95 is None else list(self.ci95),
+        }
+
+
+@dataclass(frozen=True)
+class OrbitCounts:
+    """The orbit level: designs ``tried`` (unstable ones), orbits ``converged``, and
+    ``stable_cycles`` among them."""
+
+    tried: int
+    converged: int
+    stable_cycles: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "tried": self.tried,
+            "converged": self.converged,
+            "stable_cycles": self.stable_cycles,
+        }
+
+
+@dataclass(frozen=True)
+class CampaignSummary:
+    """The campaign's numbers (:func:`summarize`; the ``summary`` object of ``lspump
+    campaign run/report --json``, :meth:`to_dict`).
+
+    Attributes
+    ----------
+    n_designs, n_done : int
+        Designs of the spec and finished ones.
+    complete : bool
+        Every design is done.
+    n_analysed, n_unstable : int
+        Designs inside the physical ranges, and those with an unstable operating point (or
+        none).
+    fraction_unstable : float or None
+        ``n_unstable / n_analysed`` [-]; ``ci95`` its 95 % Wilson score interval.
+    n_invalid, n_no_equilibrium : int or None
+        Designs outside the physical ranges, and without equilibrium (``None``: none done).
+    interval : str or None
+        The interval's name.
+    max_real_quantiles : dict or None
+        5, 50 and 95 % quantiles of the stability margin max Re λ [rad/s].
+    df_limit_cycle : dict of str to Proportion, or None
+        Designs whose DF analysis predicts a stable limit cycle (``any`` and per case).
+    sim_hunts : Proportion or None
+        Simulations that hunt; ``sim_failed`` the failed ones.
+    orbit : OrbitCounts or None
+        The orbit level's counts.
+    """
+
+    n_designs: int
+    n_done: int
+    complete: bool
+    n_analysed: int = 0
+    n_unstable: int = 0
+    fraction_unstable: float | None = None
+    ci95: tuple[float, float] | None = None
+    n_invalid: int | None = None
+    n_no_equilibrium: int | None = None
+    interval: str | None = None
+    max_real_quantiles: dict[int, float] | None = None
+    df_limit_cycle: dict[str, Proportion] | None = None
+    sim_hunts: Proportion | None = None
+    sim_failed: int | None = None
+    orbit: OrbitCounts | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON layout (the entries of the levels the campaign runs)."""
+        out: dict[str, Any] = {
+            "n_designs": self.n_designs,
+            "n_done": self.n_done,
+            "complete": self.complete,
+            "n_analysed": self.n_analysed,
+            "n_unstable": self.n_unstable,
+            "fraction_unstable": self.fraction_unstable,
+            "ci95": None if self.ci95 is None else list(self.ci95),
+        }
+        if self.n_invalid is not None:
+            out.update(
+                n_invalid=self.n_invalid,
+                n_no_equilibrium=self.n_no_equilibrium,
+                interval=self.interval,
+                max_real_quantiles=None
+                if self.max_real_quantiles is None
+                else dict(self.max_real_quantiles),
+            )
+        if self.df_limit_cycle is not None:
+            out["df_limit_cycle"] = {k: v.to_dict() for k, v in self.df_limit_cycle.items()}
+        if self.sim_hunts is not None:
+            out["sim_hunts"] = self.sim_hunts.to_dict()
+            out["sim_failed"] = self.sim_failed
+        if self.orbit is not None:
+            out["orbit"] = self.orbit.to_dict()
+        return out
+
+
+@dataclass(frozen=True)
+class Confusion:
+    """One predictor against one truth over the ``n`` designs that have both
+    (:func:`confusion_matrices`): counts ``tp`` (predicted and seen), ``fp``, ``fn``, ``tn``
+    and the ``accuracy``, ``true_positive_rate``, ``true_negative_rate`` [-] (``None`` when
+    undefined: no design, no positive or no negative)."""
+
+    predictor: str
+    truth: str
+    n: int
+    tp: int
+    fp: int
+    fn: int
+    tn: int
+    accuracy: float | None
+    true_positive_rate: float | None
+    true_negative_rate: float | None
+
+    @classmethod
+    def of(cls, predictor: str, truth: str, tp: int, fp: int, fn: int, tn: int) -> "Confusion":
+        """The matrix of the counts, its rates computed."""
+        n = tp + fp + fn + tn
+        return cls(
+            predictor,
+            truth,
+            n,
+            tp,
+            fp,
+            fn,
+            tn,
+            (tp + tn) / n if n else None,
+            tp / (tp + fn) if tp + fn else None,
+            tn / (tn + fp) if tn + fp else None,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """A ``confusion`` entry of ``lspump campaign report --json``."""
+        return {
+            "predictor": self.predictor,
+            "truth": self.truth,
+            "n": self.n,
+            "tp": self.tp,
+            "fp": self.fp,
+            "fn": self.fn,
+            "tn": self.tn,
+            "accuracy": self.accuracy,
+            "true_positive_rate": self.true_positive_rate,
+            "true_negative_rate": self.true_negative_rate,
+        }
+
+
+@dataclass(frozen=True)
+class IndexBlock:
+    """Sensitivity indices of one ``output`` (:func:`sobol_indices`,
+    :func:`first_order_indices`): the ``method``, the ``keys``, first-order indices ``S1`` and
+    their 95 % half-widths ``S1_conf`` [-], for Sobol also the total indices ``ST`` and
+    ``ST_conf``, for RBD-FAST the designs used (``n``) and ``excluded``; or, when the output
+    cannot be analysed, only the ``error`` saying why."""
+
+    output: str
+    method: str = ""
+    keys: tuple[str, ...] = ()
+    S1: tuple[float, ...] = ()
+    S1_conf: tuple[float, ...] = ()
+    ST: tuple[float, ...] | None = None
+    ST_conf: tuple[float, ...] | None = None
+    n: int | None = None
+    excluded: int | None = None
+    error: str | None = None
+
+    @property
+    def score(self) -> tuple[float, ...]:
+        """The ranking score of each key: ``ST`` where there is one, else ``S1``."""
+        return self.ST if self.ST is not None else self.S1
+
+    def to_dict(self) -> dict[str, Any]:
+        """A ``sobol`` / ``first_order`` entry of ``lspump campaign report --json`` (the
+        entries a block has: an error block holds ``output`` and ``error`` only)."""
+        if self.error is not None:
+            return {"output": self.output, "error": self.error}
+        d: dict[str, Any] = {"output": self.output, "method": self.method, "keys": list(self.keys)}
+        if self.n is not None:
+            d["n"] = self.n
+        d["S1"], d["S1_conf"] = list(self.S1), list(self.S1_conf)
+        if self.ST is not None:
+            d["ST"], d["ST_conf"] = list(self.ST), list(self.ST_conf or ())
+        if self.excluded is not None:
+            d["excluded"] = self.excluded
+        return d
+
+
 def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float] | None:
-    """The Wilson score interval of a proportion k/n (default 95 %); ``None`` for n = 0."""
+    """The Wilson score interval of a proportion k/n (default 95 %); ``None`` for n = 0.
+
+    Parameters
+    ----------
+    k : int
+        Successes, 0 <= k <= n.
+    n : int
+        Trials, >= 0.
+    z : float
+        Standard-normal quantile of the confidence level [-], > 0 (1.96: 95 %).
+    """
+    from .._check import integer, real
+
+    n = integer(n, "n", lo=0)
+    k = integer(k, "k", lo=0, hi=max(n, 0))  # 0 <= k <= n (H6: math domain error)
+    z = real(z, "z", lo=0.0, lo_open=True)
     if n <= 0:
         return None
     p = k / n
@@ -55,14 +279,20 @@ def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float] | Non
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
-def _prop(mask) -> dict:
+def _prop(mask) -> Proportion:
     m = np.asarray(mask, dtype=bool)
     n, k = int(m.size), int(m.sum())
-    ci = wilson_interval(k, n)
-    return {"n": n, "count": k, "fraction": k / n if n else None, "ci95": list(ci) if ci else None}
+    return Proportion(n, k, k / n if n else None, wilson_interval(k, n))
 
 
 def summary_columns(spec: CampaignSpec) -> list[str]:
+    """The result columns summarised in a campaign's ``summary`` (those its levels produce).
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    """
     cols = ["valid", "eig_status", "stable", "max_real", "critical_hz"]
     if "df" in spec.levels:
         cols += ["df_done", "df_limit_cycle"] + [f"df_{c}_limit_cycle" for c in spec.cases]
@@ -77,17 +307,26 @@ def _bool(series) -> np.ndarray:
     return np.asarray(series.fillna(False).astype(bool))
 
 
-def summarize(df, spec: CampaignSpec) -> dict[str, Any]:
-    """The campaign's numbers (the ``summary`` of ``lspump campaign run/report --json``)."""
+def summarize(df, spec: CampaignSpec) -> CampaignSummary:
+    """The campaign's numbers (:class:`CampaignSummary`; its ``to_dict`` is the ``summary``
+    of ``lspump campaign run/report --json``).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The campaign's rows, one per design (:attr:`CampaignResult.frame`).
+    spec : CampaignSpec
+        The campaign's spec (its keys, sampler and levels).
+    """
     n_done = len(df)
-    out: dict[str, Any] = {
+    head: dict[str, Any] = {
         "n_designs": spec.n_designs,
         "n_done": n_done,
         "complete": n_done == spec.n_designs,
     }
     if n_done == 0:
-        out.update(n_analysed=0, n_unstable=0, fraction_unstable=None, ci95=None)
-        return out
+        return CampaignSummary(**head)
+    out: dict[str, Any] = {}
     valid = _bool(df["valid"])
     no_eq = valid & np.asarray(df["eig_status"] == "no equilibrium")
     unstable = valid & ~_bool(df["stable"])
@@ -102,7 +341,7 @@ def summarize(df, spec: CampaignSpec) -> dict[str, Any]:
         n_no_equilibrium=int(no_eq.sum()),
         n_unstable=k,
         fraction_unstable=k / n if n else None,
-        ci95=list(ci) if ci else None,
+        ci95=ci,
         interval="Wilson score, 95 %",
         max_real_quantiles={q: float(np.quantile(mr, q / 100)) for q in (5, 50, 95)}
         if mr.size
@@ -124,14 +363,12 @@ def summarize(df, spec: CampaignSpec) -> dict[str, Any]:
         out["sim_failed"] = int((valid & _bool(df["sim_done"])).sum() - ok.sum())
     if "orbit" in spec.levels:
         tried = valid & _bool(df["orbit_done"]) & np.asarray(df["orbit_status"] != "stable design")
-        out["orbit"] = {
-            "tried": int(tried.sum()),
-            "converged": int((_bool(df["orbit_converged"]) & tried).sum()),
-            "stable_cycles": int(
-                (_bool(df["orbit_converged"]) & _bool(df["orbit_stable"]) & tried).sum()
-            ),
-        }
-    return out
+        out["orbit"] = OrbitCounts(
+            int(tried.sum()),
+            int((_bool(df["orbit_converged"]) & tried).sum()),
+            int((_bool(df["orbit_converged"]) & _bool(df["orbit_stable"]) & tried).sum()),
+        )
+    return CampaignSummary(**head, **out)
 
 
 # ---------------------------------------------------------------------- maps
@@ -145,7 +382,19 @@ def _key_scale(spec: CampaignSpec, key: str) -> str:
 def stability_map(df, spec: CampaignSpec, x: str, y: str, bins: int | None = None) -> dict:
     """The designs projected on keys ``x`` and ``y``: bin edges, and per bin (rows: y, columns:
     x) the number of designs, the fraction unstable and the mean ``max_real`` [rad/s]. On a
-    grid with both keys varied the bins are the grid's own points."""
+    grid with both keys varied the bins are the grid's own points.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The campaign's rows, one per design (:attr:`CampaignResult.frame`).
+    spec : CampaignSpec
+        The campaign's spec (its keys, sampler and levels).
+    x, y : str
+        Two of the varied keys (``spec.keys``).
+    bins : int, optional
+        Bins per axis, >= 1; default from the number of designs (4 .. 40), or the grid's points.
+    """
     for k in (x, y):
         if k not in spec.keys:
             raise LspumpError(f"map: {k!r} is not a key of this campaign ({', '.join(spec.keys)})")
@@ -212,7 +461,13 @@ def stability_map(df, spec: CampaignSpec, x: str, y: str, bins: int | None = Non
 def boundary(m: dict) -> list[np.ndarray]:
     """The stable/hunting boundary on a :func:`stability_map`: polylines ``(k, 2)`` of
     ``(x, y)`` points [SI]; the zero contour of the margin on a two-key grid, else the 0.5
-    contour of the fraction unstable (empty bins left out)."""
+    contour of the fraction unstable (empty bins left out).
+
+    Parameters
+    ----------
+    m : dict
+        A :func:`stability_map`.
+    """
     import contourpy
 
     def centres(e, log):
@@ -256,10 +511,19 @@ def _outputs(df, spec: CampaignSpec) -> dict[str, np.ndarray]:
     return out
 
 
-def sobol_indices(df, spec: CampaignSpec) -> list[dict]:
+def sobol_indices(df, spec: CampaignSpec) -> list[IndexBlock]:
     """Sobol indices (first order ``S1``, total ``ST``, their 95 % bootstrap half-widths)
-    per output; needs the ``saltelli`` sampler and every design done. An output some design
-    lacks (no equilibrium, a failed simulation) is reported with its ``error``."""
+    per output, one :class:`IndexBlock` each; needs the ``saltelli`` sampler and every design
+    done. An output some design lacks (no equilibrium, a failed simulation) is reported with
+    its ``error``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The campaign's rows, one per design (:attr:`CampaignResult.frame`).
+    spec : CampaignSpec
+        The campaign's spec (its keys, sampler and levels).
+    """
     if spec.sampler != "saltelli":
         raise LspumpError(
             f'Sobol indices need the Saltelli design (sampler = "saltelli"); '
@@ -274,20 +538,20 @@ def sobol_indices(df, spec: CampaignSpec) -> list[dict]:
 
     df = df.sort_values("design")
     problem = salib_problem(spec)
-    res: list[dict[str, Any]] = []
+    res: list[IndexBlock] = []
     for name, Y in _outputs(df, spec).items():
         bad = int((~np.isfinite(Y)).sum())
         if bad:
             res.append(
-                {
-                    "output": name,
-                    "error": f"{bad} design(s) have no {name} (no "
+                IndexBlock(
+                    name,
+                    error=f"{bad} design(s) have no {name} (no "
                     "equilibrium or a failed run): the estimator needs every design",
-                }
+                )
             )
             continue
         if np.ptp(Y) == 0:
-            res.append({"output": name, "error": f"{name} is the same for every design"})
+            res.append(IndexBlock(name, error=f"{name} is the same for every design"))
             continue
         import warnings
 
@@ -302,22 +566,30 @@ def sobol_indices(df, spec: CampaignSpec) -> list[dict]:
                 seed=spec.seed,
             )
         res.append(
-            {
-                "output": name,
-                "method": "Sobol (Saltelli 2010 / Jansen, SALib)",
-                "keys": list(problem["names"]),
-                "S1": [float(v) for v in S["S1"]],
-                "S1_conf": [float(v) for v in S["S1_conf"]],
-                "ST": [float(v) for v in S["ST"]],
-                "ST_conf": [float(v) for v in S["ST_conf"]],
-            }
+            IndexBlock(
+                name,
+                "Sobol (Saltelli 2010 / Jansen, SALib)",
+                tuple(problem["names"]),
+                tuple(float(v) for v in S["S1"]),
+                tuple(float(v) for v in S["S1_conf"]),
+                tuple(float(v) for v in S["ST"]),
+                tuple(float(v) for v in S["ST_conf"]),
+            )
         )
     return res
 
 
-def first_order_indices(df, spec: CampaignSpec) -> list[dict]:
+def first_order_indices(df, spec: CampaignSpec) -> list[IndexBlock]:
     """First-order indices by RBD-FAST (SALib) from a random design (lhs, sobol, halton,
-    montecarlo): which key (or tolerance) drives the margin, without a Saltelli design."""
+    montecarlo): which key (or tolerance) drives the margin, without a Saltelli design.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The campaign's rows, one per design (:attr:`CampaignResult.frame`).
+    spec : CampaignSpec
+        The campaign's spec (its keys, sampler and levels).
+    """
     if spec.sampler in ("grid", "saltelli"):
         raise LspumpError(
             f"first-order indices by RBD-FAST need a random sample, not {spec.sampler!r}"
@@ -334,15 +606,15 @@ def first_order_indices(df, spec: CampaignSpec) -> list[dict]:
         "names": list(spec.keys),
         "bounds": [[float(X[:, j].min()), float(X[:, j].max())] for j in range(X.shape[1])],
     }
-    res: list[dict[str, Any]] = []
+    res: list[IndexBlock] = []
     for name, Y in _outputs(df, spec).items():
         ok = np.isfinite(Y)
         if ok.sum() < 40:
             res.append(
-                {
-                    "output": name,
-                    "error": f"{int(ok.sum())} designs with a {name}: RBD-FAST needs at least 40",
-                }
+                IndexBlock(
+                    name,
+                    error=f"{int(ok.sum())} designs with a {name}: RBD-FAST needs at least 40",
+                )
             )
             continue
         import warnings
@@ -353,27 +625,36 @@ def first_order_indices(df, spec: CampaignSpec) -> list[dict]:
                 problem, X[ok], Y[ok], M=10, num_resamples=200, conf_level=0.95, seed=spec.seed
             )
         res.append(
-            {
-                "output": name,
-                "method": "RBD-FAST (SALib)",
-                "keys": list(spec.keys),
-                "n": int(ok.sum()),
-                "S1": [float(v) for v in S["S1"]],
-                "S1_conf": [float(v) for v in S["S1_conf"]],
-                "excluded": int((~ok).sum()),
-            }
+            IndexBlock(
+                name,
+                "RBD-FAST (SALib)",
+                tuple(spec.keys),
+                tuple(float(v) for v in S["S1"]),
+                tuple(float(v) for v in S["S1_conf"]),
+                n=int(ok.sum()),
+                excluded=int((~ok).sum()),
+            )
         )
     return res
 
 
 # ---------------------------------------------------------------------- confusion matrices
-def confusion_matrices(df, spec: CampaignSpec) -> list[dict]:
-    """Each predictor against each truth over the designs that have both: counts ``tp``
+def confusion_matrices(df, spec: CampaignSpec) -> list[Confusion]:
+    """Each predictor against each truth over the designs that have both (one
+    :class:`Confusion` each): counts ``tp``
     (predicted and seen), ``fp``, ``fn``, ``tn``, ``accuracy``, ``true_positive_rate``,
     ``true_negative_rate``. Predictors: ``eigenvalues`` (unstable), ``df_<case>`` and
     ``df_any`` (a stable limit cycle predicted). Truths: ``simulation`` (sustained or growing
     oscillation of the actuator), ``orbit`` (a converged, stable periodic orbit; only designs
-    where the orbit level ran, i.e. unstable ones)."""
+    where the orbit level ran, i.e. unstable ones).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The campaign's rows, one per design (:attr:`CampaignResult.frame`).
+    spec : CampaignSpec
+        The campaign's spec (its keys, sampler and levels).
+    """
     valid = _bool(df["valid"])
     preds = {"eigenvalues": (valid, valid & ~_bool(df["stable"]))}
     if "df" in spec.levels:
@@ -407,19 +688,5 @@ def confusion_matrices(df, spec: CampaignSpec) -> list[dict]:
             p, t = pval[m], tval[m]
             tp, fp = int((p & t).sum()), int((p & ~t).sum())
             fn, tn = int((~p & t).sum()), int((~p & ~t).sum())
-            n = tp + fp + fn + tn
-            out.append(
-                {
-                    "predictor": pn,
-                    "truth": tn_,
-                    "n": n,
-                    "tp": tp,
-                    "fp": fp,
-                    "fn": fn,
-                    "tn": tn,
-                    "accuracy": (tp + tn) / n if n else None,
-                    "true_positive_rate": tp / (tp + fn) if tp + fn else None,
-                    "true_negative_rate": tn / (tn + fp) if tn + fp else None,
-                }
-            )
+            out.append(Confusion.of(pn, tn_, tp, fp, fn, tn))
     return out

@@ -45,7 +45,13 @@ def trim_many(
 ) -> list[tuple[OperatingPoint | None, np.ndarray | None, str | None]]:
     """``[(operating point, exact Jacobian there, None) or (None, None, reason)]`` for each
     design (the reason: :class:`~lspump.errors.NoEquilibriumError` or
-    :class:`~lspump.errors.SolverError` text from :func:`trim`)."""
+    :class:`~lspump.errors.SolverError` text from :func:`trim`).
+
+    Parameters
+    ----------
+    params : list of Parameters
+        The designs (one chunk).
+    """
     out: list = [None] * len(params)
     groups: dict[str, list[int]] = {}
     for i, p in enumerate(params):

@@ -26,11 +26,13 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import re
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator
 
+from .._check import integer, real
 from .._version import __version__
 from ..errors import LspumpError, LspumpTypeError
 from ..results import Result
@@ -43,7 +45,22 @@ if TYPE_CHECKING:
 
     from distributed import Client
 
-__all__ = ["ENGINES", "CampaignRun", "run_campaign", "engine_runner", "backend", "default_workers"]
+    from .analysis import CampaignSummary
+
+__all__ = [
+    "ENGINES",
+    "CampaignRun",
+    "run_campaign",
+    "engine_runner",
+    "backend",
+    "default_workers",
+    "scheduler_address",
+    "probe_scheduler",
+    "CONNECT_TIMEOUT",
+]
+
+#: seconds to wait for a scheduler to accept a connection and greet (``connect_timeout``)
+CONNECT_TIMEOUT = 5.0
 
 ENGINES = ("dask", "processes", "serial")
 _THREAD_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
@@ -62,9 +79,152 @@ def default_workers() -> int:
 def _check_workers(workers) -> int | None:
     if workers is None:
         return None
-    if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 1024:
-        raise LspumpError(f"workers must be a whole number in 1..1024, got {workers!r}")
-    return workers
+    return integer(workers, "workers", lo=1, hi=1024)
+
+
+# ---------------------------------------------------------------------- scheduler addresses
+_HOST = re.compile(
+    r"^(?:\[[0-9A-Fa-f:.]+\]|[0-9]{1,3}(?:\.[0-9]{1,3}){3}|"
+    r"[A-Za-z0-9](?:[A-Za-z0-9-]{0,61}[A-Za-z0-9])?(?:\.[A-Za-z0-9](?:[A-Za-z0-9-]{0,61}[A-Za-z0-9])?)*)$"
+)
+_ADDRESS_FORM = "tcp://HOST:PORT or HOST:PORT (e.g. tcp://127.0.0.1:8786), PORT in 1..65535"
+
+
+def scheduler_address(address, what: str = "scheduler") -> tuple[str, str, int]:
+    """``(address, host, port)`` of a Dask scheduler address given as ``tcp://HOST:PORT`` or
+    ``HOST:PORT`` (HOST a name, an IPv4 address or ``[IPv6]``; PORT in 1..65535), the address
+    normalised to ``tcp://HOST:PORT``. Checked without any network access; anything else is a
+    clear :class:`~lspump.errors.LspumpError` naming ``what``.
+
+    Parameters
+    ----------
+    address : str
+        ``tcp://HOST:PORT`` or ``HOST:PORT``.
+    what : str
+        What names the address in messages (``"--scheduler"``).
+    """
+
+    def bad(why: str):
+        return LspumpError(
+            f"{what} {address!r}: {why}; expected {_ADDRESS_FORM}",
+            argument=what,
+            value=address,
+            valid=_ADDRESS_FORM,
+        )
+
+    if not isinstance(address, str):
+        raise LspumpTypeError(
+            f"{what} must be an address text ({_ADDRESS_FORM}), got {type(address).__name__}",
+            argument=what,
+            value=address,
+            valid=_ADDRESS_FORM,
+        )
+    a = address.strip()
+    if not a:
+        raise bad("empty address")
+    if "://" in a:
+        scheme, a = a.split("://", 1)
+        if scheme.lower() != "tcp":
+            raise bad(f"the protocol {scheme!r} is not supported (only tcp)")
+    if "/" in a or "?" in a or "#" in a:
+        raise bad("a path or query after the port")
+    host, sep, port_text = a.rpartition(":")
+    if not sep:
+        raise bad("no port")
+    if not host:
+        raise bad("no host")
+    if ":" in host and not host.startswith("["):
+        raise bad("an IPv6 host must be in brackets, [::1]:8786")
+    if not _HOST.match(host):
+        raise bad(f"{host!r} is not a host name or IP address")
+    if host[0].isdigit() and not host.startswith("[") and "." in host:
+        if host.replace(".", "").isdigit() and any(int(x) > 255 for x in host.split(".")):
+            raise bad(f"{host!r} is not an IPv4 address")
+    if not port_text.isdigit():
+        raise bad(f"the port {port_text!r} is not a whole number")
+    port = int(port_text)
+    if not 1 <= port <= 65535:
+        raise bad(f"the port {port} is outside 1..65535")
+    return f"tcp://{host}:{port}", host.strip("[]"), port
+
+
+def probe_scheduler(address: str, timeout: float = CONNECT_TIMEOUT, what: str = "scheduler") -> str:
+    """Check that a Dask scheduler answers at ``address`` before a client is started: a TCP
+    connection within ``timeout`` [s], then the scheduler's greeting (Dask's protocol: the
+    server speaks first, an 8-byte frame length and a small message). Something else
+    listening there (a web server, another service) is refused here, before Dask would read its
+    bytes as a frame length (b"HTTP/1.1" is a 3.5 EiB frame). Returns the normalised address.
+
+    Parameters
+    ----------
+    address : str
+        ``tcp://HOST:PORT`` or ``HOST:PORT``.
+    timeout : float
+        How long to wait for the connection and the greeting [s], > 0.
+    what : str
+        What names the address in messages (``"--scheduler"``).
+    """
+    import socket
+    import struct
+
+    timeout = real_timeout(timeout)
+    addr, host, port = scheduler_address(address, what)
+    try:
+        sock = socket.create_connection((host, port), timeout=timeout)
+    except socket.gaierror as e:
+        raise LspumpError(
+            f"{what} {address}: cannot reach a Dask scheduler: cannot resolve the host {host!r} ({e.strerror or e})"
+        ) from None
+    except (socket.timeout, TimeoutError):
+        raise LspumpError(
+            f"{what} {address}: cannot reach a Dask scheduler: no answer within {timeout:g} s "
+            "(connect_timeout); is the "
+            "scheduler running and the address right?"
+        ) from None
+    except OSError as e:
+        raise LspumpError(
+            f"{what} {address}: cannot reach a Dask scheduler: cannot connect "
+            f"({e.strerror or e}); is a Dask scheduler "
+            "running there ('dask scheduler --port PORT')?"
+        ) from None
+    with sock:
+        head = b""
+        closed = False
+        try:
+            sock.settimeout(timeout)
+            while len(head) < 8:
+                b = sock.recv(8 - len(head))
+                if not b:
+                    closed = True
+                    break
+                head += b
+        except (socket.timeout, TimeoutError):
+            pass
+        except OSError as e:
+            raise LspumpError(
+                f"{what} {address}: cannot reach a Dask scheduler: the connection failed "
+                f"({e.strerror or e})"
+            ) from None
+    if len(head) < 8:
+        raise LspumpError(
+            f"{what} {address}: cannot reach a Dask scheduler: something listens there but "
+            "did not greet as a Dask scheduler "
+            f"within {timeout:g} s ({'it closed the connection' if closed else 'silent'}); "
+            "not a Dask scheduler?"
+        )
+    (n,) = struct.unpack("<Q", head)
+    if not 0 < n <= 1 << 24:
+        raise LspumpError(
+            f"{what} {address}: cannot reach a Dask scheduler: not a Dask scheduler (it "
+            f"answered {head!r}, not a Dask "
+            "frame)"
+        )
+    return addr
+
+
+def real_timeout(timeout) -> float:
+    """``connect_timeout`` checked: seconds in (0, 600]."""
+    return real(timeout, "connect_timeout", lo=0.0, hi=600.0, lo_open=True, unit="s")
 
 
 # ---------------------------------------------------------------------- backends
@@ -241,9 +401,12 @@ class _Pool:
 class _Dask:
     name = "dask"
 
-    def __init__(self, workers: int | None, scheduler: str | None):
+    def __init__(
+        self, workers: int | None, scheduler: str | None, connect_timeout: float = CONNECT_TIMEOUT
+    ):
         self.n_requested = workers
         self.scheduler = scheduler
+        self.connect_timeout = connect_timeout
         self.cluster: Any = None
         self.client: Client | None = None
         self.workers = 0
@@ -263,9 +426,10 @@ class _Dask:
                 "the dask engine needs dask.distributed (pip install 'dask[distributed]')"
             ) from None
         if self.scheduler:
+            address = probe_scheduler(self.scheduler, self.connect_timeout, "--scheduler")
             try:
-                self.client = Client(self.scheduler, timeout="5s")
-            except (OSError, TimeoutError) as e:
+                self.client = Client(address, timeout=f"{self.connect_timeout}s")
+            except (OSError, TimeoutError, ValueError) as e:
                 raise LspumpError(
                     f"--scheduler {self.scheduler}: cannot reach a Dask scheduler ({e})"
                 ) from None
@@ -366,18 +530,35 @@ class _Dask:
             submit_one()
 
 
-def backend(engine: str = "dask", workers: int | None = None, scheduler: str | None = None):
+def backend(
+    engine: str = "dask",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    connect_timeout: float = CONNECT_TIMEOUT,
+):
     """The context manager of an engine (see the module docstring); ``.workers`` is the number
     of workers, ``.imap_unordered(fn, [(key, args), ...], window)`` yields ``(key, fn(*args))``
-    as tasks finish."""
+    as tasks finish. ``scheduler``: ``tcp://HOST:PORT`` or ``HOST:PORT``, checked here
+    (before any work); ``connect_timeout`` [s]: how long to wait for it to answer.
+
+    Parameters
+    ----------
+    engine : {"dask", "processes", "serial"}
+        Where the tasks run (see the module docstring).
+    workers : int, optional
+        Worker processes, >= 1; default one per core.
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://HOST:PORT`` or ``HOST:PORT``); default a
+        local cluster.
+    connect_timeout : float
+        How long to wait for the scheduler to answer [s], > 0.
+    """
     if engine not in ENGINES:
         raise LspumpError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     workers = _check_workers(workers)
+    connect_timeout = real_timeout(connect_timeout)
     if scheduler is not None:
-        if not isinstance(scheduler, str) or not scheduler.strip():
-            raise LspumpError(
-                f"scheduler must be an address such as tcp://127.0.0.1:8786, got {scheduler!r}"
-            )
+        scheduler = scheduler_address(scheduler, "scheduler")[0]
         if engine != "dask":
             raise LspumpError("a scheduler address needs the dask engine")
         if workers is not None:
@@ -397,15 +578,31 @@ def backend(engine: str = "dask", workers: int | None = None, scheduler: str | N
         )
     if engine == "processes":
         return _Pool(workers)
-    return _Dask(workers, scheduler)
+    return _Dask(workers, scheduler, connect_timeout)
 
 
 def engine_runner(
-    engine: str = "dask", workers: int | None = None, scheduler: str | None = None
+    engine: str = "dask",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    connect_timeout: float = CONNECT_TIMEOUT,
 ) -> Callable:
     """A runner for :func:`lspump.stability.sweeps.sweep` (``runner=``): the sweep's blocks of
-    designs on this engine, results in task order."""
-    be = backend(engine, workers, scheduler)  # checks the arguments now
+    designs on this engine, results in task order (arguments as :func:`backend`).
+
+    Parameters
+    ----------
+    engine : {"dask", "processes", "serial"}
+        Where the tasks run (see the module docstring).
+    workers : int, optional
+        Worker processes, >= 1; default one per core.
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://HOST:PORT`` or ``HOST:PORT``); default a
+        local cluster.
+    connect_timeout : float
+        How long to wait for the scheduler to answer [s], > 0.
+    """
+    be = backend(engine, workers, scheduler, connect_timeout)  # checks the arguments now
 
     def run(fn, tasks, progress=None):
         out: dict = {}
@@ -432,7 +629,7 @@ class CampaignRun(Result):
     workers: int
     engine: str
     complete: bool
-    summary_: dict = field(default_factory=dict)
+    summary_: CampaignSummary | None = None
     compute_seconds: float = 0.0  #: the part of wall_seconds after the workers were ready
 
     @property
@@ -440,7 +637,11 @@ class CampaignRun(Result):
         return self.spec.n_designs
 
     def to_dict(self) -> dict:
-        """The ``lspump campaign run --json`` contract."""
+        """The ``lspump campaign run --json`` contract, with the spec and the saved
+        ``fields`` that :meth:`from_dict` rebuilds the run's record from."""
+        from ..results import saved_fields
+        from .result import spec_document
+
         return {
             "store": str(self.store),
             "spec_hash": self.spec.spec_hash,
@@ -453,8 +654,19 @@ class CampaignRun(Result):
             "workers": self.workers,
             "engine": self.engine,
             "complete": self.complete,
-            "summary": self.summary_,
+            "summary": None if self.summary_ is None else self.summary_.to_dict(),
+            **spec_document(self.spec),
+            **saved_fields(self, skip=("spec",)),
         }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "CampaignRun":
+        """The run's record from its :meth:`to_dict` document (:meth:`to_frame` and
+        :meth:`plot` read the store it names)."""
+        from ..results import from_saved_fields
+        from .result import spec_from_document
+
+        return from_saved_fields(cls, d, spec=spec_from_document(d, cls.__name__))
 
     def summary(self) -> str:
         s = self.summary_
@@ -463,11 +675,11 @@ class CampaignRun(Result):
             f"designs, {self.n_computed} computed, {self.n_reused} reused, "
             f"{self.wall_seconds:.1f} s on {self.workers} {self.engine} worker(s)"
         ]
-        if s.get("fraction_unstable") is not None:
-            lo, hi = s["ci95"]
+        if s is not None and s.fraction_unstable is not None and s.ci95 is not None:
+            lo, hi = s.ci95
             lines.append(
-                f"  unstable (eigenvalues): {s['n_unstable']} of {s['n_analysed']} = "
-                f"{100 * s['fraction_unstable']:.2f} % (95 % CI {100 * lo:.2f} .. "
+                f"  unstable (eigenvalues): {s.n_unstable} of {s.n_analysed} = "
+                f"{100 * s.fraction_unstable:.2f} % (95 % CI {100 * lo:.2f} .. "
                 f"{100 * hi:.2f} %)"
             )
         if not self.complete:
@@ -492,6 +704,7 @@ def run_campaign(
     scheduler: str | None = None,
     progress: Progress | None = None,
     window: int | None = None,
+    connect_timeout: float = CONNECT_TIMEOUT,
 ) -> CampaignRun:
     """Run (or resume) the campaign ``spec`` (a :class:`CampaignSpec` or a spec file) into
     the store folder ``store``.
@@ -500,16 +713,40 @@ def run_campaign(
     module docstring) and written as each finishes. ``progress(done, total)`` [designs] is
     called after every chunk. Interrupted (Ctrl-C, SIGTERM once the CLI's handler is
     installed), the chunks written so far stay; run again to finish. Raises
-    :class:`~lspump.errors.LspumpError` for a store holding another spec."""
+    :class:`~lspump.errors.LspumpError` for a store holding another spec.
+
+    Parameters
+    ----------
+    spec : CampaignSpec, str or path-like
+        The campaign: a spec or a spec file.
+    store : str or path-like
+        The store folder (created, or resumed when it holds the same spec).
+    engine : {"dask", "processes", "serial"}
+        Where the chunks run (see the module docstring).
+    workers : int, optional
+        Worker processes, >= 1; default one per core.
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:8786``); default a local cluster.
+    progress : callable, optional
+        ``progress(done, total)`` [designs] after every chunk.
+    window : int, optional
+        Chunks in flight at most, >= 1; default twice the workers.
+    connect_timeout : float
+        Seconds [s] to wait for ``scheduler`` to accept the connection and greet, in (0, 600].
+    """
     if not isinstance(spec, CampaignSpec):
         spec = load_spec(spec)
     if progress is not None and not callable(progress):
         raise LspumpTypeError("run_campaign: progress must be callable progress(done, total)")
-    if window is not None and (
-        isinstance(window, bool) or not isinstance(window, int) or window < 1
-    ):
-        raise LspumpError(f"run_campaign: window must be a whole number >= 1, got {window!r}")
-    be = backend(engine, workers, scheduler)  # argument errors before the store exists
+    if not isinstance(store, (str, os.PathLike)) or not str(store).strip():
+        raise LspumpTypeError(
+            f"run_campaign: store must be a folder path, got {store!r}",
+            argument="store",
+            value=store,
+        )
+    if window is not None:
+        window = integer(window, "window", lo=1)
+    be = backend(engine, workers, scheduler, connect_timeout)  # errors before the store exists
     st = CampaignStore.probe(store, spec)  # another spec refused before any work
     t0 = time.perf_counter()
     record = {
@@ -536,6 +773,16 @@ def run_campaign(
             st = CampaignStore.create_or_open(store, spec)
             stack.enter_context(st.lock())
         st.clean_temporaries()
+        damaged = st.damaged_chunks()  # recomputed below, as missing chunks are
+        if damaged:
+            import warnings
+
+            from ..errors import StoreDamageWarning
+
+            record["damaged_chunks"] = sorted(damaged)
+            warnings.warn(
+                st.damage_text(damaged, recomputed=True), StoreDamageWarning, stacklevel=2
+            )
         done = st.done_chunks()
         n_reused = st.designs_done(done)
         pending = [k for k in range(spec.n_chunks) if k not in done]

@@ -53,7 +53,6 @@ from ..errors import LspumpError, NoCycleError, SolverError
 from ..model import equations as model
 from ..model.parameters import Parameters, check_key
 from ..solve.simulation import simulate
-from ..solve.solver import Solver
 from ..stability.sweeps import df_verdict, perturbed_start
 from ..stability.verification import measure
 from .batch import trim_many
@@ -85,7 +84,13 @@ _FIELDS = _Fields()
 
 def columns(spec: CampaignSpec) -> list[tuple[str, str]]:
     """``(name, type)`` of every column, type one of ``int64 float64 bool string int32
-    list``; the same for every chunk of a spec."""
+    list``; the same for every chunk of a spec.
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    """
     cols = [("design", "int64"), ("design_hash", "string")]
     cols += [(k, "float64") for k in spec.keys]
     cols += [
@@ -148,7 +153,13 @@ def columns(spec: CampaignSpec) -> list[tuple[str, str]]:
 
 
 def schema(spec: CampaignSpec):
-    """The :class:`pyarrow.Schema` of the spec's results."""
+    """The :class:`pyarrow.Schema` of the spec's results.
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    """
     import pyarrow as pa
 
     types = {
@@ -232,7 +243,7 @@ def _sim_columns(row: dict, spec: CampaignSpec, p: Parameters, op) -> None:
             x0=x0,
             dt_save=o.dt_save,
             chunks=1,
-            solver=Solver(rtol=o.rtol, atol=o.atol),
+            solver=o.solver,
         )
     except SolverError as e:
         row["sim_status"] = f"failed: {str(e)[:160]}"
@@ -262,7 +273,7 @@ def _sim_columns(row: dict, spec: CampaignSpec, p: Parameters, op) -> None:
     )
 
 
-def _orbit_columns(row: dict, p: Parameters, op) -> None:
+def _orbit_columns(row: dict, spec: CampaignSpec, p: Parameters, op) -> None:
     row["orbit_done"] = True
     if op is not None and op.stable:
         row["orbit_status"] = "stable design"
@@ -270,7 +281,7 @@ def _orbit_columns(row: dict, p: Parameters, op) -> None:
     from ..orbits import find_orbit
 
     try:
-        orb = find_orbit(p, require_converged=False)
+        orb = find_orbit(p, options=spec.orbit, solver=spec.orbit_solver, require_converged=False)
     except NoCycleError as e:
         row["orbit_status"] = f"no cycle: {str(e)[:120]}"
         return
@@ -317,7 +328,21 @@ def evaluate_design(
     spec: CampaignSpec, i: int, values, *, levels: dict[str, bool] | None = None, _trimmed=None
 ) -> dict:
     """The row of design ``i`` with key values ``values`` [SI] (``levels``: which of the
-    optional levels run on it; default all of the spec's)."""
+    optional levels run on it; default all of the spec's).
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    i : int
+        The design's index, 0 .. number of designs − 1.
+    values : sequence of float
+        The design's values of ``spec.keys`` [SI units of each key].
+    levels : dict of str to bool, optional
+        Which optional levels run on this design; default all of the spec's.
+    _trimmed : tuple, optional
+        Internal: the design's operating point already trimmed with its chunk.
+    """
     levels = levels or {lv: True for lv in spec.levels}
     ch = {k: float(v) for k, v in zip(spec.keys, values)}
     row: dict = {"design": int(i), **ch, "note": ""}
@@ -341,13 +366,21 @@ def evaluate_design(
     if levels.get("sim"):
         _sim_columns(row, spec, p, op)
     if levels.get("orbit"):
-        _orbit_columns(row, p, op)
+        _orbit_columns(row, spec, p, op)
     return row
 
 
 def evaluate_chunk(spec: CampaignSpec, k: int):
     """The results of chunk ``k`` of ``spec`` as a :class:`pyarrow.Table` (the task a worker
-    runs; a module-level function, so it pickles)."""
+    runs; a module-level function, so it pickles).
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    k : int
+        Chunk index, 0 .. ``spec.n_chunks`` − 1.
+    """
     import pyarrow as pa
 
     start, stop = spec.chunk_range(k)

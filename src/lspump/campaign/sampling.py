@@ -33,7 +33,15 @@ __all__ = ["design_values", "unit_samples", "level_mask", "level_totals", "salib
 
 def unit_samples(spec: CampaignSpec, start: int, stop: int) -> np.ndarray:
     """Rows ``start..stop-1`` of the sampler's points in the unit cube, ``(m, d)``
-    (samplers other than grid, saltelli and montecarlo)."""
+    (samplers other than grid, saltelli and montecarlo).
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    start, stop : int
+        The rows ``start .. stop − 1``, 0 <= start <= stop.
+    """
     from scipy.stats import qmc
 
     d = len(spec.vary)
@@ -86,7 +94,13 @@ def _saltelli(spec: CampaignSpec) -> np.ndarray:
 
 
 def salib_problem(spec: CampaignSpec) -> dict:
-    """The SALib problem: log-scaled keys in their natural logarithm."""
+    """The SALib problem: log-scaled keys in their natural logarithm.
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    """
     bounds = [
         [float(np.log(v.low)), float(np.log(v.high))] if v.scale == "log" else [v.low, v.high]
         for v in spec.vary
@@ -95,7 +109,15 @@ def salib_problem(spec: CampaignSpec) -> dict:
 
 
 def design_values(spec: CampaignSpec, start: int, stop: int) -> np.ndarray:
-    """The values [SI] of :attr:`CampaignSpec.keys` for designs ``start..stop-1``, ``(m, d)``."""
+    """The values [SI] of :attr:`CampaignSpec.keys` for designs ``start..stop-1``, ``(m, d)``.
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    start, stop : int
+        The designs ``start .. stop − 1``, 0 <= start <= stop.
+    """
     idx = np.arange(start, stop)
     if spec.sampler == "grid":
         axes = [v.axis() for v in spec.vary]
@@ -130,7 +152,17 @@ def _splitmix(x: np.ndarray) -> np.ndarray:
 
 
 def level_mask(spec: CampaignSpec, level: str, start: int, stop: int) -> np.ndarray:
-    """Which of designs ``start..stop-1`` run ``level`` (all for fraction 1)."""
+    """Which of designs ``start..stop-1`` run ``level`` (all for fraction 1).
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    level : {"eig", "df", "orbit", "sim"}
+        The analysis level.
+    start, stop : int
+        The designs ``start .. stop − 1`` (a chunk), 0 <= start <= stop.
+    """
     m = stop - start
     if level not in spec.levels:
         return np.zeros(m, bool)
@@ -148,7 +180,13 @@ def level_mask(spec: CampaignSpec, level: str, start: int, stop: int) -> np.ndar
 
 def level_totals(spec: CampaignSpec) -> dict[str, int]:
     """How many designs each level runs on (before the ``orbit`` level's restriction to
-    unstable designs), counted in blocks (memory flat in the number of designs)."""
+    unstable designs), counted in blocks (memory flat in the number of designs).
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    """
     out = {}
     for lv in spec.levels:
         tot = 0

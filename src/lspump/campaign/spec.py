@@ -29,10 +29,17 @@
     [sim]
     t_end = 6.0                      # s, from the operating point perturbed by 1/1000
     fraction = 0.2
-    rtol = 1e-6
+    [sim.solver]                     # any field of lspump.Solver (rtol, atol, integrator ...)
+    rtol = 1e-6                      # (rtol and atol may also stand in [sim] itself)
     atol = 1e-6
     [orbit]
     fraction = 1.0                   # exact periodic orbits, where the design is unstable
+    segments = 2                     # any field of lspump.orbits.ShootingOptions
+    tol = 1e-5
+    [orbit.settle]                   # its settling simulation (SettleOptions)
+    t_max = 30.0
+    [orbit.solver]                   # the flow maps' integrator (default rtol = atol = 1e-9)
+    rtol = 1e-9
 
 Every problem is an :class:`~lspump.errors.LspumpError` raised before anything is computed,
 naming the file, the line, the table and the key: ``spec.toml:7: [vary] K_AG: scale must be
@@ -50,16 +57,19 @@ import dataclasses
 import hashlib
 import json
 import math
-import numbers
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from .. import _check
 from .._toml import Locator, did_you_mean, parse, path_argument, read_text
 from .._version import __version__
-from ..errors import LspumpError
+from ..errors import LspumpError, LspumpTypeError
 from ..model.parameters import Parameters, check_key, override_value
+from ..orbits.options import SettleOptions, ShootingOptions
+from ..orbits.shooting import ORBIT_SOLVER
+from ..solve.solver import Solver
 from ..units import parse_quantity
 
 __all__ = [
@@ -90,8 +100,8 @@ _TABLES: dict[str, tuple[str, ...] | None] = {
     "vary": None,
     "tolerance": None,
     "df": ("fraction", "cases"),
-    "sim": ("fraction", "t_end", "rtol", "atol"),
-    "orbit": ("fraction",),
+    "sim": ("fraction", "t_end", "rtol", "atol", "solver"),
+    "orbit": ("fraction", *ShootingOptions.field_names(), "settle", "solver"),
 }
 _VARY_FIELDS = ("low", "high", "scale", "n", "values")
 _TOL_FIELDS = ("dist", "sd", "rel_sd", "half_width", "rel_half_width")
@@ -104,7 +114,21 @@ _MIN_CHUNK_SECONDS = 0.1
 @dataclass(frozen=True)
 class VaryKey:
     """One varied parameter: a range ``[low, high]`` (``scale`` linear or log) sampled by the
-    campaign's sampler, or (grid) ``n`` points on it or explicit ``values`` [SI]."""
+    campaign's sampler, or (grid) ``n`` points on it or explicit ``values`` [SI].
+
+    Attributes
+    ----------
+    key : str
+        The parameter (a :class:`~lspump.model.parameters.Parameters` field).
+    low, high : float
+        The range [SI units of ``key``], ``low < high`` (> 0 on a log scale).
+    scale : {"linear", "log"}
+        How unit-interval samples map onto the range.
+    n : int or None
+        Grid points on the range (grid sampler), >= 1.
+    values : tuple of float or None
+        Explicit grid values [SI units of ``key``] (grid sampler).
+    """
 
     key: str
     low: float
@@ -124,7 +148,13 @@ class VaryKey:
         return np.linspace(self.low, self.high, self.n)
 
     def from_unit(self, u):
-        """Values [SI] of unit-interval samples ``u`` (linear or log scale)."""
+        """Values [SI] of unit-interval samples ``u`` (linear or log scale).
+
+        Parameters
+        ----------
+        u : array_like
+            Samples [-], each in [0, 1].
+        """
         import numpy as np
 
         u = np.asarray(u, dtype=float)
@@ -137,7 +167,22 @@ class VaryKey:
 @dataclass(frozen=True)
 class Tolerance:
     """A manufacturing tolerance: ``dist`` normal (``width`` = standard deviation) or uniform
-    (``width`` = half-width) around the nominal value, ``relative`` to it or absolute [SI]."""
+    (``width`` = half-width) around the nominal value, ``relative`` to it or absolute [SI].
+
+    Attributes
+    ----------
+    key : str
+        The parameter (a :class:`~lspump.model.parameters.Parameters` field).
+    dist : {"normal", "uniform"}
+        The distribution around the nominal value.
+    width : float
+        Standard deviation (normal) or half-width (uniform): a fraction [-] when
+        ``relative``, else [SI units of ``key``].
+    relative : bool
+        ``width`` is relative to the nominal value.
+    nominal : float
+        The base set's value [SI units of ``key``].
+    """
 
     key: str
     dist: str
@@ -153,17 +198,97 @@ class Tolerance:
 @dataclass(frozen=True)
 class SimOptions:
     """The ``sim`` level: ``t_end`` [s] from the perturbed operating point, saved every
-    ``dt_save`` [s], integrator tolerances on the scaled states."""
+    ``dt_save`` [s], integrated by ``solver`` (``[sim.solver]``; its tolerances act on the
+    scaled states).
+
+    Parameters
+    ----------
+    t_end : float
+        Simulated time [s], in (0, 60].
+    dt_save : float
+        Output interval [s].
+    solver : Solver
+        The integrator and its tolerances (default ``Solver()``, rtol = atol = 1e-6).
+    """
 
     t_end: float = 6.0
-    rtol: float = 1e-6
-    atol: float = 1e-6
     dt_save: float = 5e-4
+    solver: Solver = Solver()
+
+    @property
+    def rtol(self) -> float:
+        return self.solver.rtol
+
+    @property
+    def atol(self) -> float:
+        return self.solver.atol
+
+    def to_dict(self) -> dict[str, Any]:
+        """``t_end``, ``rtol``, ``atol``, ``dt_save`` and, when any other solver setting is not
+        its default, the whole ``solver`` (so the hash of an existing spec is unchanged)."""
+        d: dict[str, Any] = {
+            "t_end": self.t_end,
+            "rtol": self.rtol,
+            "atol": self.atol,
+            "dt_save": self.dt_save,
+        }
+        if self.solver != Solver(rtol=self.rtol, atol=self.atol):
+            d["solver"] = self.solver.to_dict()
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "SimOptions":
+        solver = (
+            Solver(**d["solver"])
+            if "solver" in d
+            else Solver(rtol=float(d.get("rtol", 1e-6)), atol=float(d.get("atol", 1e-6)))
+        )
+        return cls(float(d["t_end"]), float(d.get("dt_save", 5e-4)), solver)
 
 
 @dataclass(frozen=True)
 class CampaignSpec:
-    """A validated, normalised campaign spec (see the module docstring)."""
+    """A validated, normalised campaign spec (see the module docstring).
+
+    Attributes
+    ----------
+    name : str
+        The campaign's label (``[campaign] name``; not part of the hash).
+    params : str
+        The parameter set named by the spec (a built-in name or a TOML path).
+    base : Parameters
+        The base design, overrides applied [SI].
+    overrides : mapping of str to float
+        ``[overrides]`` resolved to SI values [SI units of each key].
+    sampler : {"grid", "lhs", "sobol", "halton", "saltelli", "montecarlo"}
+        How the designs are drawn.
+    n : int
+        Designs (Saltelli: base samples), >= 1.
+    seed : int
+        Seed of the sampler and of the level subsets, >= 0.
+    levels : tuple of {"eig", "df", "orbit", "sim"}
+        The analysis levels (``eig`` always included).
+    vary : tuple of VaryKey
+        The varied keys (every sampler but montecarlo).
+    tolerance : tuple of Tolerance
+        The manufacturing tolerances (montecarlo).
+    fractions : mapping of str to float
+        Share of the designs each level runs on [-], in (0, 1].
+    cases : tuple of {"actuator", "spool"}
+        The saturation cases of the ``df`` level.
+    sim : SimOptions
+        The ``sim`` level's settings (``[sim]``, ``[sim.solver]``).
+    orbit : ShootingOptions
+        The ``orbit`` level's shooting settings (``[orbit]``, ``[orbit.settle]``).
+    orbit_solver : Solver
+        The flow-map integrator of the ``orbit`` level (``[orbit.solver]``).
+    chunk_size : int
+        Designs per task, >= 1.
+    source : str
+        The spec file ("" for a text).
+    text : str
+        The spec's TOML text, as read.
+    """
 
     name: str
     params: str
@@ -178,6 +303,8 @@ class CampaignSpec:
     fractions: Mapping[str, float] = field(default_factory=dict)
     cases: tuple[str, ...] = CASES
     sim: SimOptions = SimOptions()
+    orbit: ShootingOptions = ShootingOptions()
+    orbit_solver: Solver = ORBIT_SOLVER
     chunk_size: int = 100
     source: str = ""
     text: str = ""
@@ -201,17 +328,31 @@ class CampaignSpec:
         return -(-self.n_designs // self.chunk_size)
 
     def chunk_range(self, k: int) -> tuple[int, int]:
-        """Design indices ``[start, stop)`` of chunk ``k``."""
+        """Design indices ``[start, stop)`` of chunk ``k``.
+
+        Parameters
+        ----------
+        k : int
+            Chunk index, 0 .. :attr:`n_chunks` − 1.
+        """
         start = k * self.chunk_size
         return start, min(start + self.chunk_size, self.n_designs)
 
     def fraction(self, level: str) -> float:
-        """The share of the designs ``level`` runs on (1 for eig)."""
+        """The share of the designs ``level`` runs on (1 for eig).
+
+        Parameters
+        ----------
+        level : {"eig", "df", "orbit", "sim"}
+            An analysis level; 0 when the campaign does not run it.
+        """
         return float(self.fractions.get(level, 1.0)) if level in self.levels else 0.0
 
     def identity(self) -> dict[str, Any]:
-        """Everything that determines the results, JSON-safe (the hash's input)."""
-        return {
+        """Everything that determines the results, JSON-safe (the hash's input). The orbit
+        level's options and solver enter only when they are not the defaults (the hash of a
+        spec written before they could be set is unchanged)."""
+        ident = {
             "format": FORMAT,
             "base": {k: v for k, v in self.base.to_dict().items()},
             "sampler": self.sampler,
@@ -225,9 +366,15 @@ class CampaignSpec:
             "tolerance": [dataclasses.asdict(t) for t in self.tolerance],
             "fractions": {k: float(v) for k, v in sorted(self.fractions.items())},
             "cases": list(self.cases),
-            "sim": dataclasses.asdict(self.sim),
+            "sim": self.sim.to_dict(),
             "chunk_size": self.chunk_size,
         }
+        if self.orbit != ShootingOptions() or self.orbit_solver != ORBIT_SOLVER:
+            ident["orbit"] = {
+                "options": self.orbit.to_dict(),
+                "solver": self.orbit_solver.to_dict(),
+            }
+        return ident
 
     @property
     def spec_hash(self) -> str:
@@ -248,7 +395,13 @@ class CampaignSpec:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "CampaignSpec":
-        """The spec back from :meth:`to_dict` (as a store keeps it); its hash is unchanged."""
+        """The spec back from :meth:`to_dict` (as a store keeps it); its hash is unchanged.
+
+        Parameters
+        ----------
+        d : mapping
+            A :meth:`to_dict` document (a store's ``spec.json``).
+        """
         try:
             base = Parameters(**d["base"])
             vary = tuple(
@@ -276,7 +429,11 @@ class CampaignSpec:
                 tolerance=tol,
                 fractions=dict(d["fractions"]),
                 cases=tuple(d["cases"]),
-                sim=SimOptions(**d["sim"]),
+                sim=SimOptions.from_dict(d["sim"]),
+                orbit=ShootingOptions.from_dict(d["orbit"]["options"])
+                if "orbit" in d
+                else ShootingOptions(),
+                orbit_solver=Solver(**d["orbit"]["solver"]) if "orbit" in d else ORBIT_SOLVER,
                 chunk_size=int(d["chunk_size"]),
                 source=d.get("source", ""),
             )
@@ -286,10 +443,18 @@ class CampaignSpec:
 
     def differences(self, other: Mapping[str, Any]) -> list[str]:
         """The top-level entries of :meth:`identity` in which ``other`` (a stored identity)
-        differs from this spec."""
+        differs from this spec.
+
+        Parameters
+        ----------
+        other : mapping
+            A stored :meth:`identity` (a store's manifest).
+        """
         mine = self.identity()
         out = []
-        for k in sorted(mine):  # the stored record holds labels too: not compared
+        # the stored record holds labels too: not compared ("orbit" is in an identity only
+        # when its settings are not the defaults)
+        for k in sorted(set(mine) | ({"orbit"} & set(other))):
             if json.dumps(mine.get(k), sort_keys=True) != json.dumps(other.get(k), sort_keys=True):
                 if k == "base":
                     a, b = mine.get("base", {}), other.get("base", {}) or {}
@@ -312,13 +477,25 @@ def _sha(obj) -> str:
 
 
 def params_hash(p: Parameters) -> str:
-    """16 hex digits identifying a parameter set by its SI values (every field)."""
+    """16 hex digits identifying a parameter set by its SI values (every field).
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    """
     return _sha({k: v for k, v in p.to_dict().items()})[:16]
 
 
 def design_hash(p: Parameters) -> str:
     """16 hex digits identifying one design by all its parameter values (SI), together with the
-    lspump version that analysed it."""
+    lspump version that analysed it.
+
+    Parameters
+    ----------
+    p : Parameters
+        The design.
+    """
     return _sha({"lspump": __version__, **p.to_dict()})[:16]
 
 
@@ -345,7 +522,13 @@ class _Where:
 
 # ---------------------------------------------------------------------- parsing
 def load_spec(path: str | os.PathLike) -> CampaignSpec:
-    """Read and validate a campaign spec file (see the module docstring)."""
+    """Read and validate a campaign spec file (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The campaign spec TOML file.
+    """
     p = path_argument(path, "campaign spec")
     return parse_spec(read_text(p, "campaign spec"), source=str(p), base_dir=p.resolve().parent)
 
@@ -354,9 +537,24 @@ def parse_spec(
     text: str, *, source: str = "", base_dir: str | os.PathLike | None = None
 ) -> CampaignSpec:
     """Validate the TOML ``text`` of a campaign spec; ``base_dir`` resolves a relative
-    ``params`` file (default: the working folder)."""
+    ``params`` file (default: the working folder).
+
+    Parameters
+    ----------
+    text : str
+        TOML text of a campaign spec.
+    source : str
+        Name of the text in error messages (a file name).
+    base_dir : str or path-like, optional
+        Folder a relative ``params`` file is resolved against; default the working folder.
+    """
     import warnings
 
+    if not isinstance(text, str):  # H6: an AttributeError deep in the TOML reader
+        raise LspumpTypeError(
+            f"parse_spec: text must be the TOML text (str), got {type(text).__name__}; "
+            "read a file with load_spec(path)"
+        )
     where = _Where(source, text)
     doc = parse(text, where.source)
     for t, body in doc.items():
@@ -389,12 +587,10 @@ def parse_spec(
         return v
 
     def int_of(table, body, k, default, lo, hi):
-        v = body.get(k, default)
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise where.error(f"must be a whole number, got {v!r}", table, k)
-        if not lo <= v <= hi:
-            raise where.error(f"must be in {lo}..{hi}, got {v}", table, k)
-        return v
+        try:
+            return _check.integer(body.get(k, default), "", lo=lo, hi=hi)
+        except LspumpError as e:
+            raise where.error(str(e), table, k) from None
 
     name = text_of("name", "") or ""
     params = text_of("params", "thesis")
@@ -456,10 +652,20 @@ def parse_spec(
     try:
         base = pset.params.replace(**overrides)
     except LspumpError as e:
-        bad = next((k for k in overrides if k in str(e)), None)
+        bad = e.argument if e.argument in overrides else None
+        if bad is None:  # an error without its argument: the first override that fails alone
+            bad = next((k for k in overrides if _fails(pset.params, k, overrides[k])), None)
         raise where.error(str(e), "overrides", bad) from None
 
     vary = _parse_vary(doc.get("vary", {}), base, sampler, where)
+    both = [v.key for v in vary if v.key in overrides]
+    if both:  # H6: the override was silently ignored
+        raise where.error(
+            f"{both[0]} is also set in [overrides]; a varied key takes its values from [vary] "
+            "(remove one of them)",
+            "vary",
+            both[0],
+        )
     tolerance = _parse_tolerance(doc.get("tolerance", {}), base, where)
     if sampler == "montecarlo":
         if vary:
@@ -539,10 +745,10 @@ def parse_spec(
     for t in ("df", "sim", "orbit"):
         body = doc.get(t, {})
         if "fraction" in body:
-            v = body["fraction"]
-            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not 0 < float(v) <= 1:
-                raise where.error(f"must be a number in (0, 1], got {v!r}", t, "fraction")
-            fractions[t] = float(v)
+            try:
+                fractions[t] = _check.real(body["fraction"], "", lo=0, hi=1, lo_open=True)
+            except LspumpError as e:
+                raise where.error(str(e), t, "fraction") from None
     cases: tuple[str, ...] = CASES
     if "cases" in doc.get("df", {}):
         cv = doc["df"]["cases"]
@@ -561,6 +767,7 @@ def parse_spec(
             raise where.error("a case is listed twice", "df", "cases")
         cases = tuple(c for c in CASES if c in cv)
     sim = _parse_sim(doc.get("sim", {}), where)
+    orbit, orbit_solver = _parse_orbit(doc.get("orbit", {}), where)
     # chunking
     if "chunk_size" in camp:
         chunk = int_of("campaign", camp, "chunk_size", 1, 1, 100_000)
@@ -588,6 +795,8 @@ def parse_spec(
         fractions=fractions,
         cases=cases,
         sim=sim,
+        orbit=orbit,
+        orbit_solver=orbit_solver,
         chunk_size=chunk,
         source=source,
         text=text,
@@ -598,12 +807,9 @@ def _number(v, key: str, unit: str | None, what: str) -> float:
     """A TOML value as an SI number: a number, or a text with a unit."""
     if isinstance(v, str):
         return parse_quantity(v, unit, what=what)
-    if isinstance(v, bool) or not isinstance(v, numbers.Real):
+    if not _check.is_real(v):
         raise LspumpError(f"expected a number or a text with a unit, got {type(v).__name__} {v!r}")
-    x = float(v)
-    if not math.isfinite(x):
-        raise LspumpError(f"must be finite, got {v!r}")
-    return x
+    return _check.real(v, "")
 
 
 def _check_physical(base: Parameters, key: str, value: float) -> None:
@@ -712,11 +918,10 @@ def _parse_vary(body: dict, base: Parameters, sampler: str, where: _Where) -> tu
                     key,
                     "n",
                 )
-            npts = entry["n"]
-            if isinstance(npts, bool) or not isinstance(npts, int) or not 2 <= npts <= 100_000:
-                raise where.error(
-                    f"must be a whole number in 2..100000, got {npts!r}", "vary", key, "n"
-                )
+            try:
+                npts = _check.integer(entry["n"], "", lo=2, hi=100_000)
+            except LspumpError as e:
+                raise where.error(str(e), "vary", key, "n") from None
         if integer:
             raise where.error(
                 f"{key} is a whole number; vary it on a grid with values = [...]", "vary", key
@@ -795,32 +1000,133 @@ def _parse_tolerance(body: dict, base: Parameters, where: _Where) -> tuple[Toler
             raise where.error(
                 f"a relative half-width of {width:g} reaches zero or below", "tolerance", key, fld
             )
+        outside = _outside_physical(f.metadata["physical"], nominal, dist, width, relative)
+        if outside > _WARN_OUTSIDE:  # H6 (issue 16 item 5): rel_sd = 1e6 ran silently
+            rng = f.metadata["physical"].text(f.metadata["unit"])
+            text = (
+                f"{fld} = {width:g}: {100 * outside:.3g} % of the samples would fall outside "
+                f"the physical range {rng} of {key} (nominal {nominal:g}) and be invalid "
+                "designs; a manufacturing tolerance is a small fraction of the nominal value"
+            )
+            if outside >= _MAX_OUTSIDE:
+                raise where.error(text, "tolerance", key, fld)
+            import warnings
+
+            from ..errors import ParameterRangeWarning
+
+            warnings.warn(
+                f"{where.source}: [tolerance] {key}: {text}", ParameterRangeWarning, stacklevel=3
+            )
         out.append(Tolerance(key, dist, width, relative, nominal))
     return tuple(out)
 
 
+#: the share of a tolerance's samples outside the parameter's physical range (invalid designs)
+#: above which the spec is warned about, and from which it is refused (the campaign would
+#: mostly measure the physical limits, not the tolerance)
+_WARN_OUTSIDE = 0.01
+_MAX_OUTSIDE = 1.0 / 3.0
+
+
+def _outside_physical(rng, nominal: float, dist: str, width: float, relative: bool) -> float:
+    """The probability that a sample of the tolerance falls outside the physical range."""
+    import math
+
+    w = width * abs(nominal) if relative else width
+    if not (math.isfinite(w) and w > 0):
+        return 1.0
+    if dist == "normal":
+
+        def cdf(x: float) -> float:
+            return 0.5 * math.erfc(-(x - nominal) / (w * math.sqrt(2.0)))
+
+        return min(1.0, cdf(rng.lo) + (1.0 - cdf(rng.hi)))
+    lo, hi = nominal - w, nominal + w
+    below = max(0.0, min(rng.lo, hi) - lo)
+    above = max(0.0, hi - max(rng.hi, lo))
+    return min(1.0, (below + above) / (2 * w))
+
+
+def _fails(base: Parameters, key: str, value: float) -> bool:
+    try:
+        base.replace(**{key: value})
+    except LspumpError:
+        return True
+    return False
+
+
+def _settings(cls, body: Any, where: _Where, table: str, sub: str | None = None, **extra):
+    """``cls(**body, **extra)`` (an option object or a :class:`Solver`) from a TOML table, every
+    problem located at its key: an unknown key (with the nearest), a bad value (each key
+    checked on its own first), then what only the whole says (``e.argument``)."""
+    if not isinstance(body, dict):
+        raise where.error(
+            f"must be a table ([{table}.{sub}]), got {type(body).__name__} {body!r}", table, sub
+        )
+    names = [f.name for f in dataclasses.fields(cls) if f.name not in extra]
+
+    def err(msg, k=None):
+        return where.error(msg, table, sub, k) if sub else where.error(msg, table, k)
+
+    for k in body:
+        if k not in names:
+            raise err(f"unknown key{did_you_mean(k, names)}; keys: {', '.join(names)}", k)
+    for k, v in body.items():
+        try:
+            cls(**{k: v})
+        except LspumpError as e:
+            raise err(str(e), k) from None
+    try:
+        return cls(**body, **extra)
+    except LspumpError as e:
+        raise err(str(e), e.argument if e.argument in body else None) from None
+
+
+def _solver_table(body: dict, table: str, where: _Where, default: Solver) -> Solver:
+    """``[table.solver]`` on top of ``default``; ``rtol``/``atol`` may also stand in
+    ``[table]`` itself (spec files written before the solver table), not in both."""
+    sub = dict(body.get("solver", {})) if isinstance(body.get("solver", {}), dict) else None
+    if sub is None:
+        _settings(Solver, body["solver"], where, table, "solver")  # raises the located error
+        raise AssertionError  # pragma: no cover
+    for k in ("rtol", "atol"):
+        if k in body and k in sub:
+            raise where.error(f"{k} is given here and in [{table}.solver]: give it once", table, k)
+    legacy = {k: body[k] for k in ("rtol", "atol") if k in body}
+    for k, v in legacy.items():
+        try:
+            Solver(**{k: v})
+        except LspumpError as e:
+            raise where.error(str(e), table, k) from None
+    given = _settings(Solver, sub, where, table, "solver")
+    changed = {f.name: getattr(given, f.name) for f in dataclasses.fields(Solver) if f.name in sub}
+    return dataclasses.replace(default, **legacy, **changed)
+
+
 def _parse_sim(body: dict, where: _Where) -> SimOptions:
     from ..solve.simulation import check_time_grid
-    from ..solve.solver import Solver
 
     opts = SimOptions()
-    vals = {}
-    for k in ("t_end", "rtol", "atol"):
-        if k in body:
-            v = body[k]
-            if isinstance(v, bool) or not isinstance(v, numbers.Real):
-                raise where.error(f"must be a number, got {v!r}", "sim", k)
-            vals[k] = float(v)
-    t_end = vals.get("t_end", opts.t_end)
-    if not 0 < t_end <= 60:
-        raise where.error(f"must be in (0, 60] s, got {t_end:g}", "sim", "t_end")
+    t_end = opts.t_end
+    if "t_end" in body:
+        try:
+            t_end = _check.real(body["t_end"], "", lo=0, hi=60, lo_open=True, unit="s")
+        except LspumpError as e:
+            raise where.error(str(e), "sim", "t_end") from None
     try:
         check_time_grid(t_end, opts.dt_save, what_t="t_end")
     except LspumpError as e:
         raise where.error(str(e), "sim", "t_end") from None
-    try:
-        Solver(rtol=vals.get("rtol", opts.rtol), atol=vals.get("atol", opts.atol))
-    except LspumpError as e:
-        bad = "rtol" if "rtol" in str(e) else "atol"
-        raise where.error(str(e), "sim", bad) from None
-    return SimOptions(t_end, vals.get("rtol", opts.rtol), vals.get("atol", opts.atol), opts.dt_save)
+    solver = _solver_table(body, "sim", where, opts.solver)
+    return SimOptions(t_end, opts.dt_save, solver)
+
+
+def _parse_orbit(body: dict, where: _Where) -> tuple[ShootingOptions, Solver]:
+    """``[orbit]``: every :class:`~lspump.orbits.options.ShootingOptions` field,
+    ``[orbit.settle]`` (:class:`~lspump.orbits.options.SettleOptions`) and ``[orbit.solver]``
+    (:class:`~lspump.solve.solver.Solver`, default rtol = atol = 1e-9)."""
+    settle = _settings(SettleOptions, body.get("settle", {}), where, "orbit", "settle")
+    fields = {k: v for k, v in body.items() if k in ShootingOptions.field_names()}
+    options = _settings(ShootingOptions, fields, where, "orbit", settle=settle)
+    solver = _solver_table({"solver": body.get("solver", {})}, "orbit", where, ORBIT_SOLVER)
+    return options, solver

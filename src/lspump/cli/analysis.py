@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from ..errors import LspumpError
+from .._check import choice
 from ..io import Outputs, check_output_path, text_writer
 from .common import (
     AtolOpt,
@@ -24,6 +24,8 @@ from .common import (
     progress_bar,
     user_errors,
 )
+
+__all__ = ["df_cmd", "study_cmd"]
 
 JacobianOpt = Annotated[
     str,
@@ -47,10 +49,8 @@ def df_cmd(
     from ..stability.loop import loop_transfer
 
     with user_errors():
-        if jacobian not in ("exact", "appendix-b"):
-            raise LspumpError(f"--jacobian must be 'exact' or 'appendix-b', got {jacobian!r}")
-        if form not in ("biased", "symmetric"):
-            raise LspumpError(f"--form must be 'biased' or 'symmetric', got {form!r}")
+        choice(jacobian, "--jacobian", ("exact", "appendix-b"))
+        choice(form, "--form", ("biased", "symmetric"))
         ps = load_params(params, set_)
         op = trim(ps)
         A = appendix_b_jacobian(ps.params, op) if jacobian == "appendix-b" else None

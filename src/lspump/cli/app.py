@@ -16,6 +16,8 @@ from . import analysis, app_cmd, campaign, orbits, params, simulate, testbed
 from . import efficiency as efficiency_cli
 from . import export as export_cli
 
+__all__ = ["app", "main"]
+
 
 def _usage_errors() -> tuple[type, ...]:
     """Click's UsageError class(es): Typer >= 0.20 vendors its own click, older Typer uses the

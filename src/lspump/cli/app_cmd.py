@@ -8,6 +8,8 @@ import typer
 
 from .common import ParamsOpt, user_errors
 
+__all__ = ["app_cmd"]
+
 
 def app_cmd(
     params: ParamsOpt = "thesis",
@@ -24,6 +26,9 @@ def app_cmd(
     from ..app.server import serve
 
     with user_errors():
+        from .._check import integer
+
+        integer(port, "--port", lo=1, hi=65535)  # named as the option (H6)
         serve(
             params,
             port,

@@ -9,7 +9,7 @@ from typing import Annotated, Callable, List, Optional
 
 import typer
 
-from ..errors import LspumpError
+from .._check import integer
 from ..io import Outputs, check_output_path, text_writer
 from .common import (
     JsonOpt,
@@ -26,6 +26,8 @@ from .common import (
     user_errors,
 )
 
+__all__ = ["app", "run_cmd", "status_cmd", "report_cmd", "sensitivity_cmd", "sweep_cmd"]
+
 app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
@@ -41,6 +43,20 @@ SchedulerOpt = Annotated[
     typer.Option("--scheduler", help="address of an existing Dask scheduler (tcp://host:port)"),
 ]
 EngineOpt = Annotated[str, typer.Option("--engine", help="dask | processes | serial")]
+ConnectTimeoutOpt = Annotated[
+    float,
+    typer.Option("--connect-timeout", help="seconds to wait for the --scheduler to answer"),
+]
+
+
+def _check_scheduler(scheduler, connect_timeout) -> None:
+    """--scheduler and --connect-timeout checked before anything is read or computed."""
+    from .._check import real
+    from ..campaign.engine import scheduler_address
+
+    real(connect_timeout, "--connect-timeout", lo=0.0, hi=600.0, lo_open=True, unit="s")
+    if scheduler is not None:
+        scheduler_address(scheduler, "--scheduler")
 
 
 class _Rate:
@@ -73,6 +89,7 @@ def run_cmd(
     workers: WorkersOpt = None,
     scheduler: SchedulerOpt = None,
     engine: EngineOpt = "dask",
+    connect_timeout: ConnectTimeoutOpt = 5.0,
     json_out: JsonOpt = False,
     quiet: QuietOpt = False,
 ):
@@ -82,6 +99,13 @@ def run_cmd(
     from ..campaign.spec import load_spec
 
     with user_errors():
+        from .._check import choice
+        from ..campaign.engine import ENGINES
+
+        choice(engine, "--engine", ENGINES)
+        if workers is not None:
+            integer(workers, "--workers", lo=1, hi=1024)
+        _check_scheduler(scheduler, connect_timeout)
         sp = load_spec(spec)  # a bad spec fails here: nothing computed, no store
         with progress_bar(
             "campaign", enabled=not (json_out or quiet), amount=sp.n_designs, unit="designs"
@@ -93,6 +117,7 @@ def run_cmd(
                 workers=workers,
                 scheduler=scheduler,
                 progress=_Rate(cb, "campaign") if cb else None,
+                connect_timeout=connect_timeout,
             )
         if json_out:
             import dataclasses
@@ -125,6 +150,12 @@ def status_cmd(
         )
         for lv, d in st["levels"].items():
             typer.echo(f"  {lv:6s} {d['done']}/{d['total']}")
+        for d in st.get("chunks_damaged", []):
+            lo, hi = d["designs"]
+            typer.echo(
+                f"  damaged: chunk {d['chunk']} (designs {lo}..{hi - 1}): {d['reason']}; "
+                "run the campaign again to recompute it"
+            )
 
 
 @app.command("report")
@@ -150,7 +181,7 @@ def report_cmd(
             outputs.add(html, text_writer(render_campaign(res, provenance=prov)))
         outputs.commit()
         if json_out:
-            emit_json(res.to_dict(), prov)
+            emit_json(res.to_dict(series=False), prov)
             return
         typer.echo(res.summary())
         if html is not None:
@@ -174,8 +205,7 @@ def sensitivity_cmd(
     from ..stability.sensitivity import eigen_sensitivity
 
     with user_errors():
-        if top < 1:
-            raise LspumpError(f"--top must be >= 1, got {top}")
+        integer(top, "--top", lo=1)
         check_figure_file(plot)
         ps = load_params(params, set_)
         res = eigen_sensitivity(ps, check=check)
@@ -226,6 +256,7 @@ def sweep_cmd(
         ),
     ] = None,
     scheduler: SchedulerOpt = None,
+    connect_timeout: ConnectTimeoutOpt = 5.0,
     json_out: JsonOpt = False,
     quiet: QuietOpt = False,
 ):
@@ -237,17 +268,18 @@ def sweep_cmd(
     from ..stability.sweeps import parse_ranges, sweep
 
     with user_errors():
+        _check_scheduler(scheduler, connect_timeout)
         grid = parse_ranges(vary, max_keys=2)
         if out is not None:
             check_output_path(out, (".csv", ".parquet"), "--out")
         check_figure_file(plot)
-        if workers is not None and workers < 1:
-            raise LspumpError(f"--workers must be >= 1, got {workers}")
+        if workers is not None:
+            integer(workers, "--workers", lo=1, hi=1024)
         ps = load_params(params, set_)
         n = math.prod(len(v) for v in grid.values())
         runner: Callable | None
         if scheduler is not None:
-            runner = engine_runner("dask", None, scheduler)
+            runner = engine_runner("dask", None, scheduler, connect_timeout)
         else:
             w = workers or (1 if n < 2000 else default_workers())
             runner = engine_runner("dask", w) if w > 1 else None
@@ -257,7 +289,7 @@ def sweep_cmd(
         prov = cli_provenance(ps)
         outputs = Outputs()
         if out is not None:
-            outputs.add(out, table_writer(df, out, prov))
+            outputs.add(out, table_writer(df, out, prov, result=res))
         figure_file(outputs, plot, res.plot, prov)
         outputs.commit()
         if json_out:

@@ -71,7 +71,15 @@ PlotFormatOpt = Annotated[
 
 
 def fail(msg: str, code: int = 2) -> None:
-    """One line ``error: ...`` on stderr and exit with ``code``."""
+    """One line ``error: ...`` on stderr and exit with ``code``.
+
+    Parameters
+    ----------
+    msg : str
+        The message, without ``error:``.
+    code : int
+        Exit status.
+    """
     typer.echo(f"error: {' '.join(str(msg).split())}", err=True)
     raise typer.Exit(code)
 
@@ -200,7 +208,21 @@ def progress_bar(
     :data:`PLAIN_EVERY` seconds with what is done of the total and the ETA; yields
     ``cb(fraction=None, t=None, description=None)``, or ``None`` when not ``enabled``
     (``--quiet``, ``--json``). ``total=None``: no known end. ``amount``, ``unit``: the total
-    work in its own unit (``5.0, "s"`` simulated; ``400, "designs"``), shown as done/total."""
+    work in its own unit (``5.0, "s"`` simulated; ``400, "designs"``), shown as done/total.
+
+    Parameters
+    ----------
+    description : str
+        The bar's label.
+    enabled : bool
+        Show progress at all.
+    total : float or None
+        The end of the fraction reported (``None``: unknown).
+    amount : float, optional
+        The total work in its own unit (``5.0`` s simulated, ``400`` designs).
+    unit : str
+        That unit (``"s"``, ``"designs"``).
+    """
     if not enabled:
         yield None
         return
@@ -248,7 +270,17 @@ def _click_context():
 
 def cli_provenance(parameters=None, solver=None, data=None) -> dict:
     """The :func:`lspump.provenance.provenance` record of the running command: lspump version,
-    date, the command and its options, parameter set (with sources), solver, input data."""
+    date, the command and its options, parameter set (with sources), solver, input data.
+
+    Parameters
+    ----------
+    parameters : ParameterSet or Parameters, optional
+        The parameter set the command ran with.
+    solver : Solver or dict, optional
+        Its solver (or a result's ``solver`` record).
+    data : TestData, optional
+        The input data of a test-bed command.
+    """
     from ..provenance import provenance
 
     ctx = _click_context()
@@ -261,7 +293,15 @@ def cli_provenance(parameters=None, solver=None, data=None) -> dict:
 
 def emit_json(obj, provenance: dict | None = None) -> None:
     """``obj`` as JSON on stdout; with ``provenance`` (:func:`cli_provenance`) a dict document
-    gets it under the key ``"provenance"``."""
+    gets it under the key ``"provenance"``.
+
+    Parameters
+    ----------
+    obj : object
+        The document (see :func:`lspump.io.json_safe`).
+    provenance : dict, optional
+        Provenance record (:func:`cli_provenance`).
+    """
     from ..provenance import with_provenance
 
     if provenance is not None:
@@ -271,7 +311,15 @@ def emit_json(obj, provenance: dict | None = None) -> None:
 
 def json_writer(doc, provenance: dict | None = None):
     """A writer for :meth:`lspump.io.Outputs.add`: ``doc`` with its provenance as a JSON file
-    (``--summary``)."""
+    (``--summary``).
+
+    Parameters
+    ----------
+    doc : object
+        The JSON document.
+    provenance : dict, optional
+        Provenance record (:func:`cli_provenance`).
+    """
     from ..io import text_writer
     from ..provenance import with_provenance
 
@@ -281,7 +329,15 @@ def json_writer(doc, provenance: dict | None = None):
 
 def check_figure_file(path, option: str = "--plot") -> None:
     """Check a single-figure output path (``--plot FILE``: .png, .svg or .pdf) before any
-    work starts; ``None`` (no figure asked for) passes."""
+    work starts; ``None`` (no figure asked for) passes.
+
+    Parameters
+    ----------
+    path : str, path-like or None
+        The ``--plot`` file; ``None`` when no figure is asked for.
+    option : str
+        The option named in messages.
+    """
     from ..plotting.common import FIGURE_FORMATS
 
     if path is not None:
@@ -290,7 +346,19 @@ def check_figure_file(path, option: str = "--plot") -> None:
 
 def figure_file(outputs, path, make_figure, provenance: dict | None = None) -> None:
     """Add the Figure ``make_figure()`` to ``outputs`` as ``path`` (format by its suffix), with
-    the provenance in its metadata; when ``path`` is ``None`` the figure is not even made."""
+    the provenance in its metadata; when ``path`` is ``None`` the figure is not even made.
+
+    Parameters
+    ----------
+    outputs : Outputs
+        The command's output transaction (:class:`lspump.io.Outputs`).
+    path : str, path-like or None
+        The figure file (.png, .svg or .pdf); ``None``: no figure.
+    make_figure : callable
+        ``make_figure()`` -> Figure, called only when ``path`` is given.
+    provenance : dict, optional
+        Provenance record (:func:`cli_provenance`).
+    """
     from ..plotting.common import figure_writer
 
     if path is not None:
@@ -302,7 +370,23 @@ def figure_outputs(
 ) -> None:
     """Add ``{name: Figure}`` to ``outputs`` as ``directory/<prefix><name>.<format>`` for every
     format of ``formats`` (suffixes from :func:`lspump.plotting.common.parse_plot_formats`),
-    each file with the provenance in its metadata."""
+    each file with the provenance in its metadata.
+
+    Parameters
+    ----------
+    outputs : Outputs
+        The command's output transaction (:class:`lspump.io.Outputs`).
+    figs : dict of str to Figure
+        The figures by name.
+    directory : str or path-like
+        The folder.
+    formats : sequence of str
+        File suffixes (:func:`lspump.plotting.common.parse_plot_formats`).
+    provenance : dict, optional
+        Provenance record (:func:`cli_provenance`).
+    prefix : str
+        Start of every file name.
+    """
     from pathlib import Path
 
     from ..plotting.common import figure_writer
@@ -316,7 +400,15 @@ def figure_outputs(
 
 def load_params(name: str, sets: Optional[List[str]]):
     """The :class:`~lspump.model.sets.ParameterSet` of ``--params`` with the ``--set``
-    overrides."""
+    overrides.
+
+    Parameters
+    ----------
+    name : str
+        ``--params``: a built-in set or a TOML path.
+    sets : list of str or None
+        ``--set KEY=VALUE`` items.
+    """
     from ..model.sets import load_set, parse_assignments
 
     return load_set(name, parse_assignments(sets))
@@ -330,7 +422,19 @@ def make_solver(
     default=None,
 ):
     """The :class:`~lspump.solve.solver.Solver` of the ``--integrator/--rtol/--atol/
-    --max-steps`` options (unset ones keep the command's default)."""
+    --max-steps`` options (unset ones keep the command's default).
+
+    Parameters
+    ----------
+    integrator : {"auto", "native", "casadi", "reference"}
+        ``--integrator``.
+    rtol, atol : float, optional
+        ``--rtol``, ``--atol``: tolerances on the scaled states [-].
+    max_steps : int, optional
+        ``--max-steps``.
+    default : Solver, optional
+        The command's default solver the given options replace fields of.
+    """
     from ..solve.solver import Solver
 
     base = default or Solver()
@@ -356,24 +460,56 @@ def make_solver(
         raise LspumpError(msg) from None
 
 
-def table_writer(frame, path, provenance: dict | None = None):
+def table_writer(frame, path, provenance: dict | None = None, result=None):
     """A writer for :meth:`lspump.io.Outputs.add`: ``frame`` as CSV or Parquet by the suffix of
     ``path`` (checked beforehand with ``check_output_path(path, (".csv", ".parquet"), ...)``).
     A Parquet file carries the provenance (default: the command's :func:`cli_provenance`) in
-    its schema metadata; a CSV file is the plain table."""
+    its schema metadata, and with ``result`` (whose :meth:`~lspump.results.Result.to_frame`
+    ``frame`` is) the result's document (:func:`lspump.results.result_metadata`), so that
+    ``lspump.load(FILE.parquet)`` gives the result back; a CSV file is the plain table.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table.
+    path : str or path-like
+        ``.csv`` or ``.parquet``.
+    provenance : dict, optional
+        Provenance record (:func:`cli_provenance`).
+    result : Result, optional
+        The result whose table ``frame`` is (its document goes into the Parquet metadata).
+    """
     from pathlib import Path
 
     from ..provenance import parquet_writer
 
     if Path(path).suffix.lower() == ".csv":
         return lambda tmp: frame.to_csv(tmp, index=False)
-    return parquet_writer(frame, provenance if provenance is not None else cli_provenance())
+    extra = None
+    if result is not None:
+        from ..results import result_metadata
+
+        extra = result_metadata(result)
+    return parquet_writer(frame, provenance if provenance is not None else cli_provenance(), extra)
 
 
-def parse_span(spec: str, option: str = "--vary", count: bool = False):
+def parse_span(spec: str, option: str = "--vary", count: bool = False, ascending: bool = False):
     """``KEY=START:STOP`` (``count``: ``KEY=START:STOP:N``, N in 2..2000) of a numeric
     parameter, START and STOP with optional units as in ``--set`` (``d=5mm:9mm:41``):
-    ``(key, start, stop)`` or ``(key, start, stop, n)`` in SI. Errors name ``option``."""
+    ``(key, start, stop)`` or ``(key, start, stop, n)`` in SI. ``ascending``: START must be
+    below STOP (a range, not a direction). Errors name ``option``.
+
+    Parameters
+    ----------
+    spec : str
+        ``KEY=START:STOP`` (or ``KEY=START:STOP:N``).
+    option : str
+        The option named in messages.
+    count : bool
+        Require the point count ``N``.
+    ascending : bool
+        Require START < STOP.
+    """
     from ..model.parameters import check_key
     from ..units import parse_quantity
 
@@ -391,9 +527,16 @@ def parse_span(spec: str, option: str = "--vary", count: bool = False):
     unit = f.metadata.get("unit") or None
     a = parse_quantity(parts[0], unit, what=f"{option} {key} START")
     b = parse_quantity(parts[1], unit, what=f"{option} {key} STOP")
+    if a == b:
+        raise LspumpError(f"{option} {spec!r}: START equals STOP", argument=option, value=spec)
+    if ascending and a > b:
+        raise LspumpError(
+            f"{option} {spec!r}: START must be below STOP (got {a:g} > {b:g}); "
+            f"write {key}={parts[1]}:{parts[0]}{':' + parts[2] if count else ''}",
+            argument=option,
+            value=spec,
+        )
     if not count:
-        if a == b:
-            raise LspumpError(f"{option} {spec!r}: START equals STOP")
         return key, a, b
     try:
         n = int(parts[2])
@@ -403,6 +546,4 @@ def parse_span(spec: str, option: str = "--vary", count: bool = False):
         ) from None
     if not 2 <= n <= 2000:
         raise LspumpError(f"{option} {key}: N must be in 2..2000, got {n}")
-    if a == b:
-        raise LspumpError(f"{option} {spec!r}: START equals STOP")
     return key, a, b, n

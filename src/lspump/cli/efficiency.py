@@ -29,6 +29,8 @@ from .common import (
     user_errors,
 )
 
+__all__ = ["efficiency_cmd"]
+
 
 def efficiency_cmd(
     cycle: Annotated[
@@ -93,7 +95,7 @@ def efficiency_cmd(
         with progress_bar(f"cycle {wc.name} on {ps.name}", enabled=not (json_out or quiet)) as cb:
             prog = None if cb is None else (lambda f, t: cb(0.9 * f))
             res = cycle_efficiency(ps, wc, solver=solver, progress=prog)
-            doc = res.to_dict()
+            doc = res.to_dict(series=False)  # a report: the series are the --out table's
             figs = res.plot() if plot is not None else {}
             if cb:
                 cb(1.0)
@@ -102,7 +104,7 @@ def efficiency_cmd(
         )
         outputs = Outputs()
         if out is not None:
-            outputs.add(out, table_writer(res.to_frame(), out, prov))
+            outputs.add(out, table_writer(res.to_frame(), out, prov, result=res))
         if summary is not None:
             outputs.add(summary, json_writer(doc, prov))
         if plot is not None:

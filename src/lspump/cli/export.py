@@ -10,6 +10,8 @@ import typer
 from ..io import check_output_path
 from .common import JsonOpt, ParamsOpt, SetOpt, cli_provenance, emit_json, load_params, user_errors
 
+__all__ = ["export_fmu_cmd"]
+
 
 def export_fmu_cmd(
     out: Annotated[Path, typer.Option("--out", help="the FMU file to write (.fmu)")],
@@ -35,18 +37,11 @@ def export_fmu_cmd(
 
     with user_errors():
         check_output_path(out, (".fmu",), "--out")
-        from ..errors import LspumpError
+        from .._check import choice, positive
 
-        if fmi_version not in FMI_VERSIONS:
-            raise LspumpError(
-                f"--fmi-version must be one of {', '.join(FMI_VERSIONS)}, got {fmi_version!r}"
-            )
-        if start not in ("rest", "equilibrium"):
-            raise LspumpError(f"--start must be 'rest' or 'equilibrium', got {start!r}")
-        if not (stop_time > 0 and stop_time < float("inf")):
-            raise LspumpError(
-                f"--stop-time must be a positive number of seconds, got {stop_time!r}"
-            )
+        choice(fmi_version, "--fmi-version", FMI_VERSIONS)
+        choice(start, "--start", ("rest", "equilibrium"))
+        positive(stop_time, "--stop-time", unit="s")
         ps = load_params(params, set_)
         res = build_fmu(ps, out, fmi_version=fmi_version, start=start, stop_time=stop_time)
         if json_out:

@@ -9,6 +9,7 @@ from typing import Annotated, List, Optional
 
 import typer
 
+from .._check import choice, integer, real
 from ..errors import LspumpError
 from ..io import Outputs
 from .common import (
@@ -25,6 +26,16 @@ from .common import (
     progress_bar,
     user_errors,
 )
+
+__all__ = [
+    "reduce_cmd",
+    "red_summary",
+    "routh_cmd",
+    "parse_range",
+    "parse_vary",
+    "rlocus_cmd",
+    "phase_plane_cmd",
+]
 
 METHODS = ("balanced", "modal", "singular-perturbation")
 PlotFileOpt = Annotated[
@@ -66,10 +77,8 @@ def reduce_cmd(
     from ..stability.loop import CASES
 
     with user_errors():
-        if method not in METHODS:
-            raise LspumpError(f"--method must be one of {', '.join(METHODS)}, got {method!r}")
-        if case not in CASES:
-            raise LspumpError(f"--case must be one of {', '.join(sorted(CASES))}, got {case!r}")
+        choice(method, "--method", METHODS)
+        choice(case, "--case", sorted(CASES))
         if scenarios is not None and method != "singular-perturbation":
             raise LspumpError(
                 f"--scenarios applies to --method singular-perturbation only (the linear "
@@ -83,11 +92,7 @@ def reduce_cmd(
         if method == "singular-perturbation":
             doc, fig, summary = _reduce_nonlinear(ps, order, scenarios, plot, json_out, quiet)
         else:
-            if not 1 <= order < n:
-                raise LspumpError(
-                    f"--order must be in 1..{n - 1} for {method} truncation of "
-                    f"the {n}-state model, got {order}"
-                )
+            integer(order, "--order", lo=1, hi=n - 1)  # n itself is the full model
             from ..reduce.linear import reduce_linear
 
             with progress_bar(
@@ -152,7 +157,7 @@ def _reduce_nonlinear(ps, order, scenarios, plot, json_out, quiet):
         "eigenvalues_full": [[float(e.real), float(e.imag)] for e in full_ev],
         "hankel_singular_values": None,
         "error": err,
-        "comparison": cmp.to_dict(),
+        "comparison": cmp.to_dict(series=False),
     }
     fig = None
     if plot is not None:
@@ -162,6 +167,15 @@ def _reduce_nonlinear(ps, order, scenarios, plot, json_out, quiet):
 
 
 def red_summary(red, cmp) -> str:
+    """The terminal summary of ``lspump reduce --method singular-perturbation``.
+
+    Parameters
+    ----------
+    red : ReducedModel
+        The reduced model.
+    cmp : NonlinearReduction
+        Its comparison with the full model.
+    """
     ev = ", ".join(f"{e.real:.4g}{e.imag:+.4g}j" for e in red.eigenvalues)
     return (
         f"singular perturbation of {red.parameter_set}: order {red.order} (slow "
@@ -213,14 +227,15 @@ def routh_cmd(
             raise LspumpError(
                 f"--symbols: give 1 to 3 parameter keys separated by commas, got {symbols!r}"
             )
+        if len(set(keys)) != len(keys):  # before any work (H6)
+            raise LspumpError(f"--symbols: each key once, got {symbols!r}")
         for k in keys:
             try:
                 if check_key(k).metadata.get("check") != "number":
                     raise LspumpError(f"{k} is not a numeric parameter")
             except LspumpError as e:
                 raise LspumpError(f"--symbols: {e}") from None
-        if not 2 <= grid <= 60:
-            raise LspumpError(f"--grid must be in 2..60, got {grid}")
+        integer(grid, "--grid", lo=2, hi=60)
         ps = load_params(params, set_)
         try:
             default_slow_states(ps.params, order)
@@ -261,13 +276,25 @@ def routh_cmd(
 
 
 def parse_range(spec: str) -> tuple[str, float, float]:
-    """``KEY=START:STOP`` of ``lspump routh --range`` (units allowed)."""
-    return parse_span(spec, "--range")
+    """``KEY=START:STOP`` of ``lspump routh --range`` (units allowed).
+
+    Parameters
+    ----------
+    spec : str
+        ``KEY=START:STOP``.
+    """
+    return parse_span(spec, "--range", ascending=True)
 
 
 def parse_vary(spec: str) -> tuple[str, float, float, int]:
-    """``KEY=START:STOP:N`` with optional units (``d=5mm:9mm:41``)."""
-    return parse_span(spec, "--vary", count=True)
+    """``KEY=START:STOP:N`` with optional units (``d=5mm:9mm:41``).
+
+    Parameters
+    ----------
+    spec : str
+        ``KEY=START:STOP:N``.
+    """
+    return parse_span(spec, "--vary", count=True, ascending=True)
 
 
 def rlocus_cmd(
@@ -325,10 +352,8 @@ def phase_plane_cmd(
 
     with user_errors():
         check_figure_file(plot)
-        if not 5 <= grid <= 81:
-            raise LspumpError(f"--grid must be in 5..81, got {grid}")
-        if not 0 < t_full <= 20:
-            raise LspumpError(f"--t-full must be in (0, 20] s, got {t_full}")
+        integer(grid, "--grid", lo=5, hi=81)
+        real(t_full, "--t-full", lo=0.0, hi=20.0, lo_open=True, unit="s")
         ps = load_params(params, set_)
         with progress_bar(f"phase plane of {ps.name}", enabled=not (json_out or quiet)) as cb:
             pp = phase_plane(

@@ -25,13 +25,13 @@ the CVODES paths sample it on the output grid (docs/cli.md). Every malformed spe
 
 from __future__ import annotations
 
-import math
 import re
 import warnings
 from pathlib import Path
 
 import numpy as np
 
+from .._check import positive, real
 from ..errors import LspumpError, LspumpWarning
 from ..model.equations import INPUT_NAMES, INPUT_UNITS
 from ..model.inputs import Inputs, Signal
@@ -47,12 +47,24 @@ KINDS = {
     "sine": "sine:MEAN:AMPLITUDE:FREQ",
 }
 _OPT = "--input"
+
+
+class _Placed(LspumpError):
+    """An error of one ``--input NAME=SPEC`` whose message already starts with it."""
+
+
 _DATA_SUFFIXES = (".csv", ".parquet")
 
 
 def parse_input_specs(items: list[str] | None) -> dict[str, str]:
     """``{name: spec}`` from ``--input NAME=SPEC`` strings; a name twice, an unknown name or a
-    missing ``=`` is an error."""
+    missing ``=`` is an error.
+
+    Parameters
+    ----------
+    items : list of str or None
+        ``--input NAME=SPEC`` strings.
+    """
     out: dict[str, str] = {}
     for item in items or []:
         if "=" not in item:
@@ -80,17 +92,14 @@ def _value(text: str, name: str, what: str) -> float:
 
 
 def _time(text: str, name: str, what: str) -> float:
-    t = parse_quantity(text.strip(), "s", what=what)
-    if not math.isfinite(t) or t < 0:
-        raise LspumpError(f"{what}: a time must be >= 0 s, got {text!r}")
-    return t
+    return real(parse_quantity(text.strip(), "s", what=what), what, lo=0.0, unit="s")
 
 
 def _fields(spec: str, name: str, kind: str) -> list[str]:
     parts = spec.split(":")[1:]
     n = KINDS[kind].count(":")
     if len(parts) != n or any(p.strip() == "" for p in parts):
-        raise LspumpError(
+        raise _Placed(
             f"{_OPT} {name}={spec}: {kind} takes {n} fields, {KINDS[kind]}, got {len(parts)}"
         )
     return parts
@@ -98,7 +107,19 @@ def _fields(spec: str, name: str, kind: str) -> list[str]:
 
 def input_signal(name: str, spec: str, *, dt: float, t_end: float) -> Signal:
     """The :class:`Signal` of one ``--input NAME=SPEC`` for a run of ``t_end`` s saved every
-    ``dt`` s (the step's rise time and the sine's sampling)."""
+    ``dt`` s (the step's rise time and the sine's sampling).
+
+    Parameters
+    ----------
+    name : {"A_o", "omega_p", "p_load"}
+        The input (:data:`~lspump.model.equations.INPUT_NAMES`).
+    spec : str
+        Its ``--input`` spec.
+    dt : float
+        Output step of the run [s], > 0.
+    t_end : float
+        End time of the run [s], > 0.
+    """
     kind = spec.split(":", 1)[0].strip().lower() if ":" in spec else ""
     where = f"{_OPT} {name}={spec}"
     try:
@@ -118,7 +139,7 @@ def input_signal(name: str, spec: str, *, dt: float, t_end: float) -> Signal:
             t0_text, t1_text, v0, v1 = _fields(spec, name, kind)
             t0, t1 = _time(t0_text, name, "T0"), _time(t1_text, name, "T1")
             if t1 <= t0:
-                raise LspumpError(f"{where}: the ramp must end after it starts (T1 > T0)")
+                raise _Placed(f"{where}: the ramp must end after it starts (T1 > T0)")
             return Signal(
                 np.array([t0, t1]), np.array([_value(v0, name, "V0"), _value(v1, name, "V1")]), name
             )
@@ -126,32 +147,31 @@ def input_signal(name: str, spec: str, *, dt: float, t_end: float) -> Signal:
             body = spec.split(":", 1)[1].strip()
             points = [p.strip() for p in body.split(",")]
             if not body or any("=" not in p for p in points):
-                raise LspumpError(
+                raise _Placed(
                     f"{where}: a schedule is {KINDS['schedule']} "
                     "(comma-separated TIME=VALUE breakpoints)"
                 )
             ts = [_time(p.split("=", 1)[0], name, "schedule time") for p in points]
             vs = [_value(p.split("=", 1)[1], name, "schedule value") for p in points]
             if any(b <= a for a, b in zip(ts, ts[1:])):
-                raise LspumpError(f"{where}: schedule times must be strictly increasing")
+                raise _Placed(f"{where}: schedule times must be strictly increasing")
             return Signal(np.array(ts), np.array(vs), name)
         if kind == "sine":
             mean_text, amp_text, freq = _fields(spec, name, kind)
             mean, amp = _value(mean_text, name, "MEAN"), _value(amp_text, name, "AMPLITUDE")
-            f = parse_quantity(freq.strip(), "Hz", what="FREQ")
-            if not f > 0:
-                raise LspumpError(f"{where}: FREQ must be > 0 Hz")
+            f = positive(parse_quantity(freq.strip(), "Hz", what="FREQ"), "FREQ", unit="Hz")
             if f > 1.0 / (4.0 * dt):
-                raise LspumpError(
+                raise _Placed(
                     f"{where}: {f:g} Hz is above 1/(4 dt) = {1 / (4 * dt):g} Hz "
                     "for --dt; use a smaller --dt"
                 )
             t = np.linspace(0.0, t_end, int(round(t_end / dt)) + 1)
             return Signal(t, mean + amp * np.sin(2 * np.pi * f * t), name)
+    except _Placed:
+        raise
     except LspumpError as e:
-        msg = str(e)
-        raise LspumpError(msg if msg.startswith(where) else f"{where}: {msg}") from None
-    raise LspumpError(
+        raise _Placed(f"{where}: {e}") from None
+    raise _Placed(
         f"{where}: unknown kind {kind!r}; a spec is a VALUE, "
         f"{', '.join(KINDS.values())} or a .csv/.parquet file"
     )
@@ -189,15 +209,13 @@ def _from_file(name: str, spec: str, t_end: float, dt: float) -> Signal:
     path = Path(path_text)
     where = f"{_OPT} {name}={spec}"
     if not path.is_file():
-        raise LspumpError(f"{where}: no such file {path}")
+        raise _Placed(f"{where}: no such file {path}")
     try:
         df = pd.read_parquet(path) if path.suffix.lower() == ".parquet" else pd.read_csv(path)
     except Exception as e:  # any parser failure is the file's fault: one line
-        raise LspumpError(
-            f"{where}: cannot read {path}: {' '.join(str(e).split())[:200]}"
-        ) from None
+        raise _Placed(f"{where}: cannot read {path}: {' '.join(str(e).split())[:200]}") from None
     if df.shape[1] < 2 or df.shape[0] < 1:
-        raise LspumpError(
+        raise _Placed(
             f"{where}: {path} needs a time column and a value column with at least "
             f"one row (has {df.shape[1]} columns, {df.shape[0]} rows)"
         )
@@ -207,15 +225,13 @@ def _from_file(name: str, spec: str, t_end: float, dt: float) -> Signal:
     if column:
         matches = [c for c in others if c == column or _split_header(c)[0] == column]
         if not matches:
-            raise LspumpError(
-                f"{where}: no column {column!r} in {path} (columns: {', '.join(cols)})"
-            )
+            raise _Placed(f"{where}: no column {column!r} in {path} (columns: {', '.join(cols)})")
     else:  # the input's own column, else a single unnamed one (not another input's)
         matches = [c for c in others if _split_header(c)[0] == name] or (
             others if len(others) == 1 and _split_header(others[0])[0] not in INPUT_NAMES else []
         )
         if not matches:
-            raise LspumpError(
+            raise _Placed(
                 f"{where}: {path} has no column {name!r} (columns: "
                 f"{', '.join(cols)}); name one with {path_text}#COLUMN"
             )
@@ -225,7 +241,7 @@ def _from_file(name: str, spec: str, t_end: float, dt: float) -> Signal:
         v = pd.to_numeric(df[col], errors="coerce").to_numpy(dtype=float)
         bad = np.nonzero(~np.isfinite(v))[0]
         if bad.size:
-            raise LspumpError(
+            raise _Placed(
                 f"{where}: column {col!r} row {bad[0] + 2} of {path} is not a "
                 f"finite number ({df[col].iloc[bad[0]]!r})"
             )
@@ -236,9 +252,7 @@ def _from_file(name: str, spec: str, t_end: float, dt: float) -> Signal:
     v = v * _column_factor(vcol, INPUT_UNITS[name])
     if t.size > 1 and np.any(np.diff(t) <= 0):
         k = int(np.nonzero(np.diff(t) <= 0)[0][0])
-        raise LspumpError(
-            f"{where}: times in {tcol!r} must increase strictly (row {k + 3} of {path})"
-        )
+        raise _Placed(f"{where}: times in {tcol!r} must increase strictly (row {k + 3} of {path})")
     if t.size > 2 and float(np.median(np.diff(t))) < 0.5 * dt:
         warnings.warn(
             f"{where}: the data are sampled every {float(np.median(np.diff(t))):g} s, "
@@ -257,7 +271,19 @@ def _from_file(name: str, spec: str, t_end: float, dt: float) -> Signal:
 
 def build_inputs(params, specs: dict[str, str], *, dt: float, t_end: float) -> Inputs | None:
     """The :class:`Inputs` of a parameter set with the ``--input`` overrides, or ``None``
-    without any (the set's constant inputs). ``p_load`` exists only in the test-bed mode."""
+    without any (the set's constant inputs). ``p_load`` exists only in the test-bed mode.
+
+    Parameters
+    ----------
+    params : Parameters or ParameterSet
+        The parameter set.
+    specs : dict of str to str
+        ``{name: spec}`` of the ``--input`` options (:func:`parse_input_specs`).
+    dt : float
+        Output step of the run [s], > 0.
+    t_end : float
+        End time of the run [s], > 0.
+    """
     if not specs:
         return None
     if "p_load" in specs and params.load_model != "testbed":

@@ -8,6 +8,8 @@ import typer
 
 from .common import JsonOpt, SetOpt, emit_json, load_params, user_errors
 
+__all__ = ["app", "list_cmd", "show_cmd"]
+
 app = typer.Typer(no_args_is_help=True, help="Built-in parameter sets.")
 
 _DERIVED = [

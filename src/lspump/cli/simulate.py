@@ -29,6 +29,8 @@ from .common import (
     user_errors,
 )
 
+__all__ = ["simulate_cmd", "trim_cmd", "linearize_cmd"]
+
 
 def simulate_cmd(
     params: ParamsOpt = "thesis",
@@ -92,12 +94,12 @@ def simulate_cmd(
             res = simulate(
                 ps, t_end=t_end, dt_save=dt_save, solver=solver, progress=cb, inputs=inputs
             )
-        doc = res.to_dict()
+        doc = res.to_dict(series=False)  # a report: the trajectory is the --out table's
         doc["inputs"] = specs
         prov = cli_provenance(ps, res.solver)
         outputs = Outputs()
         if out is not None:
-            outputs.add(out, table_writer(res.to_frame(), out, prov))
+            outputs.add(out, table_writer(res.to_frame(), out, prov, result=res))
         if plot is not None:
             figure_outputs(outputs, res.plot(), plot, formats, prov)
         if summary is not None:

@@ -7,6 +7,7 @@ from typing import Annotated, List, Optional
 
 import typer
 
+from .._check import integer
 from ..errors import LspumpError
 from ..io import Outputs, check_output_path, text_writer
 from ..units import from_si
@@ -25,6 +26,8 @@ from .common import (
     progress_bar,
     user_errors,
 )
+
+__all__ = ["validate_cmd", "calibrate_cmd"]
 
 
 def validate_cmd(
@@ -73,7 +76,7 @@ def validate_cmd(
             outputs.add(report, text_writer(text))
         outputs.commit()
         if json_out:
-            emit_json(res.to_dict(), prov)
+            emit_json(res.to_dict(series=False), prov)
             return
         typer.echo(res.summary())
         if report is not None:
@@ -106,8 +109,7 @@ def calibrate_cmd(
     with user_errors():
         if out is not None:
             check_output_path(out, (".toml",), "--out")
-        if max_nfev < 1:
-            raise LspumpError(f"--max-evals must be >= 1, got {max_nfev}")
+        integer(max_nfev, "--max-evals", lo=1)
         keys = [k.strip() for k in fit.split(",") if k.strip()]
         if not keys:
             raise LspumpError("--fit needs at least one parameter key, e.g. --fit beta")

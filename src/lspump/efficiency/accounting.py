@@ -68,10 +68,11 @@ from typing import Any, cast
 
 import numpy as np
 
+from .._check import boolean, choice
 from ..errors import LspumpError, LspumpTypeError, LspumpWarning
 from ..model import equations as model
 from ..model.parameters import Parameters
-from ..results import Result
+from ..results import Result, decode_value, encode_value, from_saved_fields, saved_fields
 from ..solve.simulation import SimulationResult
 
 __all__ = [
@@ -167,7 +168,17 @@ def breakdown_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, n
 
     Evaluated with the NumPy back end of :func:`~lspump.model.equations.equations` (the same
     text as the ODE) and checked against ``flow_breakdown`` itself at a few samples of the
-    trajectory, so the two cannot differ silently."""
+    trajectory, so the two cannot differ silently.
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set of the run.
+    X : ndarray
+        States, shape (n, n_x) [SI].
+    U : ndarray
+        Inputs, shape (n, 3): A_o [m²], omega_p [rad/s], p_load [Pa].
+    """
     X = np.asarray(X, dtype=float)
     U = np.asarray(U, dtype=float)
     n = X.shape[0]
@@ -254,9 +265,24 @@ def power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, Any]:
     right-hand side), "flows": {...} (m³/s), "load": {...}, "check": {...}}``. ``check`` holds
     the largest mismatch of each equation rebuilt from the itemised terms, relative to its
     scale (a missing term shows there), and ``identity``: the largest ``|dE/dt - (P_in -
-    P_out - losses - model terms)|`` relative to the peak input power (rounding only)."""
+    P_out - losses - model terms)|`` relative to the peak input power (rounding only).
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set of the run.
+    X : ndarray
+        States, shape (n_t, n_x) [SI].
+    U : ndarray
+        Inputs, shape (n_t, 3): A_o [m²], omega_p [rad/s], p_load [Pa].
+    """
     if not isinstance(p, Parameters):
         raise LspumpTypeError(f"power_series: expected lspump Parameters, got {type(p).__name__}")
+    from .._check import array
+
+    nx = len(model.state_names(p))
+    X = array(X, "X", shape=(None, nx))  # H6: an IndexError deep in the model before
+    U = array(U, "U", shape=(X.shape[0], 3))
     b = breakdown_series(p, X, U)
     c = _const(p)
     motor = p.load_model == "motor"
@@ -430,14 +456,22 @@ def power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, Any]:
 
 
 def integrate(t: np.ndarray, y: np.ndarray, method: str = "trapezoid") -> float:
-    """∫ y dt over the grid ``t``: ``"trapezoid"`` or ``"simpson"`` (composite, SciPy)."""
-    if method == "trapezoid":
-        return float(np.trapezoid(y, t))
-    if method == "simpson":
-        from scipy.integrate import simpson
+    """∫ y dt over the grid ``t``: ``"trapezoid"`` or ``"simpson"`` (composite, SciPy).
 
-        return float(simpson(y, x=t))
-    raise LspumpError(f"integrate: method must be 'trapezoid' or 'simpson', got {method!r}")
+    Parameters
+    ----------
+    t : ndarray
+        The grid [s], increasing.
+    y : ndarray
+        The integrand on the grid [any unit].
+    method : {"trapezoid", "simpson"}
+        The composite rule.
+    """
+    if choice(method, "method", ("trapezoid", "simpson")) == "trapezoid":
+        return float(np.trapezoid(y, t))
+    from scipy.integrate import simpson
+
+    return float(simpson(y, x=t))
 
 
 #: The integrated (power or flow) series of :func:`power_series`: (group, key) pairs.
@@ -519,6 +553,10 @@ def _refine(
     return sorted(done)
 
 
+#: the groups of :func:`power_series` held by :meth:`EnergyAccount.to_frame`
+_FRAME_POWERS = ("input", "output", "losses", "model", "flows", "shaft_torque")
+
+
 @dataclass
 class EnergyAccount(Result):
     """Power and energy accounting of one simulation (see the module docstring).
@@ -563,7 +601,13 @@ class EnergyAccount(Result):
 
     def energies(self, t0: float | None = None, t1: float | None = None) -> dict[str, Any]:
         """Energies [J] over ``[t0, t1]`` (default the whole run): ``input`` and ``losses``
-        and ``model`` per term, ``output``, ``stored_change`` per term, ``residual``."""
+        and ``model`` per term, ``output``, ``stored_change`` per term, ``residual``.
+
+        Parameters
+        ----------
+        t0, t1 : float, optional
+            The interval integrated over [s], inside the run; default its start and end.
+        """
         P = self.powers
         a = self.t[0] if t0 is None else t0
         e = self.t[-1] if t1 is None else t1
@@ -681,7 +725,93 @@ class EnergyAccount(Result):
             )
 
     # ------------------------------------------------------------------ protocol
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self, series: bool = True) -> dict[str, Any]:
+        """The ``lspump efficiency --json`` document: energies, losses, balance, phases; with
+        ``series`` also the account itself (``fields``: time, power series, parameters, the
+        refined steps' integrals) from which :meth:`from_dict` rebuilds it. ``series=False``:
+        the report alone (the CLI's ``--json`` and ``--summary``; the series are the ``--out``
+        table's).
+
+        Parameters
+        ----------
+        series : bool
+            Include the account's time series (what :meth:`from_dict` needs).
+        """
+        d = self._report()
+        if series:
+            d.update(saved_fields(self, skip=("steps",)))
+            d["refined_step_integrals"] = self._refined_integrals()
+        return d
+
+    def _refined_integrals(self) -> Any:
+        """``{integrand key: integrals of the refined steps}`` (the other steps' integrals are
+        the trapezoid rule of the series, rebuilt by ``__post_init__``)."""
+        idx = np.asarray(self.refined_steps, dtype=int)
+        return encode_value({k: np.asarray(v)[idx] for k, v in cast(dict, self.steps).items()})
+
+    def _restore_refined(self, doc: dict[str, Any]) -> None:
+        idx = np.asarray(self.refined_steps, dtype=int)
+        if idx.size:
+            for k, v in decode_value(doc["refined_step_integrals"]).items():
+                cast(dict, self.steps)[k][idx] = v
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "EnergyAccount":
+        """The account from its :meth:`to_dict` document (one written with ``series=True``)."""
+        if "fields" not in d and "table_fields" in d:
+            raise LspumpError(
+                f"a {cls.__name__} report without its power series (lspump efficiency --json "
+                "or --summary): write the series with --out FILE.parquet to load it back"
+            )
+        acc = from_saved_fields(cls, d)
+        acc._restore_refined(d)
+        return acc
+
+    #: the power-series groups of :meth:`to_frame` and their column prefixes
+    _FRAME_GROUPS = (
+        ("input", "in_", " [W]"),
+        ("losses", "loss_", " [W]"),
+        ("model", "model_", " [W]"),
+    )
+
+    def table_document(self) -> dict[str, Any]:
+        """The Parquet table's document: the report, and the fields the table (power series of
+        :meth:`to_frame`) does not hold; a :class:`CycleEfficiency`'s trajectory ``sim`` is not
+        kept (the table is the account's)."""
+        d = self.to_dict(series=False)
+        rest = {k: v for k, v in self.powers.items() if k not in _FRAME_POWERS}
+        fields = saved_fields(self, skip=("t", "powers", "steps", "sim"))["fields"]
+        d["table_fields"] = {**fields, "powers_rest": encode_value(rest)}
+        d["powers_order"] = list(self.powers)
+        d["refined_step_integrals"] = self._refined_integrals()
+        return d
+
+    @classmethod
+    def from_frame(cls, frame, doc: dict[str, Any]) -> "EnergyAccount":
+        """The account from its :meth:`to_frame` table and :meth:`table_document`."""
+        if "fields" in doc:
+            return cls.from_dict(doc)
+        fields = {k: decode_value(v) for k, v in doc["table_fields"].items()}
+        powers: dict[str, Any] = {}
+        cols = list(frame.columns)
+        for group, prefix, unit in cls._FRAME_GROUPS:
+            powers[group] = {
+                c[len(prefix) : -len(unit)]: frame[c].to_numpy(float)
+                for c in cols
+                if c.startswith(prefix) and c.endswith(unit)
+            }
+        powers["output"] = frame["out [W]"].to_numpy(float)
+        powers["shaft_torque"] = frame["shaft_torque [N m]"].to_numpy(float)
+        powers["flows"] = {
+            c[: -len(" [m^3/s]")]: frame[c].to_numpy(float) for c in cols if c.endswith(" [m^3/s]")
+        }
+        powers.update(fields.pop("powers_rest"))
+        powers = {k: powers[k] for k in doc.get("powers_order", list(powers))}
+        acc = cls(t=frame["t [s]"].to_numpy(float), powers=powers, **fields)
+        acc._restore_refined(doc)
+        return acc
+
+    def _report(self) -> dict[str, Any]:
         T = self.totals
         P = self.powers
         p_in = sum(P["input"].values())
@@ -805,7 +935,13 @@ class EnergyAccount(Result):
 
     def plot(self, directory=None) -> dict:
         """``{"power", "losses", "energy"}`` figures (and ``"phases"`` with several phases);
-        with ``directory`` also written there as PNG."""
+        with ``directory`` also written there as PNG.
+
+        Parameters
+        ----------
+        directory : str or path-like, optional
+            A folder the figures are also written to (PNG).
+        """
         from ..plotting.efficiency import plot_efficiency
 
         figs = plot_efficiency(self)
@@ -835,6 +971,8 @@ def account(
         simulation's solver): end-stop impacts last ~70 µs, less than an output step, and
         their energy is otherwise integrated with a first-order error.
 
+    Notes
+    -----
     The result's ``consistency`` entries say how well the itemised terms rebuild the model's
     equations; a mismatch above :data:`CHECK_TOL` (a term of a new model option the accounting
     does not know) raises a :class:`~lspump.errors.LspumpWarning`.
@@ -853,15 +991,30 @@ def build_account(
     **extra,
 ) -> EnergyAccount:
     """:func:`account` returning an instance of ``cls`` (a subclass of EnergyAccount) with the
-    extra fields ``extra``."""
+    extra fields ``extra``.
+
+    Parameters
+    ----------
+    sim : SimulationResult
+        The run accounted for (at least 3 samples).
+    phases : sequence of (str, float, float), optional
+        ``(name, t0 [s], t1 [s])`` intervals inside the run; default the whole run.
+    title : str
+        Name shown in summaries and figures.
+    refine : bool
+        Re-integrate the steps that carry the balance residual on a finer grid.
+    cls : type
+        The result class (:class:`EnergyAccount` or a subclass).
+    **extra
+        Extra fields of ``cls``.
+    """
     if not isinstance(sim, SimulationResult):
         raise LspumpTypeError(
             f"account: expected a SimulationResult (lspump.simulate(...)), got {type(sim).__name__}"
         )
     if sim.t.size < 3:
         raise LspumpError("account: the simulation has fewer than 3 samples")
-    if not isinstance(refine, bool):
-        raise LspumpTypeError(f"account: refine must be True or False, got {refine!r}")
+    refine = boolean(refine, "refine")
     ph = []
     for item in phases or [("run", float(sim.t[0]), float(sim.t[-1]))]:
         try:

@@ -48,13 +48,13 @@ is outside -0.1 .. 100 MPa``.
 from __future__ import annotations
 
 import math
-import numbers
 import os
 from dataclasses import dataclass, field
 from typing import Any, cast
 
 import numpy as np
 
+from .._check import is_real
 from .._toml import Locator, did_you_mean, parse, path_argument, read_text
 from ..errors import LspumpError, LspumpTypeError
 from ..model.inputs import INPUT_LIMITS, Inputs, Signal
@@ -96,7 +96,17 @@ _INPUT_FIELDS = ("unit", "time_unit", "points", "value", "source")
 
 @dataclass(frozen=True)
 class Phase:
-    """A named interval of a work cycle, ``[t0, t1]`` [s]."""
+    """A named interval of a work cycle, ``[t0, t1]`` [s].
+
+    Parameters
+    ----------
+    name : str
+        The phase's name.
+    t0, t1 : float
+        Start and end of the phase [s], ``0 <= t0 < t1 <= duration``.
+    description : str
+        Free text.
+    """
 
     name: str
     t0: float
@@ -115,6 +125,24 @@ class WorkCycle:
         ``p_load``), SI values.
     phases : tuple of Phase
         Named intervals covering ``[0, duration]``.
+    input_lines : dict of str to int
+        The TOML line of each input, for error messages.
+    path : str
+        The TOML file read ("" for a text).
+    input_sources : dict of str to str
+        The citation of each input schedule.
+    params : str or None
+        The parameter set the cycle names (``[cycle] params``), if any.
+    title, description, source : str
+        Free text and the citation of the cycle.
+    start : {"trim", "rest"}
+        Start at the equilibrium of the first inputs, or from rest (Ch. 4.1 initial state).
+    dt : float
+        Output step of its simulation [s], > 0.
+    duration : float
+        Length of the cycle [s], > 0.
+    name : str
+        The cycle's name.
     """
 
     name: str
@@ -134,7 +162,13 @@ class WorkCycle:
     def inputs(self, p: Parameters) -> Inputs:
         """The model :class:`~lspump.model.inputs.Inputs` of this cycle for parameter set
         ``p``: unset inputs keep the set's constants; ``flow`` becomes the FCV area
-        (:func:`fcv_area_for_flow`)."""
+        (:func:`fcv_area_for_flow`).
+
+        Parameters
+        ----------
+        p : Parameters
+            The parameter set (its constants fill the inputs the cycle does not set).
+        """
         if not isinstance(p, Parameters):
             raise LspumpTypeError(
                 f"WorkCycle.inputs: expected lspump Parameters, got {type(p).__name__}"
@@ -189,7 +223,15 @@ def fcv_area_for_flow(p: Parameters, q):
     ``Q = A_o C_d sqrt(2/ρ) Δp (Δp² + Δp_l²)^(-1/4)`` at ``Δp = margin`` (lspump extension).
     With the optional laminar-turbulent orifice transition (``Re_critical > 0``) the FCV is
     still turbulent at the margin for the flows of interest (Re above 3000 for 10-60 L/min at
-    2.9 MPa), where both laws are the square-root law."""
+    2.9 MPa), where both laws are the square-root law.
+
+    Parameters
+    ----------
+    p : Parameters
+        The set (its margin pressure, C_d, ρ and Δp_l).
+    q : float or array_like
+        The flow [m³/s], >= 0.
+    """
     dp = p.margin
     per_area = p.C_d * math.sqrt(2.0 / p.rho) * dp / (dp * dp + p.dp_laminar**2) ** 0.25
     return np.asarray(q, dtype=float) / per_area
@@ -237,13 +279,27 @@ def _range_text(name: str) -> str:
 
 # ---------------------------------------------------------------------- parsing
 def load_cycle(path: str | os.PathLike) -> WorkCycle:
-    """Read and validate a work-cycle TOML file (see the module docstring)."""
+    """Read and validate a work-cycle TOML file (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The work-cycle TOML file.
+    """
     p = path_argument(path, "work cycle")
     return parse_cycle(read_text(p, "work cycle"), source=str(p))
 
 
 def parse_cycle(text: str, *, source: str = "") -> WorkCycle:
-    """Validate the TOML ``text`` of a work cycle (``source`` names it in errors)."""
+    """Validate the TOML ``text`` of a work cycle (``source`` names it in errors).
+
+    Parameters
+    ----------
+    text : str
+        TOML text of a work cycle.
+    source : str
+        Name of the text in error messages (a file name).
+    """
     if not isinstance(text, str):
         raise LspumpTypeError(f"parse_cycle: text must be a str, got {type(text).__name__}")
     where = _Where(source, text)
@@ -406,11 +462,9 @@ def _seconds(
     label: str | None = None,
 ) -> float:
     try:
-        if isinstance(v, bool):
-            raise LspumpError(f"{v!r} is not a time")
         if isinstance(v, str):
             t = parse_quantity(v, "s", what="time")
-        elif isinstance(v, numbers.Real):
+        elif is_real(v):
             t = float(v)
         else:
             raise LspumpError(
@@ -524,15 +578,13 @@ def _schedule(name: str, body: Any, where: _Where) -> tuple[Signal, str]:
 
     def value(v: Any, what: str, key: str) -> float:
         try:
-            if isinstance(v, bool):
-                raise LspumpError(f"{v!r} is not a number")
             if isinstance(v, str):
                 x = parse_quantity(v, si, what=what)
-            elif isinstance(v, numbers.Real):
+            elif is_real(v):
                 x = to_si(float(v), unit, si, what=what) if unit else float(v)
             else:
                 raise LspumpError(
-                    f"expected a number or a text with a unit, got {type(v).__name__} {v!r}"
+                    f"{type(v).__name__} {v!r} is not a number (nor a text with a unit)"
                 )
         except LspumpError as e:
             raise where.error(str(e), table, key) from None
@@ -542,11 +594,9 @@ def _schedule(name: str, body: Any, where: _Where) -> tuple[Signal, str]:
 
     def time_of(v: Any, what: str) -> float:
         try:
-            if isinstance(v, bool):
-                raise LspumpError(f"{v!r} is not a time")
             if isinstance(v, str):
                 t = parse_quantity(v, "s", what=what)
-            elif isinstance(v, numbers.Real):
+            elif is_real(v):
                 t = float(v) * (1e-3 if tunit == "ms" else 1.0)
             else:
                 raise LspumpError(

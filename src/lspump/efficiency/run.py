@@ -33,8 +33,8 @@ class CycleEfficiency(EnergyAccount):
     sim: Any = field(default=None, repr=False)
     start_note: str = ""
 
-    def to_dict(self) -> dict[str, Any]:
-        d = super().to_dict()
+    def _report(self) -> dict[str, Any]:
+        d = super()._report()
         if self.cycle is not None:
             d["cycle"] = {
                 "name": self.cycle.name,
@@ -72,6 +72,8 @@ def cycle_efficiency(
         Re-integrate the steps that carry the balance residual (end-stop impacts) on a finer
         grid (:func:`~lspump.efficiency.accounting.account`).
 
+    Notes
+    -----
     The run starts at the cycle's ``start``: ``"trim"`` (the operating point at the inputs of
     t = 0, :func:`lspump.trim`) or ``"rest"`` (Ch. 4.1). Output is sampled every ``cycle.dt``.
     """
@@ -97,6 +99,19 @@ def cycle_efficiency(
     solver = as_solver(solver, CYCLE_SOLVER)
     inputs = cycle.inputs(p)
     where = cycle.path or f"cycle {cycle.name!r}"
+    if p.load_model == "testbed" and "p_load" not in cycle.schedules:  # H6: set/mode mismatch
+        import warnings
+
+        from ..errors import LspumpWarning
+
+        warnings.warn(
+            f"{where}: a test-bed set (load_model = 'testbed') with no [inputs.p_load] "
+            f"schedule: the load pressure stays at {float(inputs.at(0.0)[2]) / 1e6:.4g} MPa and no "
+            "load takes the flow's power (useful output 0 J); the cycle is written for "
+            f"{cycle.params or 'a motor-load set'!s}",
+            LspumpWarning,
+            stacklevel=2,
+        )
     if cycle.start == "trim":
         try:
             op = trim(p, inputs.at(0.0))

@@ -41,12 +41,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .._check import choice, positive
 from .._version import __version__
-from ..errors import LspumpError
+from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
-from ..results import Result
+from ..results import Result, saved_fields
 from .model_description import FmuVariable, input_indices, model_description_xml, variables
 
 __all__ = ["FMI_VERSIONS", "FmuExport", "build_fmu", "compiler", "platform_folder"]
@@ -62,7 +63,13 @@ def compiler() -> str | None:
 
 
 def platform_folder(fmi_version: str) -> tuple[str, str]:
-    """``(binaries sub-folder, shared-library suffix)`` of this machine for an FMI version."""
+    """``(binaries sub-folder, shared-library suffix)`` of this machine for an FMI version.
+
+    Parameters
+    ----------
+    fmi_version : {"2.0", "3.0"}
+        The FMI standard (its platform folder names differ).
+    """
     mach = platform.machine().lower()
     arch = {"amd64": "x86_64", "x86_64": "x86_64", "arm64": "aarch64", "aarch64": "aarch64"}.get(
         mach, mach
@@ -93,6 +100,13 @@ class FmuExport(Result):
     platform: str = ""
 
     def by_causality(self, causality: str) -> list[FmuVariable]:
+        """The FMU's variables of one causality, in the order of the model description.
+
+        Parameters
+        ----------
+        causality : {"parameter", "input", "output", "local", "independent"}
+            The FMI causality of the variables wanted.
+        """
         return [v for v in self.variables if v.causality == causality]
 
     def to_dict(self) -> dict:
@@ -112,6 +126,7 @@ class FmuExport(Result):
             "outputs": [v.name for v in self.by_causality("output")],
             "states": [v.name for v in self.variables if v.nominal is not None],
             "parameters": {v.name: v.start for v in self.by_causality("parameter")},
+            **saved_fields(self),
         }
 
     def summary(self) -> str:
@@ -276,24 +291,20 @@ def build_fmu(
     from ..io import atomic_write, check_output_path
 
     p, set_name = as_params(params, "build_fmu: params")
-    if fmi_version not in FMI_VERSIONS:
-        raise LspumpError(
-            f"fmi_version must be one of {', '.join(FMI_VERSIONS)}, got {fmi_version!r}"
-        )
-    if start not in ("rest", "equilibrium"):
-        raise LspumpError(f"start must be 'rest' or 'equilibrium', got {start!r}")
-    if (
-        isinstance(stop_time, bool)
-        or not isinstance(stop_time, (int, float))
-        or not np.isfinite(stop_time)
-        or stop_time <= 0
-    ):
-        raise LspumpError(f"stop_time must be a positive number of seconds, got {stop_time!r}")
+    fmi_version = choice(fmi_version, "fmi_version", FMI_VERSIONS)
+    start = choice(start, "start", ("rest", "equilibrium"))
+    stop_time = positive(stop_time, "stop_time", unit="s")
     path = check_output_path(path, (".fmu",), "FMU file")
     folder, suffix = platform_folder(fmi_version)
     cc = compiler()
     if cc is None:
         raise LspumpError("FMU export needs a C compiler: install gcc (or set CC)")
+    if model_identifier is not None and not isinstance(model_identifier, str):  # H6
+        raise LspumpTypeError(
+            f"model_identifier must be a C identifier text, got {type(model_identifier).__name__}",
+            argument="model_identifier",
+            value=model_identifier,
+        )
     ident = _identifier(model_identifier or path.stem)
     if model_identifier is not None and ident != model_identifier:
         raise LspumpError(

@@ -85,7 +85,13 @@ class FmuVariable:
 
 def fmi_unit(unit: str | None) -> str | None:
     """lspump's unit text in the FMI spelling (``m^3/rad`` -> ``m3/rad``, ``N s/m`` ->
-    ``N.s/m``); ``None`` for dimensionless."""
+    ``N.s/m``); ``None`` for dimensionless.
+
+    Parameters
+    ----------
+    unit : str or None
+        lspump's unit text (``"m^3/rad"``); ``None`` or ``"-"`` for dimensionless.
+    """
     if unit in (None, "", "-", "1"):
         return None
     return unit.replace("^", "").replace(" ", ".")
@@ -122,7 +128,22 @@ def variables(
     """The FMU's variables in value-reference order (see the module table).
 
     ``x0``: start state [SI]; ``u0``: the three model inputs; ``c``: the constants vector;
-    ``params_used``: indices into ``CONSTANT_NAMES`` the equations depend on."""
+    ``params_used``: indices into ``CONSTANT_NAMES`` the equations depend on.
+
+    Parameters
+    ----------
+    load_model : {"motor", "testbed"}
+        The load variant (its states and inputs).
+    x0 : ndarray
+        Start state [SI].
+    u0 : ndarray
+        Start inputs (A_o [m²], omega_p [rad/s], p_load [Pa]).
+    c : ndarray
+        The constants vector [SI] (:func:`lspump.model.equations.constants`).
+    params_used : list of int
+        Indices into :data:`~lspump.model.equations.CONSTANT_NAMES` the equations depend on
+        (the FMU's tunable parameters).
+    """
     names = model.state_names(load_model)
     nx = len(names)
     out: list[FmuVariable] = []
@@ -231,7 +252,25 @@ def model_description_xml(
     source_file: str,
 ) -> str:
     """``modelDescription.xml`` text for FMI ``"2.0"`` or ``"3.0"`` (model exchange, no event
-    indicators, directional derivatives, FMU state get/set/serialize)."""
+    indicators, directional derivatives, FMU state get/set/serialize).
+
+    Parameters
+    ----------
+    vars_ : list of FmuVariable
+        The variables (:func:`variables`), in value-reference order.
+    fmi_version : {"2.0", "3.0"}
+        The FMI standard.
+    model_name, model_identifier : str
+        The model's name and the C identifier of its functions and library.
+    guid : str
+        The FMU's GUID (``instantiationToken`` in FMI 3.0).
+    description, generation_tool, generation_time : str
+        Free text, the tool and the ISO 8601 time written into the description.
+    stop_time : float
+        The default experiment's stop time [s], > 0.
+    source_file : str
+        The C source file listed for building from source.
+    """
     units = sorted({v.unit for v in vars_ if v.unit} | ({"s"} if fmi_version == "3.0" else set()))
     nx = sum(v.derivative_of is not None for v in vars_)
     if fmi_version == "2.0":

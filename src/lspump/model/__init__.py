@@ -13,8 +13,8 @@ from .equations import (
     state_names,
 )
 from .inputs import Inputs, Signal
-from .parameters import Parameters, check_key, parameter_info
-from .sets import ParameterSet, list_sets, load, load_set, parse_assignments, thesis
+from .parameters import Parameters, parameter_info
+from .sets import ParameterSet, list_sets, load, load_set
 from .statics import derive_y_p
 
 __all__ = [
@@ -23,9 +23,6 @@ __all__ = [
     "load",
     "load_set",
     "list_sets",
-    "thesis",
-    "parse_assignments",
-    "check_key",
     "parameter_info",
     "derive_y_p",
     "Inputs",

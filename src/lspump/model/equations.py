@@ -225,36 +225,63 @@ EXTENSION_CONSTANT_NAMES = CONSTANT_NAMES[CONSTANT_NAMES.index("leak_discharge")
 
 
 def state_names(p: Parameters | str) -> tuple[str, ...]:
-    """State names of a parameter set or of a load model name (``"motor"``/``"testbed"``)."""
+    """State names of a parameter set or of a load model name (``"motor"``/``"testbed"``).
+
+    Parameters
+    ----------
+    p : Parameters or str
+        A parameter set, or a load model name.
+    """
     lm = p.load_model if isinstance(p, Parameters) else p
     return STATE_NAMES_MOTOR if lm == "motor" else STATE_NAMES_TESTBED
 
 
 def state_scale(p: Parameters | str) -> np.ndarray:
-    """:data:`STATE_SCALE` as a vector in state order, for a parameter set or a load model."""
+    """:data:`STATE_SCALE` as a vector in state order, for a parameter set or a load model.
+
+    Parameters
+    ----------
+    p : Parameters or str
+        A parameter set, or a load model name (``"motor"``, ``"testbed"``).
+    """
     return np.array([STATE_SCALE[n] for n in state_names(p)])
 
 
 def check_state(p: Parameters, x, what: str = "x") -> np.ndarray:
-    """``x`` as a float array of the right length for ``p``, finite, or a clear error."""
+    """``x`` as a float array of the right length for ``p``, finite, or a clear error.
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    x : array_like
+        The state [SI] (8 values in the motor mode, 6 in the test-bed mode).
+    what : str
+        What names it in messages.
+    """
+    valid = f"{p.n_states} numbers (states {', '.join(state_names(p))})"
+    where = {"argument": what, "value": x, "valid": valid}
+    if isinstance(x, (str, bytes)):
+        raise LspumpTypeError(f"{what} must be {valid}, got {x!r}", **where)
     try:
         arr = np.asarray(x, dtype=float)
     except (TypeError, ValueError):
-        raise LspumpTypeError(
-            f"{what} must be {p.n_states} numbers (states {', '.join(state_names(p))}), got {x!r}"
-        ) from None
+        raise LspumpTypeError(f"{what} must be {valid}, got {x!r}", **where) from None
     if arr.shape != (p.n_states,):
-        raise LspumpError(
-            f"{what} must be {p.n_states} numbers (states "
-            f"{', '.join(state_names(p))}), got shape {arr.shape}"
-        )
+        raise LspumpError(f"{what} must be {valid}, got shape {arr.shape}", **where)
     if not np.all(np.isfinite(arr)):
-        raise LspumpError(f"{what} contains NaN or inf")
+        raise LspumpError(f"{what} contains NaN or inf", **where)
     return arr
 
 
 def constants(p: Parameters) -> np.ndarray:
-    """Flat vector of the constants in :data:`CONSTANT_NAMES` for parameter set ``p``."""
+    """Flat vector of the constants in :data:`CONSTANT_NAMES` for parameter set ``p``.
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    """
     m_act = p.m_1 + p.m_2
     d = {
         "beta": p.beta,
@@ -312,12 +339,26 @@ def extension_constants(P, ops) -> dict:
     """The constants of the optional extensions (:data:`EXTENSION_CONSTANT_NAMES`) from the
     parameters ``P`` (``{key: value or symbol}`` with the keys of :data:`EXTENSION_PARAMETERS`)
     and a math back end: one text for the numeric constants and the symbolic ones of
-    :mod:`lspump.stability.sensitivity`."""
+    :mod:`lspump.stability.sensitivity`.
+
+    Parameters
+    ----------
+    P : dict
+        ``{key: value or symbol}`` with the keys of :data:`EXTENSION_PARAMETERS` [SI].
+    ops : namespace
+        The math back end (``FLOAT``, ``NUMPY`` or CasADi).
+    """
     return {k: P[k] for k in EXTENSION_CONSTANT_NAMES}
 
 
 def default_inputs(p: Parameters) -> np.ndarray:
-    """Constant inputs of a set: its FCV area, its pump speed and (test-bed) zero load pressure."""
+    """Constant inputs of a set: its FCV area, its pump speed and (test-bed) zero load pressure.
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    """
     return np.array([p.A_o, p.omega_p, 0.0])
 
 
@@ -480,6 +521,8 @@ def equations(x, u, cvec, ops, load_model: str = "motor"):
         Constants, ordered as :data:`CONSTANT_NAMES` (see :func:`constants`).
     ops : namespace
         Math back end (``FLOAT``, ``NUMPY`` or CasADi).
+    load_model : {"motor", "testbed"}
+        The load variant.
 
     Returns
     -------
@@ -622,12 +665,39 @@ def equations(x, u, cvec, ops, load_model: str = "motor"):
 
 # ---------------------------------------------------------------------- evaluators
 def rhs_float(x, u, cvec, load_model: str = "motor") -> list[float]:
-    """Plain-Python right-hand side (reference path; independent of CasADi)."""
+    """Plain-Python right-hand side of Eqs. 4-22 (reference path; independent of CasADi).
+
+    Parameters
+    ----------
+    x : sequence of float
+        State (Eq. 1 order) [SI].
+    u : sequence of float
+        Inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``.
+    cvec : sequence of float
+        The constants in :data:`CONSTANT_NAMES` order (:func:`constants`) [SI].
+    load_model : {"motor", "testbed"}
+        The load variant (8 states with the motor; 6 on the test bed, where x3 is the
+        measured input p_load and x8 does not exist).
+    """
     return equations(x, u, cvec, FLOAT, load_model)[0]
 
 
 def outputs_numpy(X: np.ndarray, U: np.ndarray, cvec: np.ndarray, load_model: str) -> dict:
-    """Output signals along a trajectory: ``X`` (n_t, n_x), ``U`` (n_t, 3)."""
+    """Output signals of Eqs. 4-22 along a trajectory (:data:`OUTPUT_NAMES`: the swash angle of
+    Eq. 7, the margin pressure, the flows of Eqs. 5, 6 and 9, the flow force of Eq. 13, the
+    swivel torque) [SI].
+
+    Parameters
+    ----------
+    X : ndarray
+        States, shape (n_t, n_x) [SI].
+    U : ndarray
+        Inputs, shape (n_t, 3): A_o [m²], omega_p [rad/s], p_load [Pa].
+    cvec : ndarray
+        The constants in :data:`CONSTANT_NAMES` order (:func:`constants`) [SI].
+    load_model : {"motor", "testbed"}
+        The load variant of the states.
+    """
     xs = [X[:, i] for i in range(X.shape[1])]
     us = [U[:, i] for i in range(3)]
     out = equations(xs, us, list(cvec), NUMPY, load_model)[1]
@@ -756,6 +826,15 @@ def flow_breakdown(params: Parameters, x, u=None) -> dict[str, float]:
     P_tank). As in the thesis, Eq. 4 does not subtract ``q_meter_supply`` from the discharge
     volume (the PDFCV supply is tapped downstream of it); an energy balance should count it as
     leaving at x1.
+
+    Parameters
+    ----------
+    params : Parameters
+        The parameter set.
+    x : array_like
+        State (Eq. 1 order) [SI].
+    u : array_like, optional
+        Inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's constants.
     """
     x, u = _args(params, x, u)
     lm = params.load_model
@@ -839,19 +918,51 @@ def compiled(load_model: str = "motor") -> CompiledModel:
 
 
 def rhs(p: Parameters, x, u=None) -> np.ndarray:
-    """Right-hand side f(x, u) for parameter set ``p`` (compiled) [SI per second]."""
+    """Right-hand side f(x, u) of Eqs. 4-22 for parameter set ``p`` (compiled) [SI per second].
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    x : array_like
+        State (Eq. 1 order) [SI].
+    u : array_like, optional
+        Inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's constants.
+    """
     x, u = _args(p, x, u)
     return np.asarray(compiled(p.load_model).f(x, u, constants(p))).ravel()
 
 
 def jacobian(p: Parameters, x, u=None) -> np.ndarray:
-    """Exact Jacobian ∂f/∂x (CasADi AD of :func:`equations`) at state ``x``."""
+    """Exact Jacobian ∂f/∂x of Eqs. 4-22 (Eq. 24; CasADi AD of :func:`equations`, not the
+    App. B partials) at state ``x`` [SI per second per SI unit of each state].
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    x : array_like
+        State (Eq. 1 order) [SI].
+    u : array_like, optional
+        Inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's constants.
+    """
     x, u = _args(p, x, u)
     return np.asarray(compiled(p.load_model).jac_x(x, u, constants(p)))
 
 
 def input_jacobian(p: Parameters, x, u=None) -> np.ndarray:
-    """Exact ∂f/∂u with u = (A_o, omega_p, p_load)."""
+    """Exact ∂f/∂u of Eqs. 4-22 with u = (A_o, omega_p, p_load) (the B matrix of Eq. 24's
+    linearization).
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    x : array_like
+        State (Eq. 1 order) [SI].
+    u : array_like, optional
+        Inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's constants.
+    """
     x, u = _args(p, x, u)
     return np.asarray(compiled(p.load_model).jac_u(x, u, constants(p)))
 
@@ -861,6 +972,11 @@ def initial_state(p: Parameters) -> np.ndarray:
 
     x6 = 0 is the full-stroke stop; with penalty stops the contact force is continuous there
     (zero at first touch), so starting at rest on the stop is well posed.
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set (its load model fixes the state's length).
     """
     x0 = np.zeros(p.n_states)
     x0[state_names(p).index("x4")] = p.x_null

@@ -12,6 +12,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .._check import real
 from ..errors import LspumpError, LspumpTypeError
 from .equations import INPUT_NAMES, INPUT_UNITS
 
@@ -24,7 +25,18 @@ INPUT_LIMITS = {"A_o": (0.0, 0.1), "omega_p": (0.0, 2000.0), "p_load": (-1e5, 1e
 
 @dataclass(frozen=True)
 class Signal:
-    """A scalar signal of time: ``value(t)`` by linear interpolation of ``(times, values)``."""
+    """A scalar signal of time: ``value(t)`` by linear interpolation of ``(times, values)``.
+
+    Parameters
+    ----------
+    times : ndarray
+        Sample times [s], finite and strictly increasing.
+    values : ndarray
+        Values at those times [SI unit of the signal], finite, same length; held constant
+        outside ``times``.
+    name : str
+        Name used in error messages (``"A_o"``, ``"p_load"``, ...).
+    """
 
     times: np.ndarray
     values: np.ndarray
@@ -46,22 +58,40 @@ class Signal:
             lo, hi = INPUT_LIMITS[self.name]
             if v.min() < lo or v.max() > hi:
                 bad = v.min() if v.min() < lo else v.max()
+                valid = f"{lo:g} .. {hi:g} {INPUT_UNITS[self.name]}"
                 raise LspumpError(
-                    f"input {self.name}: value {bad:g} {INPUT_UNITS[self.name]} is "
-                    f"outside {lo:g} .. {hi:g} {INPUT_UNITS[self.name]}"
+                    f"input {self.name}: value {bad:g} {INPUT_UNITS[self.name]} is outside {valid}",
+                    argument=self.name,
+                    value=float(bad),
+                    valid=valid,
                 )
         object.__setattr__(self, "times", t)
         object.__setattr__(self, "values", v)
 
     @classmethod
     def constant(cls, value: float, name: str = "signal") -> "Signal":
-        if isinstance(value, bool):
-            raise LspumpTypeError(f"input {name}: {value!r} is not a number")
-        return cls(np.array([0.0]), np.array([value], dtype=float), name)
+        """A constant signal (``value`` a real number; ``bool`` is refused).
+
+        Parameters
+        ----------
+        value : float
+            The value [SI unit of the signal].
+        name : str
+            Name used in error messages.
+        """
+        return cls(np.array([0.0]), np.array([real(value, name)]), name)
 
     @classmethod
     def schedule(cls, points: Sequence[tuple[float, float]], name: str = "signal") -> "Signal":
-        """Piecewise-linear schedule through ``[(t0, v0), (t1, v1), ...]``."""
+        """Piecewise-linear schedule through ``[(t0, v0), (t1, v1), ...]``.
+
+        Parameters
+        ----------
+        points : sequence of (float, float)
+            ``(time [s], value [SI unit of the signal])`` pairs, times strictly increasing.
+        name : str
+            Name used in error messages.
+        """
         try:
             arr = np.asarray(points, dtype=float)
         except (TypeError, ValueError):
@@ -84,7 +114,17 @@ class Signal:
 
 @dataclass(frozen=True)
 class Inputs:
-    """The three model inputs as :class:`Signal` objects (SI)."""
+    """The three model inputs as :class:`Signal` objects (SI).
+
+    Parameters
+    ----------
+    A_o : Signal
+        FCV orifice area [m²].
+    omega_p : Signal
+        Pump shaft speed [rad/s].
+    p_load : Signal
+        Load pressure [Pa] (the test-bed mode's input; 0 in the motor mode).
+    """
 
     A_o: Signal
     omega_p: Signal
@@ -93,7 +133,17 @@ class Inputs:
     @classmethod
     def from_params(cls, p, **overrides) -> "Inputs":
         """Constant inputs of a parameter set; keyword overrides may be numbers, Signals or
-        ``(times, values)`` tuples (e.g. ``p_load=(t, measured)``)."""
+        ``(times, values)`` tuples (e.g. ``p_load=(t, measured)``).
+
+        Parameters
+        ----------
+        p : Parameters or ParameterSet
+            The set whose constant ``A_o`` and ``omega_p`` are the defaults.
+        **overrides
+            ``A_o`` [m²], ``omega_p`` [rad/s], ``p_load`` [Pa], or ``flow`` [m³/s] (converted
+            to the FCV area that passes it): each a number, a :class:`Signal` or a
+            ``(times [s], values)`` tuple.
+        """
         base = {"A_o": p.A_o, "omega_p": p.omega_p, "p_load": 0.0}
         out = {}
         for k in INPUT_NAMES:
@@ -104,7 +154,13 @@ class Inputs:
         return cls(**out)
 
     def at(self, t) -> np.ndarray:
-        """Input values at times ``t``: shape (len(t), 3), or (3,) for a scalar time."""
+        """Input values at times ``t``: shape (len(t), 3), or (3,) for a scalar time.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) [s].
+        """
         cols = [self.A_o(t), self.omega_p(t), self.p_load(t)]
         return np.column_stack(cols) if np.ndim(t) else np.array(cols, dtype=float)
 
@@ -114,15 +170,27 @@ class Inputs:
 
 
 def as_signal(v, name: str) -> Signal:
-    """A :class:`Signal` from a Signal, a number, ``(times, values)`` or ``[(t, v), ...]``."""
+    """A :class:`Signal` from a Signal, a number, ``(times, values)`` or ``[(t, v), ...]``.
+
+    Parameters
+    ----------
+    v : Signal, float, (array_like, array_like) or sequence of (float, float)
+        A signal, a constant [SI unit of the input], ``(times [s], values)`` or a schedule
+        ``[(t [s], value), ...]``.
+    name : str
+        The input's name (``"A_o"``, ``"omega_p"``, ``"p_load"``), in messages.
+    """
     if isinstance(v, Signal):
         return Signal(v.times, v.values, name)  # re-checked against this input's limits
-    if isinstance(v, bool) or isinstance(v, (str, bytes)):
+    if isinstance(v, (str, bytes)):
         raise LspumpTypeError(
-            f"input {name}: {v!r} is not a number, a (times, values) pair or a schedule"
+            f"input {name}: {v!r} is not a number, a (times, values) pair or a schedule",
+            argument=name,
+            value=v,
+            valid="a number, a (times, values) pair or a schedule",
         )
     if isinstance(v, tuple) and len(v) == 2:
         return Signal(np.asarray(v[0]), np.asarray(v[1]), name)
     if np.ndim(v) == 0:
-        return Signal.constant(float(v), name)
+        return Signal.constant(v, name)
     return Signal.schedule(v, name)

@@ -30,10 +30,10 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-import numbers
 from dataclasses import dataclass, field
-from typing import Any, Mapping, cast
+from typing import Any, Mapping
 
+from .._check import is_integer, is_real
 from ..errors import LspumpError, LspumpTypeError
 from ..units import parse_quantity
 
@@ -365,36 +365,46 @@ class Parameters:
             if md["check"] == "choice":
                 if v not in LOAD_MODELS:
                     raise LspumpError(
-                        f"parameter load_model: {v!r} is not valid; use 'motor' or 'testbed'"
+                        f"parameter load_model: {v!r} is not valid; use 'motor' or 'testbed'",
+                        argument=f.name,
+                        value=v,
+                        valid=", ".join(LOAD_MODELS),
                     )
                 continue
-            if isinstance(v, bool) or not isinstance(v, numbers.Real):
-                raise LspumpError(
-                    f"parameter {f.name} ({md['description']}): {v!r} is not a number"
-                )
             unit = md["unit"] or "-"
+            where = {"argument": f.name, "value": v, "valid": md["physical"].text(unit)}
+            if not is_real(v):
+                raise LspumpError(
+                    f"parameter {f.name} ({md['description']}): {v!r} is not a number", **where
+                )
+            v = int(v) if is_integer(v) else float(v)
             if not math.isfinite(v):
                 raise LspumpError(
                     f"parameter {f.name} ({md['description']}) is {v}; expected a "
-                    f"finite number in {md['physical'].text(unit)}"
+                    f"finite number in {md['physical'].text(unit)}",
+                    **where,
                 )
-            if md["integer"] and v != int(cast(float, v)):  # a checked Real
+            if md["integer"] and v != int(v):
                 raise LspumpError(
-                    f"parameter {f.name} ({md['description']}) must be a whole number, got {v}"
+                    f"parameter {f.name} ({md['description']}) must be a whole number, got {v}",
+                    **where,
                 )
             if not md["physical"].contains(v):
                 rng = md["physical"]
                 if rng.lo_open and rng.lo >= 0 and v <= 0:
                     raise LspumpError(
-                        f"parameter {f.name} ({md['description']}) must be > 0 {unit}, got {v}"
+                        f"parameter {f.name} ({md['description']}) must be > 0 {unit}, got {v}",
+                        **where,
                     )
                 if rng.lo == 0 and not rng.lo_open and v < 0:
                     raise LspumpError(
-                        f"parameter {f.name} ({md['description']}) must be >= 0 {unit}, got {v}"
+                        f"parameter {f.name} ({md['description']}) must be >= 0 {unit}, got {v}",
+                        **where,
                     )
                 raise LspumpError(
                     f"parameter {f.name} ({md['description']}) = {v:g} {unit} is "
-                    f"outside the physical range {rng.text(unit)}"
+                    f"outside the physical range {rng.text(unit)}",
+                    **where,
                 )
             object.__setattr__(self, f.name, float(v))
         if self.spool_overlap >= self.spool_travel:
@@ -457,14 +467,26 @@ class Parameters:
 
     # ------------------------------------------------------------------ changing values
     def replace(self, **changes: Any) -> "Parameters":
-        """Return a copy with SI values changed; unknown keys fail with the closest names."""
+        """Return a copy with SI values changed; unknown keys fail with the closest names.
+
+        Parameters
+        ----------
+        **changes
+            ``key=value`` pairs, values in SI [unit of each key] (re-validated).
+        """
         for k in changes:
             check_key(k)
         return dataclasses.replace(self, **changes)
 
     def with_overrides(self, overrides: Mapping[str, Any] | None) -> "Parameters":
         """Return a copy with overrides applied; values may be numbers (SI) or strings with a
-        unit (``{"margin": "21bar", "omega_p": "1500rpm"}``)."""
+        unit (``{"margin": "21bar", "omega_p": "1500rpm"}``).
+
+        Parameters
+        ----------
+        overrides : mapping of str to number or str, or None
+            ``{key: value}``: numbers [SI] or strings with a unit; ``None`` or empty changes nothing.
+        """
         if not overrides:
             return self
         if not isinstance(overrides, Mapping):
@@ -513,7 +535,13 @@ _FIELDS = {f.name: f for f in dataclasses.fields(Parameters)}
 
 
 def check_key(key: str) -> dataclasses.Field:
-    """Return the field for ``key`` or raise an error that suggests the closest valid names."""
+    """Return the field for ``key`` or raise an error that suggests the closest valid names.
+
+    Parameters
+    ----------
+    key : str
+        A parameter key.
+    """
     if not isinstance(key, str):
         raise LspumpError(f"parameter key {key!r} is not a text")
     if key in _FIELDS:
@@ -537,13 +565,24 @@ def override_value(key: str, value: Any) -> Any:
         return value
     if isinstance(value, str):
         return parse_quantity(value, f.metadata["unit"] or None, what=f"parameter {key}")
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise LspumpError(f"parameter {key}: {value!r} is not a number (nor a text with a unit)")
+    if not is_real(value):
+        raise LspumpError(
+            f"parameter {key}: {value!r} is not a number (nor a text with a unit)",
+            argument=key,
+            value=value,
+            valid="a number (SI) or a text with a unit",
+        )
     return float(value)
 
 
 def parameter_info(key: str) -> dict[str, Any]:
-    """Unit, symbol, description and ranges of a parameter key."""
+    """Unit, symbol, description and ranges of a parameter key.
+
+    Parameters
+    ----------
+    key : str
+        A :class:`Parameters` field; an unknown key is an error with the closest names.
+    """
     md = check_key(key).metadata
     out = {"key": key, "unit": md["unit"], "symbol": md["symbol"], "description": md["description"]}
     if md["check"] == "number":

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
-import numbers
 import os
 import warnings
 from dataclasses import dataclass, field
@@ -37,6 +36,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping, cast
 
+from .._check import is_real
 from .._toml import decode, parse, read_text
 from ..errors import LspumpError, LspumpTypeError, ParameterRangeWarning
 from ..units import parse_quantity, to_si
@@ -60,7 +60,23 @@ _TABLES = ("meta", "parameters", "derive")
 @dataclass(frozen=True)
 class ParameterSet:
     """A named, cited parameter set: the validated :class:`Parameters`, its ``[meta]``, the
-    source of every value, and the overrides applied on top (``--set``, kept as given)."""
+    source of every value, and the overrides applied on top (``--set``, kept as given).
+
+    Parameters
+    ----------
+    name : str
+        The set's name (``[meta] name``, or the built-in name).
+    params : Parameters
+        The validated parameters [SI], overrides applied.
+    meta : mapping
+        The file's ``[meta]`` table.
+    sources : mapping of str to str
+        The citation of every value, by key.
+    overrides : mapping
+        The overrides applied on top, as given (numbers [SI] or strings with a unit).
+    path : str
+        The file the set was read from ("" for a built-in set).
+    """
 
     name: str
     params: Parameters
@@ -168,19 +184,29 @@ def _value_si(key: str, entry: Any, where: str) -> Any:
             )
         if "source" in entry and not isinstance(entry["source"], str):
             raise LspumpError(f"{what}: source must be a text, got {entry['source']!r}")
-        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        if not is_real(value):
             raise LspumpError(
-                f"{what}: value must be a number, got {type(value).__name__} {value!r}"
+                f"{what}: value must be a number, got {type(value).__name__} {value!r}",
+                argument=key,
+                value=value,
+                valid="a number",
             )
         return to_si(cast(float, value), unit, si_unit, what=what)  # a checked Real
     if isinstance(entry, str):
         return parse_quantity(entry, md["unit"] or None, what=what)
-    if isinstance(entry, bool) or not isinstance(entry, numbers.Real):
+    if not is_real(entry):
         raise LspumpError(
             f"{what}: expected a number, a text with a unit or a table "
-            f"{{ value, unit, source }}, got {type(entry).__name__} {entry!r}"
+            f"{{ value, unit, source }}, got {type(entry).__name__} {entry!r}",
+            argument=key,
+            value=entry,
+            valid="a number, a text with a unit or a table { value, unit, source }",
         )
     return float(entry)
+
+
+class _CircularBase(LspumpError):
+    """A parameter set's ``base`` chain loops back on itself (the message names the chain)."""
 
 
 def _resolve(
@@ -193,7 +219,7 @@ def _resolve(
     ident = str(path) if path is not None else where
     if ident in stack:
         chain = " -> ".join([*stack, ident])
-        raise LspumpError(f"{where}: its 'base' chain is circular ({chain})")
+        raise _CircularBase(f"{where}: its 'base' chain is circular ({chain})")
     _check_structure(doc, where)
     meta = dict(doc.get("meta", {}))
     values: dict[str, Any] = {}
@@ -202,11 +228,10 @@ def _resolve(
     if base:
         try:
             bvals, bsrc, _, _, _ = _resolve(base, path.parent if path else None, (*stack, ident))
+        except _CircularBase:
+            raise  # already names the whole chain
         except LspumpError as e:
-            msg = str(e)
-            raise LspumpError(
-                msg if "circular" in msg else f"{where}: base {base!r}: {msg}"
-            ) from None
+            raise LspumpError(f"{where}: base {base!r}: {e}") from None
         values.update(bvals)
         sources.update(bsrc)
     for key, entry in doc.get("parameters", {}).items():
@@ -262,6 +287,15 @@ def load_set(
     Overrides are applied after y_p has been derived (a user changing the FCV area does not
     re-tune the bias spring); override ``y_p`` itself to change it. Values outside their
     typical range are reported as :class:`~lspump.errors.ParameterRangeWarning`.
+
+    Parameters
+    ----------
+    name_or_path : str or path-like
+        A built-in set name (:func:`list_sets`: ``"thesis"``, ``"thesis-scenario2"``, ...) or
+        the path of a TOML set file.
+    overrides : mapping of str to number or str, optional
+        ``{key: value}`` applied on top: numbers in SI, or strings with a unit
+        (``{"margin": "21bar", "omega_p": "1500rpm"}``).
     """
     if overrides is not None and not isinstance(overrides, Mapping):
         raise LspumpTypeError(
@@ -288,10 +322,59 @@ def load_set(
     )
 
 
+#: the suffixes of the results lspump writes (:func:`lspump.results.load_result`)
+RESULT_SUFFIXES = (".json", ".parquet")
+
+
+def _names_a_result(name_or_path: Any) -> bool:
+    """True when ``name_or_path`` is a saved result rather than a parameter set: a path ending
+    ``.json`` or ``.parquet``, or a folder (a campaign store; a bare name that is also a
+    built-in set stays the set)."""
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        return False
+    p = Path(name_or_path)
+    suffix = p.suffix.lower()
+    if suffix in RESULT_SUFFIXES:
+        return True
+    if suffix == ".toml" or not p.is_dir():
+        return False
+    return not (isinstance(name_or_path, str) and name_or_path in list_sets())
+
+
 def load(
     name_or_path: str | os.PathLike = "thesis", overrides: Mapping[str, Any] | None = None
-) -> Parameters:
-    """Shorthand: the :class:`Parameters` of :func:`load_set`."""
+) -> Any:
+    """A parameter set's :class:`Parameters`, or a result lspump saved.
+
+    Parameters
+    ----------
+    name_or_path : str or path
+        * a built-in set's name (``"thesis"``, :func:`list_sets`) or a ``.toml`` path: the
+          :class:`Parameters` of :func:`load_set` (with ``overrides``);
+        * a ``.json`` document (``--json`` output, ``--summary``, ``--out F.json``,
+          ``Result.to_json()``), a ``.parquet`` table written with its result (``--out
+          F.parquet``, ``SimulationResult.save``) or a campaign store folder: the result
+          object it holds, of its own type (:func:`lspump.results.load_result`), e.g. an
+          :class:`~lspump.solve.operating_point.OperatingPoint` from ``lspump trim --json``.
+    overrides : mapping, optional
+        ``{key: value}`` changes of a parameter set (SI numbers or texts with a unit); not
+        allowed with a saved result.
+
+    Raises
+    ------
+    LspumpError
+        An unknown set or a missing file; a JSON document that is not an lspump result
+        (no ``result_type``); a damaged document or table (the message names the file).
+    """
+    if _names_a_result(name_or_path):
+        if overrides:
+            raise LspumpError(
+                f"load: overrides apply to parameter sets, not to the saved result "
+                f"{os.fspath(name_or_path)}"
+            )
+        from ..results import load_result
+
+        return load_result(name_or_path)
     return load_set(name_or_path, overrides).params
 
 
@@ -303,7 +386,15 @@ def thesis() -> Parameters:
 
 def parse_assignments(items: list[str] | None, option: str = "--set") -> dict[str, str]:
     """Parse CLI ``KEY=VALUE`` strings (values keep their unit text for the overrides).
-    A key given twice is an error (the second would silently win)."""
+    A key given twice is an error (the second would silently win).
+
+    Parameters
+    ----------
+    items : list of str or None
+        ``KEY=VALUE`` strings (``"margin=21bar"``).
+    option : str
+        The CLI option named in messages.
+    """
     out: dict[str, str] = {}
     for item in items or []:
         if "=" not in item:
@@ -321,7 +412,15 @@ def parse_assignments(items: list[str] | None, option: str = "--set") -> dict[st
 
 def as_params(obj: Any, what: str) -> tuple[Parameters, str]:
     """``(Parameters, set name)`` from :class:`Parameters` or :class:`ParameterSet`; a clear
-    :class:`~lspump.errors.LspumpTypeError` naming ``what`` for anything else."""
+    :class:`~lspump.errors.LspumpTypeError` naming ``what`` for anything else.
+
+    Parameters
+    ----------
+    obj : Parameters or ParameterSet
+        The value given.
+    what : str
+        What names it in messages (``"simulate: params"``).
+    """
     if isinstance(obj, ParameterSet):
         return obj.params, obj.name
     if isinstance(obj, Parameters):

@@ -33,6 +33,13 @@ def guess_upper(p: Parameters, u: np.ndarray) -> tuple[np.ndarray | None, float]
 
     Returns the guess (``None`` if the branch is impossible) and the control pressure the
     actuator force balance (Eq. 21) requires there.
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    u : ndarray
+        Constant inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``.
     """
     A_o, w, p_load = u
     s2r = math.sqrt(2 / p.rho)
@@ -58,7 +65,15 @@ def guess_upper(p: Parameters, u: np.ndarray) -> tuple[np.ndarray | None, float]
 
 
 def guess_lower(p: Parameters, u: np.ndarray) -> np.ndarray:
-    """Closed-form start for the vented branch (x2 = P_tank; margin from the actuator balance)."""
+    """Closed-form start for the vented branch (x2 = P_tank; margin from the actuator balance).
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    u : ndarray
+        Constant inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``.
+    """
     A_o, w, p_load = u
     s2r = math.sqrt(2 / p.rho)
     amax_geo = math.atan(p.y_max / p.L)
@@ -91,7 +106,15 @@ def guess_lower(p: Parameters, u: np.ndarray) -> np.ndarray:
 
 
 def guess_full_stroke(p: Parameters, u: np.ndarray) -> np.ndarray:
-    """Start for a pump saturated at full stroke (x6 on its stop, spool vented)."""
+    """Start for a pump saturated at full stroke (x6 on its stop, spool vented).
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    u : ndarray
+        Constant inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``.
+    """
     A_o, w, p_load = u
     a = math.atan(p.y_max / p.L)
     q = p.V_d * w * a / p.alpha_max
@@ -106,6 +129,21 @@ def guess_full_stroke(p: Parameters, u: np.ndarray) -> np.ndarray:
 
 
 def pack_state(p, x1, x2, x3, x4, x6, x8) -> np.ndarray:
+    """The full state vector (Eq. 1 order, velocities x5 = x7 = 0) of a static solution.
+
+    Parameters
+    ----------
+    p : Parameters
+        The set (its load model decides the layout).
+    x1, x2, x3 : float
+        Discharge, control and load pressure [Pa] (x3 dropped in the test-bed mode).
+    x4 : float
+        PDFCV position [m].
+    x6 : float
+        Swash-plate actuator position [m].
+    x8 : float
+        Motor speed [rad/s] (dropped in the test-bed mode).
+    """
     if p.load_model == "motor":
         return np.array([x1, x2, x3, x4, 0.0, x6, 0.0, x8])
     return np.array([x1, x2, x4, 0.0, x6, 0.0])
@@ -117,6 +155,13 @@ def derive_y_p(p: Parameters, control_pressure: float) -> float:
     Reconciliation R4: y_p is not printed in the thesis. With x2 fixed at the App. B value
     (1.1879e6 Pa) the static equations (f1 = f2 = f3 = f5 = f7 = f8 = 0, x5 = x7 = 0) determine
     x1, x3, x4, x6, x8 and y_p; they are solved here with the exact Jacobian of the motor model.
+
+    Parameters
+    ----------
+    p : Parameters
+        The set (motor mode) whose other values are kept.
+    control_pressure : float
+        The control pressure x2 of the regulating equilibrium [Pa], > 0.
     """
     pm = p.replace(load_model="motor", y_p=0.0)
     u = model.default_inputs(pm)

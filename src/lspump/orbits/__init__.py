@@ -2,11 +2,18 @@
 CVODES sensitivities with saltation at the stops), Floquet multipliers, continuation of
 equilibria and cycles with bifurcation detection, Hopf criticality, harmonic balance."""
 
-# (the continuation function is ``lspump.continuation`` or
-# ``lspump.orbits.continuation.continuation``: not re-exported here, where its name would hide
-# the submodule of the same name)
-from .continuation import ContinuationResult, continue_orbit
-from .harmonic_balance import HarmonicBalanceResult, hb_convergence
+# (the functions ``continuation`` and ``harmonic_balance`` are ``lspump.continuation`` and
+# ``lspump.harmonic_balance``, or in their submodules: not re-exported here, where their names
+# would hide the submodules of the same names)
+from .continuation import (
+    ContinuationResult,
+    CycleBranch,
+    SpecialPoint,
+    continue_orbit,
+    continue_system,
+)
+from .harmonic_balance import HarmonicBalanceResult, HBConvergence, hb_convergence
+from .options import ContinuationOptions, HarmonicBalanceOptions, SettleOptions, ShootingOptions
 from .shooting import OrbitGuess, PeriodicOrbit, find_orbit, guess_from_simulation, shoot
 from .system import OdeSystem, pump_system
 
@@ -18,8 +25,16 @@ __all__ = [
     "PeriodicOrbit",
     "OdeSystem",
     "pump_system",
+    "continue_system",
     "continue_orbit",
     "ContinuationResult",
+    "SpecialPoint",
+    "CycleBranch",
     "hb_convergence",
     "HarmonicBalanceResult",
+    "HBConvergence",
+    "SettleOptions",
+    "ShootingOptions",
+    "ContinuationOptions",
+    "HarmonicBalanceOptions",
 ]

@@ -46,17 +46,22 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..errors import LspumpError, NoCycleError, NoEquilibriumError, SolverError
+from .. import _check
+from ..errors import LspumpError, LspumpTypeError, NoCycleError, NoEquilibriumError, SolverError
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..results import Result
 from ..solve.solver import Solver, as_solver
 from .hopf import HopfPoint, critical_pair, lyapunov_coefficient
+from .options import ContinuationOptions, ShootingOptions, with_overrides
 from .shooting import ORBIT_SOLVER, floquet, guess_from_simulation
 from .system import Family, OdeSystem, pump_family, pump_system
 
 __all__ = [
     "ContinuationResult",
+    "CycleBranch",
+    "SpecialPoint",
+    "SPECIAL_POINT_KINDS",
     "continuation",
     "continue_system",
     "continue_equilibria",
@@ -67,98 +72,437 @@ __all__ = [
 
 
 # ---------------------------------------------------------------------- result
+#: the fields of a special point's document besides ``type`` and ``value``, by attribute
+_SP_KEYS = (
+    ("frequency_hz", "frequency_hz"),
+    ("criticality", "criticality"),
+    ("l1", "l1"),
+    ("relative_residual", "relative_residual"),
+    ("from_branch", "from"),
+    ("to_branch", "to"),
+    ("stop", "stop"),
+    ("change", "change"),
+    ("clearance", "clearance"),
+    ("bracket", "bracket"),
+    ("state", "state"),
+)
+#: kinds of special points (``contact`` and ``grazing`` concern a cycle and a stop)
+SPECIAL_POINT_KINDS = (
+    "hopf",
+    "fold",
+    "branch_change",
+    "fold_cycle",
+    "period_doubling",
+    "torus",
+    "grazing",
+    "contact",
+)
+
+
+@dataclass(frozen=True)
+class SpecialPoint:
+    """A special point of a continuation: a bifurcation, a grazing or a contact change.
+
+    Attributes
+    ----------
+    kind : str
+        ``hopf``, ``fold``, ``branch_change`` (equilibria); ``fold_cycle``,
+        ``period_doubling``, ``torus``, ``grazing``, ``contact`` (cycles).
+    value : float
+        The parameter's value there [the parameter's SI unit].
+    frequency_hz : float or None
+        Frequency of the critical pair (hopf) or of the cycle [Hz]; None for equilibria.
+    criticality : str or None
+        hopf: ``supercritical``, ``subcritical`` or ``undetermined``.
+    l1 : float or None
+        hopf: first Lyapunov coefficient (scaled states; its sign decides the criticality).
+    relative_residual : float or None
+        hopf: |Re λ| / ω₀ at the located point [-].
+    from_branch, to_branch : str or None
+        branch_change: the PDFCV branches (``upper``/``lower``) before and after.
+    stop : str or None
+        grazing, contact: the stop (a contact name of the system).
+    change : str or None
+        contact: ``touches`` or ``leaves``.
+    clearance : float or None
+        grazing: the cycle's closest approach to the stop relative to the state's swing [-].
+    bracket : tuple of float or None
+        Cycle events: the two computed points that bracket it [the parameter's unit].
+    state : dict or None
+        Equilibrium events: the state there, name -> value [SI].
+    """
+
+    kind: str
+    value: float
+    frequency_hz: float | None = None
+    criticality: str | None = None
+    l1: float | None = None
+    relative_residual: float | None = None
+    from_branch: str | None = None
+    to_branch: str | None = None
+    stop: str | None = None
+    change: str | None = None
+    clearance: float | None = None
+    bracket: tuple[float, float] | None = None
+    state: dict[str, float] | None = None
+
+    @property
+    def type(self) -> str:
+        """The kind (the ``type`` of the JSON document)."""
+        return self.kind
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"type": kind, "value": ..., "frequency_hz": ..., ...}`` (fields that are not
+        None; ``from``/``to`` for the branch change)."""
+        d: dict[str, Any] = {"type": self.kind, "value": self.value}
+        d["frequency_hz"] = self.frequency_hz
+        for attr, key in _SP_KEYS[1:]:
+            v = getattr(self, attr)
+            if v is not None:
+                d[key] = list(v) if attr == "bracket" else (dict(v) if attr == "state" else v)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "SpecialPoint":
+        """The point from :meth:`to_dict` (or from an event of the algorithms).
+
+        Parameters
+        ----------
+        d : dict
+            A :meth:`to_dict` document (or an event record of the algorithms).
+        """
+        kw: dict[str, Any] = {}
+        for attr, key in _SP_KEYS:
+            if d.get(key) is not None:
+                v = d[key]
+                if attr == "bracket":
+                    v = (float(v[0]), float(v[1]))
+                elif attr == "state":
+                    v = {k: float(x) for k, x in v.items()}
+                elif _check.is_real(v):
+                    v = float(v)
+                kw[attr] = v
+        return cls(str(d["type"]), float(d["value"]), **kw)
+
+
+def _state_columns(names, prefix):
+    return [f"{prefix}{n}" for n in names]
+
+
+def _equilibria_frame(points: list[dict], names: tuple[str, ...]):
+    """The equilibrium branch as columns: ``value``, ``stable``, ``branch``, ``on_stop``,
+    ``max_real`` [rad/s], ``n_unstable``, the states by name [SI], the eigenvalues
+    ``eig_re_<k>``/``eig_im_<k>`` [rad/s on the scaled states] (k = 1..n)."""
+    import pandas as pd
+
+    n = len(names)
+    cols: dict[str, Any] = {
+        "value": pd.Series([float(p["value"]) for p in points], dtype="float64"),
+        "stable": pd.Series([bool(p["stable"]) for p in points], dtype="bool"),
+        "branch": pd.Series([p["branch"] for p in points], dtype="object"),
+        "on_stop": pd.Series([p["on_stop"] for p in points], dtype="object"),
+        "max_real": pd.Series([float(p["max_real"]) for p in points], dtype="float64"),
+        "n_unstable": pd.Series([int(p["n_unstable"]) for p in points], dtype="int64"),
+    }
+    for nm in names:
+        cols[nm] = pd.Series([float(p["state"][nm]) for p in points], dtype="float64")
+    for k in range(n):
+        cols[f"eig_re_{k + 1}"] = pd.Series(
+            [float(p["eigenvalues"][k][0]) for p in points], dtype="float64"
+        )
+        cols[f"eig_im_{k + 1}"] = pd.Series(
+            [float(p["eigenvalues"][k][1]) for p in points], dtype="float64"
+        )
+    return pd.DataFrame(cols)
+
+
+def _cycles_frame(recs: list[dict], names: tuple[str, ...], contacts: tuple[str, ...]):
+    """One cycle branch as columns: ``value``, ``period_s`` [s], ``frequency_hz`` [Hz],
+    ``stable``, ``max_multiplier``, ``trivial_multiplier_error``, ``residual`` [scaled],
+    ``min_<state>``, ``max_<state>``, ``amplitude_<state>`` (peak-to-peak), ``x0_<state>`` (the
+    first segment's start) [SI], ``contact_<name>`` (share of the period) and the Floquet
+    multipliers ``mu_re_<k>``/``mu_im_<k>`` (largest modulus first)."""
+    import pandas as pd
+
+    cols: dict[str, Any] = {
+        "value": pd.Series([float(r["value"]) for r in recs], dtype="float64"),
+        "period_s": pd.Series([float(r["period_s"]) for r in recs], dtype="float64"),
+        "frequency_hz": pd.Series([float(r["frequency_hz"]) for r in recs], dtype="float64"),
+        "stable": pd.Series([bool(r["stable"]) for r in recs], dtype="bool"),
+        "max_multiplier": pd.Series([float(r["max_multiplier"]) for r in recs], dtype="float64"),
+        "trivial_multiplier_error": pd.Series(
+            [float(r["trivial_multiplier_error"]) for r in recs], dtype="float64"
+        ),
+        "residual": pd.Series([float(r["residual"]) for r in recs], dtype="float64"),
+    }
+    for what in ("min", "max", "amplitude", "x0"):
+        for nm in names:
+            cols[f"{what}_{nm}"] = pd.Series([float(r[what][nm]) for r in recs], dtype="float64")
+    for c in contacts:
+        cols[f"contact_{c}"] = pd.Series(
+            [float(r["contact_fraction"][c]) for r in recs], dtype="float64"
+        )
+    n = len(names)
+    for k in range(n):
+        cols[f"mu_re_{k + 1}"] = pd.Series(
+            [float(r["floquet_multipliers"][k][0]) for r in recs], dtype="float64"
+        )
+        cols[f"mu_im_{k + 1}"] = pd.Series(
+            [float(r["floquet_multipliers"][k][1]) for r in recs], dtype="float64"
+        )
+    return pd.DataFrame(cols)
+
+
+@dataclass
+class CycleBranch:
+    """One branch of periodic orbits of a continuation.
+
+    Attributes
+    ----------
+    index : int
+        Its number among the branches that were started (a failed start keeps its number).
+    origin : str
+        Where it started: ``hopf``, ``simulation``, ``simulation past grazing``, ``orbit``.
+    frame : pandas.DataFrame
+        One row per cycle, typed columns (:func:`_cycles_frame`: ``value``, ``period_s``,
+        ``frequency_hz``, ``stable``, ``min_x6`` ...).
+    end : str
+        Why the branch ended.
+    """
+
+    index: int
+    origin: str
+    frame: Any = field(repr=False)
+    end: str = ""
+
+    def __len__(self) -> int:
+        return len(self.frame)
+
+    def rows(self, state_names: tuple[str, ...]) -> list[dict[str, Any]]:
+        """The cycles as JSON rows (the ``cycles`` entries of the ``--json`` contract).
+
+        Parameters
+        ----------
+        state_names : tuple of str
+            The names of the states, in order (the rows' per-state keys).
+        """
+        f = self.frame
+        contacts = [c[len("contact_") :] for c in f.columns if c.startswith("contact_")]
+        n = len(state_names)
+        out = []
+        for i in range(len(f)):
+            r = f.iloc[i]
+            out.append(
+                {
+                    "value": float(r["value"]),
+                    "frequency_hz": float(r["frequency_hz"]),
+                    "period_s": float(r["period_s"]),
+                    "stable": bool(r["stable"]),
+                    "amplitude": {nm: float(r[f"amplitude_{nm}"]) for nm in state_names},
+                    "min": {nm: float(r[f"min_{nm}"]) for nm in state_names},
+                    "max": {nm: float(r[f"max_{nm}"]) for nm in state_names},
+                    "max_multiplier": float(r["max_multiplier"]),
+                    "contact_fraction": {c: float(r[f"contact_{c}"]) for c in contacts},
+                    "residual": float(r["residual"]),
+                    "origin": self.origin,
+                    "branch_index": self.index,
+                    "trivial_multiplier_error": float(r["trivial_multiplier_error"]),
+                    "x0": {nm: float(r[f"x0_{nm}"]) for nm in state_names},
+                    "floquet_multipliers": [
+                        [float(r[f"mu_re_{k + 1}"]), float(r[f"mu_im_{k + 1}"])] for k in range(n)
+                    ],
+                }
+            )
+        return out
+
+
 @dataclass
 class ContinuationResult(Result):
-    """Equilibria, cycles and bifurcations along one parameter."""
+    """Equilibria, cycles and their special points along one parameter.
+
+    Attributes
+    ----------
+    key, unit : str
+        The parameter and its SI unit.
+    start, stop : float
+        The range [unit].
+    equilibria : pandas.DataFrame
+        The equilibrium branch, one row per point, typed columns (``value``, ``stable``,
+        ``branch``, ``on_stop``, ``max_real`` [rad/s], ``n_unstable``, the states [SI],
+        ``eig_re_<k>``/``eig_im_<k>``).
+    bifurcations : list of SpecialPoint
+        Bifurcations and grazing points, by parameter value.
+    branches : list of CycleBranch
+        The cycle branches (a frame each).
+    bistable : list of [low, high]
+        Ranges where a stable equilibrium and a stable cycle coexist [unit].
+    contacts : list of SpecialPoint
+        Where a cycle first touches or leaves a stop.
+    options : ContinuationOptions
+        The settings it ran with; ``solver`` the integrator of the cycles.
+    """
 
     key: str
     unit: str
     start: float
     stop: float
-    equilibria: list[dict]
-    bifurcations: list[dict]
-    cycles: list[dict]
+    equilibria: Any = field(repr=False)
+    bifurcations: list[SpecialPoint]
+    branches: list[CycleBranch]
     bistable: list[list[float]]
     state_names: tuple[str, ...]
     state_units: dict
     parameter_set: str = ""
     notes: list[str] = field(default_factory=list)
     stats: dict = field(default_factory=dict)
-    contacts: list[dict] = field(default_factory=list)
+    contacts: list[SpecialPoint] = field(default_factory=list)
+    options: ContinuationOptions = field(default_factory=ContinuationOptions)
+    solver: Solver = ORBIT_SOLVER
 
+    # ------------------------------------------------------------------ derived
+    @property
+    def cycles(self):
+        """Every cycle of every branch in one frame (the branch's columns plus
+        ``branch_index`` and ``origin``)."""
+        import pandas as pd
+
+        parts = [
+            b.frame.assign(branch_index=b.index, origin=b.origin) for b in self.branches if len(b)
+        ]
+        if not parts:
+            return pd.DataFrame(
+                columns=["value", "period_s", "frequency_hz", "stable", "branch_index", "origin"]
+            )
+        return pd.concat(parts, ignore_index=True)
+
+    def special_points(self, kind: str | None = None) -> list[SpecialPoint]:
+        """The bifurcations (and contacts) of one ``kind`` (every one when None).
+
+        Parameters
+        ----------
+        kind : str, optional
+            One of :data:`SPECIAL_POINT_KINDS` (``"hopf"``, ``"fold"``, ``"period_doubling"``,
+            ``"grazing"``, ...); default every kind.
+        """
+        pts = sorted(self.bifurcations + self.contacts, key=lambda p: p.value)
+        return [p for p in pts if kind is None or p.kind == kind]
+
+    @property
+    def hopf_points(self) -> list[SpecialPoint]:
+        return [b for b in self.bifurcations if b.kind == "hopf"]
+
+    def _equilibrium_rows(self) -> list[dict[str, Any]]:
+        f = self.equilibria
+        n = len(self.state_names)
+        out = []
+        for i in range(len(f)):
+            r = f.iloc[i]
+            out.append(
+                {
+                    "value": float(r["value"]),
+                    "branch": r["branch"],
+                    "stable": bool(r["stable"]),
+                    "max_real": float(r["max_real"]),
+                    "on_stop": r["on_stop"],
+                    "state": {nm: float(r[nm]) for nm in self.state_names},
+                    "n_unstable": int(r["n_unstable"]),
+                    "eigenvalues": [
+                        [float(r[f"eig_re_{k + 1}"]), float(r[f"eig_im_{k + 1}"])] for k in range(n)
+                    ],
+                }
+            )
+        return out
+
+    # ------------------------------------------------------------------ protocol
     def to_dict(self) -> dict:
-        """The ``lspump continuation --json`` contract."""
-        eq = [
-            {
-                "value": e["value"],
-                "branch": e["branch"],
-                "stable": e["stable"],
-                "max_real": e["max_real"],
-                "on_stop": e["on_stop"],
-                "state": e["state"],
-            }
-            for e in self.equilibria
-        ]
-        cyc = [
-            {
-                k: c[k]
-                for k in (
-                    "value",
-                    "frequency_hz",
-                    "period_s",
-                    "stable",
-                    "amplitude",
-                    "min",
-                    "max",
-                    "max_multiplier",
-                    "contact_fraction",
-                    "residual",
-                    "origin",
-                    "branch_index",
-                )
-                if k in c
-            }
-            | {"floquet_multipliers": c["floquet_multipliers"]}
-            for c in self.cycles
-        ]
+        """The ``lspump continuation --json`` contract: one row per point (``equilibria``,
+        ``cycles``), the special points (``bifurcations``, ``contacts``), the branches, the
+        options and solver it ran with."""
+        cycles = [row for b in self.branches for row in b.rows(self.state_names)]
         return {
             "parameter_set": self.parameter_set,
             "key": self.key,
             "unit": self.unit,
             "range": [self.start, self.stop],
-            "equilibria": eq,
-            "bifurcations": self.bifurcations,
-            "cycles": cyc,
-            "bistable_ranges": self.bistable,
-            "contacts": self.contacts,
+            "equilibria": self._equilibrium_rows(),
+            "bifurcations": [b.to_dict() for b in self.bifurcations],
+            "cycles": cycles,
+            "cycle_branches": [
+                {"index": b.index, "origin": b.origin, "points": len(b), "end": b.end}
+                for b in self.branches
+            ],
+            "bistable_ranges": [list(r) for r in self.bistable],
+            "contacts": [c.to_dict() for c in self.contacts],
             "notes": list(self.notes),
             "stats": self.stats,
+            "options": self.options.to_dict(),
+            "solver": self.solver.to_dict(),
+            "state_names": list(self.state_names),
+            "state_units": dict(self.state_units),
         }
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "ContinuationResult":
+        """The result back from :meth:`to_dict` (exact: the frames are rebuilt from the
+        rows)."""
+        names = tuple(d["state_names"])
+        eq = _equilibria_frame(d["equilibria"], names)
+        by_branch: dict[int, list[dict]] = {}
+        for row in d["cycles"]:
+            by_branch.setdefault(int(row["branch_index"]), []).append(row)
+        branches = []
+        for b in d["cycle_branches"]:
+            recs = by_branch.get(int(b["index"]), [])
+            contacts = tuple(recs[0]["contact_fraction"]) if recs else ()
+            branches.append(
+                CycleBranch(
+                    int(b["index"]), b["origin"], _cycles_frame(recs, names, contacts), b["end"]
+                )
+            )
+        return cls(
+            d["key"],
+            d["unit"],
+            float(d["range"][0]),
+            float(d["range"][1]),
+            eq,
+            [SpecialPoint.from_dict(b) for b in d["bifurcations"]],
+            branches,
+            [[float(a), float(b)] for a, b in d["bistable_ranges"]],
+            names,
+            dict(d["state_units"]),
+            d.get("parameter_set") or "",
+            list(d["notes"]),
+            dict(d["stats"]),
+            [SpecialPoint.from_dict(c) for c in d["contacts"]],
+            ContinuationOptions.from_dict(d["options"]),
+            Solver(**d["solver"]),
+        )
+
     def summary(self) -> str:
+        cyc = self.cycles
         lines = [
             f"continuation of {self.parameter_set or 'the model'} in {self.key} "
             f"[{self.unit}] from {self.start:g} to {self.stop:g}: {len(self.equilibria)} "
-            f"equilibria, {len(self.cycles)} cycles"
+            f"equilibria, {len(cyc)} cycles"
         ]
         for b in self.bifurcations:
             extra = ""
-            if b["type"] == "hopf":
-                extra = f", {b['frequency_hz']:.5g} Hz, {b['criticality']}"
-            elif b.get("frequency_hz"):
-                extra = f", {b['frequency_hz']:.5g} Hz"
-            lines.append(f"  {b['type']} at {self.key} = {b['value']:.10g}{extra}")
+            if b.kind == "hopf":
+                extra = f", {b.frequency_hz:.5g} Hz, {b.criticality}"
+            elif b.frequency_hz:
+                extra = f", {b.frequency_hz:.5g} Hz"
+            lines.append(f"  {b.kind} at {self.key} = {b.value:.10g}{extra}")
         for lo, hi in self.bistable:
             lines.append(
                 f"  bistable (stable equilibrium and stable cycle) for {self.key} in "
                 f"[{lo:.6g}, {hi:.6g}]"
             )
-        if self.cycles:
-            st = [c for c in self.cycles if c["stable"]]
+        if len(cyc):
+            n_st = int(cyc["stable"].sum())
             lines.append(
-                f"  cycles: {len(st)} stable, {len(self.cycles) - len(st)} unstable; "
-                f"frequency {min(c['frequency_hz'] for c in self.cycles):.4g} .. "
-                f"{max(c['frequency_hz'] for c in self.cycles):.4g} Hz"
+                f"  cycles: {n_st} stable, {len(cyc) - n_st} unstable; "
+                f"frequency {cyc['frequency_hz'].min():.4g} .. "
+                f"{cyc['frequency_hz'].max():.4g} Hz"
             )
         lines.extend(f"  note: {n}" for n in self.notes)
         return "\n".join(lines)
@@ -168,37 +512,48 @@ class ContinuationResult(Result):
         frequency, x6 (equilibrium value or cycle min/max)."""
         import pandas as pd
 
-        rows = []
-        for e in self.equilibria:
-            rows.append(
-                {
-                    "kind": "equilibrium",
-                    self.key: e["value"],
-                    "stable": e["stable"],
-                    "branch": e["branch"],
-                    "max_real": e["max_real"],
-                    "x6_min": e["state"].get("x6"),
-                    "x6_max": e["state"].get("x6"),
-                    "frequency_hz": None,
-                }
-            )
-        for c in self.cycles:
-            rows.append(
-                {
-                    "kind": "cycle",
-                    self.key: c["value"],
-                    "stable": c["stable"],
-                    "branch": None,
-                    "max_real": None,
-                    "x6_min": c["min"].get("x6"),
-                    "x6_max": c["max"].get("x6"),
-                    "frequency_hz": c["frequency_hz"],
-                }
-            )
-        return pd.DataFrame(rows)
+        e, c = self.equilibria, self.cycles
+        st = "x6" if "x6" in self.state_names else None
+        eq = pd.DataFrame(
+            {
+                "kind": "equilibrium",
+                self.key: e["value"],
+                "stable": e["stable"],
+                "branch": e["branch"],
+                "max_real": e["max_real"],
+                "x6_min": e[st] if st else np.nan,
+                "x6_max": e[st] if st else np.nan,
+                "frequency_hz": np.nan,
+            }
+        )
+        cy = pd.DataFrame(
+            {
+                "kind": "cycle",
+                self.key: c["value"],
+                "stable": c["stable"],
+                "branch": None,
+                "max_real": np.nan,
+                "x6_min": c[f"min_{st}"] if st and len(c) else np.nan,
+                "x6_max": c[f"max_{st}"] if st and len(c) else np.nan,
+                "frequency_hz": c["frequency_hz"],
+            }
+        )
+        parts = [p for p in (eq, cy) if len(p)]
+        if not parts:
+            return eq
+        return pd.concat(parts, ignore_index=True)
 
     def plot(self, state: str = "x6", overlays: dict | None = None):
-        """The bifurcation diagram (:func:`lspump.plotting.orbits.plot_bifurcation_diagram`)."""
+        """The bifurcation diagram (:func:`lspump.plotting.orbits.plot_bifurcation_diagram`).
+
+        Parameters
+        ----------
+        state : str
+            The state on the upper axis (``"x1"`` .. ``"x8"``).
+        overlays : dict, optional
+            ``{label: (values [unit of the parameter], state values [SI], frequencies [Hz])}``
+            drawn on top (DF predictions, long simulations).
+        """
         from ..plotting.orbits import plot_bifurcation_diagram
 
         return plot_bifurcation_diagram(self, state, overlays)
@@ -303,13 +658,31 @@ def continue_equilibria(
     start: float,
     stop: float,
     *,
-    max_points: int = 400,
-    h0: float = 0.01,
-    h_max: float = 0.1,
+    options: ContinuationOptions | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> tuple[list[dict], list[tuple[np.ndarray, float]], str]:
-    """Pseudo-arclength from the equilibrium ``x0`` at ``start`` towards ``stop``. Returns the
-    points (dicts), the raw (x, v) pairs and why it stopped."""
+    """Pseudo-arclength from the equilibrium ``x0`` at ``start`` towards ``stop`` (steps
+    ``options.h0`` .. ``h_max``, at most ``options.max_points`` points). Returns the points
+    (dicts), the raw (x, v) pairs and why it stopped.
+
+    Parameters
+    ----------
+    system : OdeSystem
+        The system.
+    fam : Family
+        The one-parameter family of its constants.
+    x0 : ndarray
+        An equilibrium at ``start`` [SI].
+    start, stop : float
+        The range [unit of the family's parameter].
+    options : ContinuationOptions, optional
+        Step sizes, tolerances and budgets; default ``ContinuationOptions()``.
+    progress : callable, optional
+        ``progress(fraction)`` along the range.
+    """
+    opts = with_overrides(options, ContinuationOptions)
+    max_points, h0, h_max, h_min = opts.max_points, opts.h0, opts.h_max, opts.h_min
+    ntol, n_iter = opts.newton_tol, opts.newton_max_iter
     vs = stop - start  # signed: nu runs from 0 to 1 whichever way the range goes
     prob = _Eq(system, fam, start, vs)
     S = system.scale
@@ -339,15 +712,15 @@ def continue_equilibria(
                 frac = (nu_end - nu) / (nup - nu)
                 zp, nup = z + frac * h * t[:-1], nu_end
                 zz, rr = prob.newton_fixed(zp, nup)
-                if rr < 1e-9:
+                if rr < 100 * ntol:
                     zn, nun, ok = zz, nup, True
                 break
             zn, nun = zp.copy(), nup
             conv = False
-            for _ in range(8):
+            for _ in range(n_iter):
                 F = prob.F(zn, nun)
                 g = t[:-1] @ (zn - zp) + t[-1] * (nun - nup)
-                if np.linalg.norm(F) < 1e-11 and abs(g) < 1e-12:
+                if np.linalg.norm(F) < ntol and abs(g) < 0.1 * ntol:
                     conv = True
                     break
                 Jz, Jv = prob.DF(zn, nun)
@@ -361,10 +734,10 @@ def continue_equilibria(
                 ok = True
                 break
             h *= 0.5
-            if h < 1e-8:
+            if h < h_min:
                 break
         if not ok:
-            reason = "the corrector failed to converge (step below 1e-8)"
+            reason = f"the corrector failed to converge (step below {h_min:g})"
             break
         v = prob.v(nun)
         try:
@@ -396,7 +769,20 @@ def locate_hopf(
 ) -> HopfPoint:
     """The Hopf point between two equilibria ``a = (x, v)`` and ``b`` of a branch (the critical
     pair's real part changes sign between them): Brent's method on that real part, each
-    evaluation an equilibrium solve at fixed v started from the linear interpolation."""
+    evaluation an equilibrium solve at fixed v started from the linear interpolation.
+
+    Parameters
+    ----------
+    system : OdeSystem
+        The system.
+    fam : Family
+        The one-parameter family of its constants.
+    a, b : (ndarray, float)
+        Two consecutive equilibria ``(x [SI], v)`` of a branch [v in the unit of the family's
+        parameter].
+    xtol : float
+        Tolerance of Brent's method on v [unit of the family's parameter], > 0.
+    """
     from scipy.optimize import brentq
 
     (xa, va), (xb, vb) = a, b
@@ -664,15 +1050,42 @@ def continue_cycles(
     start: float,
     stop: float,
     *,
-    max_points: int = 60,
-    h0: float = 0.05,
-    h_max: float = 50.0,
-    tol: float = 1e-5,
+    options: ContinuationOptions | None = None,
     progress: Callable[[float], None] | None = None,
     fix_start_value: bool = False,
 ) -> tuple[list[dict], list[dict], str]:
     """Pseudo-arclength continuation of cycles from the point ``Y0`` along ``t0`` (see
-    :class:`_Cyc`). Returns the cycles, the events and why it stopped."""
+    :class:`_Cyc`; steps ``options.cycle_h0`` .. ``cycle_h_max``, at most
+    ``options.max_cycle_points`` points). Returns the cycles, the events and why it stopped.
+
+    Parameters
+    ----------
+    system : OdeSystem
+        The system.
+    fam : Family
+        The one-parameter family of its constants.
+    Y0 : ndarray
+        The starting cycle's unknowns (segment states [scaled], period, parameter value).
+    t0 : ndarray
+        The unit tangent at ``Y0`` (the direction of continuation).
+    cyc : _Cyc
+        The multiple-shooting set-up of the cycles.
+    start, stop : float
+        The range [unit of the family's parameter].
+    options : ContinuationOptions, optional
+        Step sizes, tolerances and budgets; default ``ContinuationOptions()``.
+    progress : callable, optional
+        ``progress(fraction)`` along the range.
+    fix_start_value : bool
+        Keep the parameter value of the first point fixed (a start at a given value).
+    """
+    opts = with_overrides(options, ContinuationOptions)
+    max_points, h0, h_max, tol = (
+        opts.max_cycle_points,
+        opts.cycle_h0,
+        opts.cycle_h_max,
+        opts.cycle_tol,
+    )
     lo, hi = min(start, stop), max(start, stop)
     Y, t = Y0.copy(), t0 / np.linalg.norm(t0)
     recs: list[dict] = []
@@ -711,7 +1124,7 @@ def continue_cycles(
             if first and fix_start_value:
                 tc = np.zeros_like(t)
                 tc[-1] = 1.0
-            for it in range(12):
+            for it in range(opts.cycle_max_iter):
                 iters = it
                 try:
                     res, Jn, outs = cyc.evaluate(Yn, jac=J is None)
@@ -773,7 +1186,7 @@ def continue_cycles(
             elif first:
                 return recs, events, "the first cycle point did not converge"
             h *= 0.5
-            if h < 1e-6:
+            if h < opts.cycle_h_min:
                 break
         if (
             not ok
@@ -784,8 +1197,8 @@ def continue_cycles(
             reason = "reached the end of the parameter's physical range"
             break
         if not ok:
-            reason = "the cycle corrector failed to converge (step below 1e-6)"
-            graze = _grazing(system, fam, recs[-1]) if recs else None
+            reason = f"the cycle corrector failed to converge (step below {opts.cycle_h_min:g})"
+            graze = _grazing(system, fam, recs[-1], opts.grazing_tol) if recs else None
             if graze is not None:
                 events.append(graze)
                 reason = (
@@ -821,11 +1234,14 @@ def continue_cycles(
             reason = "the period grew beyond 20 times its start (towards a homoclinic orbit?)"
             break
         h = min(h * (1.6 if iters <= 5 else 1.0), h_max)
-        h = min(h, 0.05 / max(abs(t[-1]), 1e-12))  # at most 5 % of the range per step
+        # at most cycle_max_range_step (5 %) of the range per step
+        h = min(h, opts.cycle_max_range_step / max(abs(t[-1]), 1e-12))
     return recs, events, reason
 
 
 def _switch_at_hopf(system, fam, hopf: HopfPoint, start, stop, M, solver, eps=0.02):
+    """The first cycle off a Hopf point: ``eps`` [scaled states] along the critical
+    eigenvector's real part over the period."""
     S = system.scale
     c = fam.constants(hopf.value)
     A = system.jacobian(hopf.state, c) * S[None, :] / S[:, None]
@@ -849,20 +1265,46 @@ def continuation(
     stop: float,
     *,
     cycles: bool = True,
+    options: ContinuationOptions | None = None,
     solver: Solver | None = None,
-    segments: int = 4,
-    max_points: int = 400,
-    max_cycle_points: int = 60,
+    segments: int | None = None,
+    max_points: int | None = None,
+    max_cycle_points: int | None = None,
     progress: Callable[[float, str], None] | None = None,
 ) -> ContinuationResult:
     """Continue the equilibria of ``params`` in ``key`` from ``start`` to ``stop`` [SI], locate
     the bifurcations and (``cycles``) follow the periodic orbits (module docstring).
 
-    ``solver`` sets the flow-map tolerances of the cycles (default rtol = atol = 1e-9)."""
+    Parameters
+    ----------
+    params : Parameters or ParameterSet
+    key : str
+        The parameter (any numeric key of :class:`~lspump.model.parameters.Parameters`).
+    start, stop : float
+        The range [the key's SI unit], two different finite numbers.
+    cycles : bool
+        Also follow the periodic orbits from the Hopf points (and the simulated cycle).
+    options : ContinuationOptions
+        Step sizes, corrector tolerances and iterations, point budgets, event location
+        (default ``ContinuationOptions()``); recorded in the result.
+    solver : Solver
+        Flow-map tolerances of the cycles (default rtol = atol = 1e-9).
+    segments, max_points, max_cycle_points : int
+        Shorthands that replace the same fields of ``options``.
+    progress : callable, optional
+        ``progress(fraction, what)`` as the work proceeds.
+    """
     from ..solve.operating_point import trim
 
+    opts = with_overrides(
+        options,
+        ContinuationOptions,
+        segments=segments,
+        max_points=max_points,
+        max_cycle_points=max_cycle_points,
+    )
     p, name = as_params(params, "continuation: params")
-    _check_span(start, stop, segments)
+    start, stop = _check_span(start, stop)
     fam = pump_family(p, key)
     for v in (start, stop):
         fam.params(v)  # the physical range of both ends, before any work
@@ -889,10 +1331,8 @@ def continuation(
         start,
         stop,
         cycles=cycles,
+        options=opts,
         solver=solver,
-        segments=segments,
-        max_points=max_points,
-        max_cycle_points=max_cycle_points,
         progress=progress,
         simulate_start=True,
     )
@@ -901,20 +1341,18 @@ def continuation(
     return res
 
 
-def _check_span(start, stop, segments):
-    if (
-        not all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-            for v in (start, stop)
-        )
-        or start == stop
-    ):
+def _check_span(start, stop) -> tuple[float, float]:
+    a = _check.real(start, "start")
+    b = _check.real(stop, "stop")
+    if a == b:
         raise LspumpError(
             f"continuation: START and STOP must be two different finite numbers, "
-            f"got {start!r}, {stop!r}"
+            f"got {start!r}, {stop!r}",
+            argument="stop",
+            value=stop,
+            valid=f"!= start ({start!r})",
         )
-    if not (isinstance(segments, int) and 2 <= segments <= 16):
-        raise LspumpError(f"continuation: segments must be in 2..16, got {segments!r}")
+    return a, b
 
 
 def continue_system(
@@ -926,18 +1364,61 @@ def continue_system(
     stop: float,
     *,
     cycles: bool = True,
+    options: ContinuationOptions | None = None,
     solver: Solver | None = None,
-    segments: int = 4,
-    max_points: int = 400,
-    max_cycle_points: int = 60,
+    segments: int | None = None,
+    max_points: int | None = None,
+    max_cycle_points: int | None = None,
     progress: Callable[[float, str], None] | None = None,
     simulate_start: bool = False,
 ) -> ContinuationResult:
     """:func:`continuation` for any :class:`OdeSystem` and :class:`Family`, from the
     equilibrium ``x0`` at ``v0`` (``simulate_start``: also a cycle branch from the simulated
-    cycle at ``v0`` when the equilibrium there is unstable; pump only)."""
-    _check_span(start, stop, segments)
+    cycle at ``v0`` when the equilibrium there is unstable; pump only). ``options`` and the
+    shorthands ``segments``, ``max_points``, ``max_cycle_points`` as in :func:`continuation`.
+
+    Parameters
+    ----------
+    system : OdeSystem
+        The system (:func:`~lspump.orbits.system.pump_system` for the pump).
+    fam : Family
+        The one-parameter family of its constants (:func:`~lspump.orbits.system.pump_family`).
+    x0 : ndarray
+        An equilibrium of ``system`` at ``v0`` [SI].
+    v0 : float
+        The parameter value of ``x0`` [unit of the family's parameter].
+    start, stop : float
+        The range [unit of the family's parameter].
+    cycles : bool
+        Also follow the periodic orbits from the Hopf points.
+    options : ContinuationOptions, optional
+        Step sizes, tolerances, budgets; default ``ContinuationOptions()``.
+    solver : Solver, optional
+        Flow-map tolerances of the cycles; default rtol = atol = 1e-9.
+    segments, max_points, max_cycle_points : int, optional
+        Shorthands that replace the same fields of ``options``.
+    progress : callable, optional
+        ``progress(fraction, what)`` as the work proceeds.
+    simulate_start : bool
+        Also start a cycle branch from a simulated cycle at ``v0`` (pump only).
+    """
+    opts = with_overrides(
+        options,
+        ContinuationOptions,
+        segments=segments,
+        max_points=max_points,
+        max_cycle_points=max_cycle_points,
+    )
+    segments = opts.segments
+    start, stop = _check_span(start, stop)
     solver = as_solver(solver, ORBIT_SOLVER)
+    cycles = _check.boolean(cycles, "cycles")  # H6: 'yes' was taken as True
+    if progress is not None and not callable(progress):  # H6: a TypeError after the first step
+        raise LspumpTypeError(
+            f"continuation: progress must be callable progress(fraction, what), got "
+            f"{type(progress).__name__}",
+            argument="progress",
+        )
     t_wall = time.perf_counter()
 
     def step(frac, what):
@@ -952,7 +1433,7 @@ def continue_system(
         x0,
         v0,
         stop,
-        max_points=max_points,
+        options=opts,
         progress=lambda f: step(0.4 * f, "equilibria"),
     )
     if why != "reached the end of the range":
@@ -967,7 +1448,7 @@ def continue_system(
         cb_ = int(np.sum((evb.real > 0) & (np.abs(evb.imag) > 1e-9)))
         if ca_ != cb_ and a["branch"] == b["branch"]:
             try:
-                h = locate_hopf(system, fam, raw[i - 1], raw[i])
+                h = locate_hopf(system, fam, raw[i - 1], raw[i], xtol=opts.hopf_xtol)
                 hopfs.append(h)
                 bifs.append(
                     {
@@ -1009,6 +1490,7 @@ def continue_system(
             )
     cyc_all: list[dict] = []
     contacts: list[dict] = []
+    made: list[tuple[int, str, list[dict], str]] = []
     if cycles:
         # (kind, Hopf point or start value[, value to head for])
         branches: list[tuple[Any, ...]] = [("hopf", h) for h in hopfs]
@@ -1048,7 +1530,9 @@ def continue_system(
             step(0.4 + 0.6 * j / max(1, len(branches)), f"cycles from {kind}")
             try:
                 if kind == "hopf":
-                    cyc, Y0, t0 = _switch_at_hopf(system, fam, what, start, stop, segments, solver)
+                    cyc, Y0, t0 = _switch_at_hopf(
+                        system, fam, what, start, stop, segments, solver, opts.hopf_eps
+                    )
                 else:
                     towards = branches[j][2] if len(branches[j]) > 2 else stop
                     cyc, Y0, t0 = _start_from_simulation(
@@ -1066,7 +1550,7 @@ def continue_system(
                     cyc,
                     start,
                     stop,
-                    max_points=max_cycle_points,
+                    options=opts,
                     progress=branch_progress,
                     fix_start_value=kind != "hopf",
                 )
@@ -1075,6 +1559,7 @@ def continue_system(
                 j += 1
                 continue
             notes.append(f"cycle branch from {kind} ({len(recs)} points): {why}")
+            made.append((j, kind, recs, why))
             for r in recs:
                 r["origin"] = kind
                 r["branch_index"] = j
@@ -1096,21 +1581,27 @@ def continue_system(
             r.pop(k, None)
     bistable = _bistable(pts, cyc_all)
     step(1.0, "done")
+    names, cnames = system.state_names, tuple(system.contacts)
     return ContinuationResult(
         fam.key,
         fam.unit,
         float(start),
         float(stop),
-        pts,
-        bifs,
-        cyc_all,
+        _equilibria_frame(pts, names),
+        [SpecialPoint.from_dict(b) for b in bifs],
+        [
+            CycleBranch(j, kind, _cycles_frame(recs, names, cnames), why)
+            for j, kind, recs, why in made
+        ],
         bistable,
-        system.state_names,
+        names,
         dict(system.state_units),
         "",
         notes,
         {"wall_seconds": time.perf_counter() - t_wall, "segments": segments, "rtol": solver.rtol},
-        contacts,
+        [SpecialPoint.from_dict(c) for c in contacts],
+        opts,
+        solver,
     )
 
 
@@ -1144,7 +1635,12 @@ def _start_from_simulation(system, fam, v, start, stop, M, solver, towards=None)
     g = guess_from_simulation(fam.params(v))
     from .shooting import shoot
 
-    orb = shoot(system.with_constants(fam.constants(v)), g, segments=M, solver=solver)
+    orb = shoot(
+        system.with_constants(fam.constants(v)),
+        g,
+        options=ShootingOptions(segments=M),
+        solver=solver,
+    )
     if not orb.converged:
         raise NoCycleError(
             f"the simulated cycle at {fam.key} = {v:g} did not converge "
@@ -1161,42 +1657,66 @@ def continue_orbit(
     start: float,
     stop: float,
     *,
-    segments: int = 4,
+    options: ContinuationOptions | None = None,
     solver: Solver | None = None,
-    max_cycle_points: int = 60,
+    segments: int | None = None,
+    max_cycle_points: int | None = None,
 ) -> ContinuationResult:
     """Follow the cycle branch through a converged :class:`~.shooting.PeriodicOrbit` of
     ``system`` at ``fam`` value ``v`` towards ``stop`` (within ``start`` .. ``stop``), with the
-    same predictor-corrector, events and grazing detection as :func:`continuation`."""
-    _check_span(start, stop, segments)
+    same predictor-corrector, events and grazing detection as :func:`continuation`
+    (``options``, and the shorthands ``segments``, ``max_cycle_points``, as there).
+
+    Parameters
+    ----------
+    system : OdeSystem
+        The system (:func:`~lspump.orbits.system.pump_system` for the pump).
+    fam : Family
+        The one-parameter family of its constants (:func:`~lspump.orbits.system.pump_family`).
+    orbit : PeriodicOrbit
+        A converged orbit of ``system`` at ``v``.
+    v : float
+        The parameter value of ``orbit`` [unit of the family's parameter].
+    start, stop : float
+        The range [unit of the family's parameter]; the branch is followed towards ``stop``.
+    options : ContinuationOptions, optional
+        Step sizes, tolerances, budgets; default ``ContinuationOptions()``.
+    solver : Solver, optional
+        Flow-map tolerances; default rtol = atol = 1e-9.
+    segments, max_cycle_points : int, optional
+        Shorthands that replace the same fields of ``options``.
+    """
+    opts = with_overrides(
+        options, ContinuationOptions, segments=segments, max_cycle_points=max_cycle_points
+    )
+    segments = opts.segments
+    start, stop = _check_span(start, stop)
     if not getattr(orbit, "converged", False):
         raise LspumpError("continue_orbit: the orbit must be a converged PeriodicOrbit")
     solver = as_solver(solver, ORBIT_SOLVER)
     t_wall = time.perf_counter()
     cyc, Y0, t0 = _start_from_orbit(system, fam, orbit, v, start, stop, segments, solver)
     recs, evs, why = continue_cycles(
-        system, fam, Y0, t0, cyc, start, stop, max_points=max_cycle_points, fix_start_value=True
+        system, fam, Y0, t0, cyc, start, stop, options=opts, fix_start_value=True
     )
-    for r in recs:
-        r["origin"] = "orbit"
-        r["branch_index"] = 0
-        for k in ("_mu", "_k", "_Y"):
-            r.pop(k, None)
+    names = system.state_names
     return ContinuationResult(
         fam.key,
         fam.unit,
         float(start),
         float(stop),
+        _equilibria_frame([], names),
+        [SpecialPoint.from_dict(e) for e in evs if e["type"] != "contact"],
+        [CycleBranch(0, "orbit", _cycles_frame(recs, names, tuple(system.contacts)), why)],
         [],
-        [e for e in evs if e["type"] != "contact"],
-        recs,
-        [],
-        system.state_names,
+        names,
         dict(system.state_units),
         "",
         [f"cycle branch from the orbit ({len(recs)} points): {why}"],
         {"wall_seconds": time.perf_counter() - t_wall, "segments": segments, "rtol": solver.rtol},
-        [e for e in evs if e["type"] == "contact"],
+        [SpecialPoint.from_dict(e) for e in evs if e["type"] == "contact"],
+        opts,
+        solver,
     )
 
 

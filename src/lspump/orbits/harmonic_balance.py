@@ -71,13 +71,15 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .. import _check
 from ..errors import LspumpError, LspumpTypeError
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..results import Result
 from ._period import PeriodStats
+from .options import HarmonicBalanceOptions, ShootingOptions, with_overrides
 from .shooting import OrbitGuess, PeriodicOrbit
-from .system import OdeSystem, pump_system
+from .system import OdeSystem, SavedSystem, pump_system
 
 __all__ = [
     "HarmonicBalanceResult",
@@ -93,13 +95,11 @@ __all__ = [
 HB_H_LIST = (1, 3, 5, 9, 15, 25, 50, 100)
 #: Nudge [scaled units] that selects a one-sided limit of f on a switching surface
 _SIDE_EPS = 1e-9
-#: Pseudo-transient continuation: largest pseudo-time step [rad], the step from which on the
-#: iteration counts as Newton's, and the residual growth a step may cause before it is retried
-_DT_MAX = 1e15
-_DT_NEWTON = 1e8
-_GROWTH = 10.0
-_BOOST = 2.0
+#: (the pseudo-transient continuation's largest step, Newton threshold, growth and boost are
+#: settings: :class:`~lspump.orbits.options.HarmonicBalanceOptions`)
 _MAX_H = 400
+#: ``pseudo_dt`` not given (None is a value: plain Newton)
+_FROM_OPTIONS: Any = object()
 
 
 # ---------------------------------------------------------------------- the AFT scheme
@@ -497,6 +497,8 @@ def hb_residual(
         AFT samples N (default :func:`default_n_time`).
     constants : array, optional
         The system's constants (default ``system.constants``).
+    jacobian : bool
+        Also return dR/dZ and dR/dω.
     events : bool
         Split the quadrature at the crossings of the declared surfaces (default). False: plain
         sampling, whose residual jumps wherever a sample enters a discontinuous contact.
@@ -563,12 +565,17 @@ class HarmonicBalanceResult(PeriodStats, Result):
     crossings: dict
     residual_history: list
     wall_seconds: float
-    tol: float
+    options: HarmonicBalanceOptions
     source: str = ""
     path: list = field(default_factory=list)
     note: str = ""
 
     # ------------------------------------------------------------------ derived
+    @property
+    def tol(self) -> float:
+        """The Newton tolerance it ran with (``options.tol``)."""
+        return self.options.tol
+
     @property
     def state_names(self) -> tuple[str, ...]:
         return self.system.state_names
@@ -587,7 +594,13 @@ class HarmonicBalanceResult(PeriodStats, Result):
         return (self.coefficients / self.system.scale[None, :]).T
 
     def evaluate(self, t) -> np.ndarray:
-        """x(t) [SI] at times ``t`` [s] (any shape -> (..., n))."""
+        """x(t) [SI] at times ``t`` [s] (any shape -> (..., n)).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times [s] (any; the orbit is periodic).
+        """
         t = np.asarray(t, float)
         tau = self.omega * t.ravel()
         k = np.arange(1, self.H + 1)
@@ -596,7 +609,14 @@ class HarmonicBalanceResult(PeriodStats, Result):
         return (P @ self.coefficients).reshape(t.shape + (self.system.n,))
 
     def grid(self, n_points: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """``(t, x)``: one period on a uniform grid (both ends) [s], [SI]."""
+        """``(t, x)``: one period on a uniform grid (both ends) [s], [SI].
+
+        Parameters
+        ----------
+        n_points : int, optional
+            Intervals over the period (``n_points + 1`` samples, both ends), >= 1; default
+            max(2048, 16 H).
+        """
         n_points = n_points or max(2048, 16 * self.H)
         t = np.linspace(0.0, self.period, n_points + 1)
         return t, self.evaluate(t)
@@ -654,7 +674,51 @@ class HarmonicBalanceResult(PeriodStats, Result):
             "note": self.note,
             "wall_seconds": self.wall_seconds,
             "source": self.source,
+            "options": self.options.to_dict(),
+            "state_names": list(self.state_names),
+            "state_units": dict(self.system.state_units),
+            "state_scale": [float(v) for v in self.system.scale],
+            "system": self.system.tag,
         }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "HarmonicBalanceResult":
+        """The solution back from :meth:`to_dict` (the coefficients are all there; ``system``
+        only names the states: nothing can be solved again from it)."""
+        names = tuple(d["state_names"])
+        system = SavedSystem(
+            names,
+            dict(d["state_units"]),
+            np.asarray(d["state_scale"], float),
+            d.get("parameter_set") or "",
+            d.get("system") or "saved",
+        )
+        H = int(d["harmonics"])
+        coef = np.zeros((2 * H + 1, len(names)))
+        for i, nm in enumerate(names):
+            c = d["coefficients"][nm]
+            coef[0, i] = float(c["mean"])
+            coef[1 : H + 1, i] = np.asarray(c["cos"], float)
+            coef[H + 1 :, i] = np.asarray(c["sin"], float)
+        return cls(
+            system,  # type: ignore[arg-type]
+            H,
+            int(d["n_time"]),
+            bool(d["converged"]),
+            float(d["residual"]),
+            int(d["iterations"]),
+            float(d["omega_rad_s"]),
+            coef,
+            d["phase_state"],
+            float(d["truncation_defect"]),
+            dict(d["crossings"]),
+            [float(v) for v in d["residual_history"]],
+            float(d["wall_seconds"]),
+            HarmonicBalanceOptions.from_dict(d["options"]),
+            d.get("source", ""),
+            [dict(q) for q in d["path"]],
+            d.get("note", ""),
+        )
 
     def summary(self) -> str:
         units = self.system.state_units
@@ -751,7 +815,17 @@ def default_n_time(system: OdeSystem, H: int, omega: float) -> int:
     """Default AFT samples: a power of two ≥ 4(2H+1) (no aliasing of products into the
     retained harmonics up to quartic terms, and the Toeplitz indices up to 2H unaliased),
     ≥ 64, and for the pump ≥ 8π ω_stop/ω so that the fastest end stop's contact time
-    sqrt(m/k) spans at least 4 samples."""
+    sqrt(m/k) spans at least 4 samples.
+
+    Parameters
+    ----------
+    system : OdeSystem
+        The system (the pump's stops set a lower bound).
+    H : int
+        Harmonics, >= 1.
+    omega : float
+        Angular frequency of the orbit [rad/s], > 0.
+    """
     n = max(64, 4 * (2 * H + 1))
     ws = _pump_stop_ratio(system)
     if ws > 0 and omega > 0:
@@ -762,16 +836,16 @@ def default_n_time(system: OdeSystem, H: int, omega: float) -> int:
 def _check_n_time(system, H, n_time, omega):
     if n_time is None:
         return default_n_time(system, H, omega)
-    if isinstance(n_time, bool) or not isinstance(n_time, (int, np.integer)):
-        raise LspumpTypeError(
-            f"harmonic balance: n_time must be a whole number, got {type(n_time).__name__}"
-        )
+    n_time = _check.integer(n_time, "n_time", lo=1)
     if n_time < 4 * H + 2:
         raise LspumpError(
             f"harmonic balance: n_time = {n_time} is too few AFT samples for "
-            f"H = {H} (need at least 4H+2 = {4 * H + 2}; default 4(2H+1))"
+            f"H = {H} (need at least 4H+2 = {4 * H + 2}; default 4(2H+1))",
+            argument="n_time",
+            value=n_time,
+            valid=f">= {4 * H + 2} (4H+2)",
         )
-    return int(n_time)
+    return n_time
 
 
 def _coeffs_from_samples(X: np.ndarray, H: int) -> np.ndarray:
@@ -830,7 +904,7 @@ def _phase_index(system: OdeSystem, Z: np.ndarray, phase_state) -> int:
                 f"(states {', '.join(names)})"
             )
         return names.index(phase_state)
-    if isinstance(phase_state, (int, np.integer)) and 0 <= phase_state < system.n:
+    if _check.is_integer(phase_state) and 0 <= int(phase_state) < system.n:
         return int(phase_state)
     raise LspumpError(
         f"harmonic balance: phase_state must be a state name or index, got {phase_state!r}"
@@ -923,11 +997,13 @@ def _solve_stage(
     max_iter: int,
     pseudo_dt: float | None,
     events: bool = True,
+    opts: HarmonicBalanceOptions | None = None,
 ) -> _Stage:
     """Newton (``pseudo_dt`` None: backtracking line search on |R|; else pseudo-transient
     continuation from the pseudo-time step ``pseudo_dt``) on the HB system at one H."""
     import scipy.linalg as sla
 
+    opts = opts or HarmonicBalanceOptions()
     aft = _AFT(system, H, N, events)
     c = system.constants
     n, m = system.n, aft.m
@@ -981,7 +1057,7 @@ def _solve_stage(
             break
         if not 0.25 * w0 < omega < 4.0 * w0 or res > 1e8 * res0:
             break  # diverging: two octaves away, or the residual grown by 1e8
-        newton_regime = dt is None or dt >= _DT_NEWTON
+        newton_regime = dt is None or dt >= opts.dt_newton
         if newton_regime and len(history) >= 6 and min(history[-5:]) > 0.5 * history[-6]:
             break  # stagnated in the Newton regime (a kink, or the rounding floor)
         step = None
@@ -1007,7 +1083,7 @@ def _solve_stage(
                 d = solve(Jf + np.diag(mass / dt), -Rf)
                 if d is not None:
                     t = trial(d, 1.0, True)
-                    if t is not None and np.linalg.norm(t[2]) <= _GROWTH * rnorm:
+                    if t is not None and np.linalg.norm(t[2]) <= opts.growth * rnorm:
                         step = t
                         break
                 dt *= 0.25  # rejected: a shorter pseudo-time step
@@ -1018,7 +1094,7 @@ def _solve_stage(
         if dt is not None:
             # switched evolution relaxation: the pseudo-time step grows as the residual falls
             ratio = rnorm / max(rn, 1e-300)
-            dt = min(dt * (ratio * _BOOST if ratio >= 1.0 else ratio), _DT_MAX)
+            dt = min(dt * (ratio * opts.boost if ratio >= 1.0 else ratio), opts.dt_max)
         res, rnorm = float(np.max(np.abs(Rf))), rn
         it += 1
     trivial = bool(np.linalg.norm(Z[:, 1:]) <= 1e-6 * max(zh0, 1e-300))
@@ -1049,15 +1125,16 @@ def _h_path(H0: int, H1: int) -> list[int]:
 # ---------------------------------------------------------------------- the solver
 def harmonic_balance(
     system_or_params: OdeSystem | Parameters | ParameterSet,
-    H: int,
+    H: int | None = None,
     *,
     guess=None,
+    options: HarmonicBalanceOptions | None = None,
     n_time: int | None = None,
-    tol: float = 1e-8,
-    max_iter: int = 150,
+    tol: float | None = None,
+    max_iter: int | None = None,
     phase_state: str | int | None = None,
-    pseudo_dt: float | None = 1.0,
-    events: bool = True,
+    pseudo_dt: Any = _FROM_OPTIONS,
+    events: bool | None = None,
 ) -> HarmonicBalanceResult:
     """Multi-harmonic balance (AFT, module docstring) of a periodic orbit with H harmonics.
 
@@ -1066,7 +1143,8 @@ def harmonic_balance(
     system_or_params : OdeSystem, Parameters or ParameterSet
         The pump (a parameter set, :func:`~lspump.orbits.system.pump_system`) or any system.
     H : int
-        Number of harmonics (1 ≤ H ≤ 400); 2H+1 real coefficients per state.
+        Number of harmonics (1 ≤ H ≤ 400); 2H+1 real coefficients per state (default
+        ``options.harmonics``).
     guess : PeriodicOrbit, OrbitGuess, HarmonicBalanceResult or None
         Starting point: an orbit's samples, a state and period [s] (one period is integrated
         from it), or a previous HB solution. None: the tail of a simulation
@@ -1077,6 +1155,11 @@ def harmonic_balance(
         the HB system at H is solved directly by pseudo-transient continuation, and where
         that fails, at H = 1 (initial pseudo-time steps ``pseudo_dt`` × 1, 10, 0.1 in turn)
         and from there up by continuation.
+    options : HarmonicBalanceOptions
+        Every setting below and the pseudo-transient continuation's limits (default
+        ``HarmonicBalanceOptions()``); recorded in the result. The keyword arguments
+        ``n_time``, ``tol``, ``max_iter``, ``pseudo_dt`` and ``events`` are shorthands that
+        replace the same fields.
     n_time : int
         AFT samples N per period (default :func:`default_n_time`: ≥ 4(2H+1), and for the pump
         enough to resolve the stops' contact time).
@@ -1120,27 +1203,21 @@ def harmonic_balance(
     """
     wall0 = time.perf_counter()
     system, params = _as_system(system_or_params)
-    if isinstance(H, bool) or not isinstance(H, (int, np.integer)) or not 1 <= H <= _MAX_H:
-        raise LspumpError(f"harmonic_balance: H must be a whole number in 1..{_MAX_H}, got {H!r}")
-    H = int(H)
-    if isinstance(tol, bool) or not (
-        isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0
-    ):
-        raise LspumpError(f"harmonic_balance: tol must be a positive number, got {tol!r}")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 0:
-        raise LspumpError(
-            f"harmonic_balance: max_iter must be a whole number >= 0, got {max_iter!r}"
-        )
-    if pseudo_dt is not None and (
-        isinstance(pseudo_dt, bool)
-        or not isinstance(pseudo_dt, (int, float))
-        or not math.isfinite(pseudo_dt)
-        or pseudo_dt <= 0
-    ):
-        raise LspumpError(
-            f"harmonic_balance: pseudo_dt must be a positive number [rad] or "
-            f"None, got {pseudo_dt!r}"
-        )
+    if H is not None:
+        H = _check.integer(H, "H", lo=1, hi=_MAX_H)
+    opts = with_overrides(
+        options,
+        HarmonicBalanceOptions,
+        harmonics=H,
+        n_time=n_time,
+        tol=tol,
+        max_iter=max_iter,
+        events=events,
+    )
+    if pseudo_dt is not _FROM_OPTIONS:
+        opts = opts.replace(pseudo_dt=pseudo_dt)  # None is a value here: plain Newton
+    H, n_time, tol, max_iter = opts.harmonics, opts.n_time, opts.tol, opts.max_iter
+    pseudo_dt, events = opts.pseudo_dt, opts.events
     if n_time is not None:
         _check_n_time(system, H, n_time, 1.0)
     H0 = guess.H if isinstance(guess, HarmonicBalanceResult) else H
@@ -1155,7 +1232,7 @@ def harmonic_balance(
         )
 
     def stage(*args):
-        return _solve_stage(*args, events=bool(events))
+        return _solve_stage(*args, events=bool(events), opts=opts)
 
     def N_at(h, om):
         return _check_n_time(system, h, n_time, om)
@@ -1223,10 +1300,10 @@ def harmonic_balance(
         st = stage(system, H, st.Z, st.omega, p, N_at(H, st.omega), tol, 0, None)
         st.tol_ok = False
         record(H, st)
-    return _result(system, H, st, p, source, tol, path, time.perf_counter() - wall0)
+    return _result(system, H, st, p, source, opts, path, time.perf_counter() - wall0)
 
 
-def _result(system, H, st: _Stage, p, source, tol, path, wall) -> HarmonicBalanceResult:
+def _result(system, H, st: _Stage, p, source, opts, path, wall) -> HarmonicBalanceResult:
     aft = _AFT(system, H, st.N, False)
     info = st.info
     Z, omega = st.Z, st.omega
@@ -1253,7 +1330,7 @@ def _result(system, H, st: _Stage, p, source, tol, path, wall) -> HarmonicBalanc
         dict(info["crossings"]),
         st.history,
         wall,
-        float(tol),
+        opts,
         source,
         path,
         note,
@@ -1288,6 +1365,7 @@ class HBConvergence(Result):
     decay_ranges: tuple
     orbit_spectrum: dict = field(repr=False, default_factory=dict)
     skipped: tuple = ()
+    options: HarmonicBalanceOptions = field(default_factory=HarmonicBalanceOptions)
 
     def to_frame(self):
         import pandas as pd
@@ -1297,17 +1375,32 @@ class HBConvergence(Result):
     def to_dict(self) -> dict[str, Any]:
         return {
             "parameter_set": self.parameter_set,
-            "orbit": {
-                "frequency_hz": self.orbit.frequency_hz,
-                "residual": self.orbit.residual,
-                "converged": self.orbit.converged,
-                "amplitude": self.orbit.amplitude,
-            },
+            # the reference orbit's whole document (frequency_hz, residual, converged,
+            # amplitude ...) and every solve's: the study loads back
+            "orbit": self.orbit.to_dict(),
             "rows": self.rows,
             "decay": self.decay,
             "decay_ranges": [list(r) for r in self.decay_ranges],
             "skipped": list(self.skipped),
+            "results": [r.to_dict() for r in self.results],
+            "orbit_spectrum": {k: [float(v) for v in a] for k, a in self.orbit_spectrum.items()},
+            "options": self.options.to_dict(),
         }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "HBConvergence":
+        """The study back from :meth:`to_dict` (the reference orbit without its samples)."""
+        return cls(
+            d.get("parameter_set") or "",
+            PeriodicOrbit.from_dict(d["orbit"]),
+            [HarmonicBalanceResult.from_dict(r) for r in d["results"]],
+            [{k: math.nan if v is None else v for k, v in r.items()} for r in d["rows"]],
+            {k: [math.nan if v is None else float(v) for v in a] for k, a in d["decay"].items()},
+            tuple(tuple(int(x) for x in r) for r in d["decay_ranges"]),
+            {k: np.asarray(a, float) for k, a in d["orbit_spectrum"].items()},
+            tuple(int(h) for h in d["skipped"]),
+            HarmonicBalanceOptions.from_dict(d["options"]),
+        )
 
     def summary(self) -> str:
         o = self.orbit
@@ -1413,9 +1506,10 @@ def hb_convergence(
     H_list: Sequence[int] = HB_H_LIST,
     *,
     orbit: PeriodicOrbit | None = None,
+    options: HarmonicBalanceOptions | None = None,
     n_time: int | None = None,
-    tol: float = 1e-8,
-    max_iter: int = 150,
+    tol: float | None = None,
+    max_iter: int | None = None,
     decay_ranges: Sequence[tuple[int, int]] = ((3, 40), (60, 400)),
 ) -> HBConvergence:
     """Harmonic balance of the whole model for each H of ``H_list`` (ascending, continuation:
@@ -1429,8 +1523,16 @@ def hb_convergence(
         Harmonic counts, strictly increasing.
     orbit : PeriodicOrbit
         The reference (default: ``find_orbit(params, n_dense=4096)``).
+    options : HarmonicBalanceOptions
+        The settings of every solve (``harmonics`` is ignored: ``H_list`` says); ``n_time``,
+        ``tol``, ``max_iter`` are shorthands that replace the same fields.
     n_time : int
         AFT samples for every H (default per H: :func:`default_n_time`).
+    max_iter : int, optional
+        Shorthand for ``options.max_iter``: Newton iterations per H, 0 .. 10000.
+    tol : float, optional
+        Shorthand for ``options.tol``: Newton tolerance on max |R| [scaled states per rad],
+        in (0, 1].
     decay_ranges : sequence of (k_lo, k_hi)
         Harmonic ranges of the decay-exponent fits of the exact orbit's coefficients.
 
@@ -1446,6 +1548,9 @@ def hb_convergence(
     """
     from .shooting import find_orbit
 
+    opts = with_overrides(
+        options, HarmonicBalanceOptions, n_time=n_time, tol=tol, max_iter=max_iter
+    )
     system, p = _as_system(params, "hb_convergence")
     try:
         Hs = [int(h) for h in H_list]
@@ -1459,7 +1564,7 @@ def hb_convergence(
             f"in 1..{_MAX_H}, got {list(H_list)!r}"
         )
     if orbit is None:
-        orbit = find_orbit(params, n_dense=4096)
+        orbit = find_orbit(params, options=ShootingOptions(n_dense=4096))
     elif not isinstance(orbit, PeriodicOrbit):
         raise LspumpTypeError(
             f"hb_convergence: orbit must be a PeriodicOrbit, got {type(orbit).__name__}"
@@ -1488,9 +1593,7 @@ def hb_convergence(
         if rows and not rows[-1]["converged"]:
             skipped.append(H)  # the continuation broke down below: no start for this H
             continue
-        r = harmonic_balance(
-            system, H, guess=guess, n_time=n_time, tol=tol, max_iter=max_iter, phase_state=names[ip]
-        )
+        r = harmonic_balance(system, H, guess=guess, options=opts, phase_state=names[ip])
         results.append(r)
         if r.converged:
             guess = r
@@ -1533,4 +1636,5 @@ def hb_convergence(
         tuple(tuple(r) for r in decay_ranges),
         spectrum,
         tuple(skipped),
+        opts,
     )

@@ -57,7 +57,13 @@ class HopfPoint:
 
 def critical_pair(A: np.ndarray) -> tuple[complex, np.ndarray, np.ndarray]:
     """The eigenvalue of the pair closest to the imaginary axis (Im > 0), its right eigenvector
-    q and the adjoint p (Aᵀp = λ̄ p... normalised ⟨p, q⟩ = p̄ᵀ q = 1)."""
+    q and the adjoint p (Aᵀp = λ̄ p... normalised ⟨p, q⟩ = p̄ᵀ q = 1).
+
+    Parameters
+    ----------
+    A : ndarray
+        A square real matrix (a Jacobian) [1/s].
+    """
     ev, V = np.linalg.eig(A)
     cand = [i for i in range(ev.size) if ev[i].imag > 1e-9 * max(1.0, abs(ev[i]))]
     if not cand:
@@ -115,7 +121,17 @@ def lyapunov_coefficient(
     system: OdeSystem, x: np.ndarray, c: np.ndarray | None = None
 ) -> tuple[float, float]:
     """``(l1, ω₀)`` at the equilibrium ``x`` [SI] of ``system`` with constants ``c``, computed
-    on the scaled states (module docstring). Meaningful at a Hopf point (Re λ = 0)."""
+    on the scaled states (module docstring). Meaningful at a Hopf point (Re λ = 0).
+
+    Parameters
+    ----------
+    system : OdeSystem
+        The system.
+    x : ndarray
+        An equilibrium [SI] (at a Hopf point).
+    c : ndarray, optional
+        Constants vector; default ``system.constants``.
+    """
     Jf, Bf, Cf = _forms(system)
     c = system.constants if c is None else np.asarray(c, float)
     z = np.asarray(x, float) / system.scale

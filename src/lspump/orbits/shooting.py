@@ -43,7 +43,8 @@ from ..model.sets import ParameterSet, as_params
 from ..results import Result
 from ..solve.solver import Solver, as_solver
 from ._period import PeriodStats
-from .system import OdeSystem, pump_system
+from .options import SettleOptions, ShootingOptions, with_overrides
+from .system import OdeSystem, SavedSystem, pump_system
 
 if TYPE_CHECKING:
     from ..solve.flow import FlowResult
@@ -65,7 +66,17 @@ _HARMONICS = 5
 
 @dataclass(frozen=True)
 class OrbitGuess:
-    """A starting point for shooting: a state on (or near) the orbit [SI] and a period [s]."""
+    """A starting point for shooting: a state on (or near) the orbit [SI] and a period [s].
+
+    Parameters
+    ----------
+    x0 : ndarray
+        A state on or near the orbit [SI], in the system's state order.
+    period : float
+        The period [s], > 0.
+    source : str
+        Where the guess came from (recorded in the orbit: ``"given"``, ``"simulation"``, ...).
+    """
 
     x0: np.ndarray
     period: float
@@ -106,9 +117,15 @@ class PeriodicOrbit(PeriodStats, Result):
     contact_fraction: dict
     stats: dict = field(default_factory=dict)
     source: str = ""
-    tol: float = 1e-5
+    options: ShootingOptions = field(default_factory=ShootingOptions)
+    solver: Solver = ORBIT_SOLVER
 
     # ------------------------------------------------------------------ derived
+    @property
+    def tol(self) -> float:
+        """The Newton tolerance it ran with [scaled states] (``options.tol``)."""
+        return self.options.tol
+
     @property
     def state_names(self) -> tuple[str, ...]:
         return self.system.state_names
@@ -146,7 +163,13 @@ class PeriodicOrbit(PeriodStats, Result):
 
     def harmonics(self, n: int = _HARMONICS) -> dict[str, list[dict[str, float]]]:
         """Per state, the first ``n`` harmonics: amplitude [SI] and phase [rad] of
-        a_k cos(k ω t + φ_k) (phase relative to t = 0 of the orbit)."""
+        a_k cos(k ω t + φ_k) (phase relative to t = 0 of the orbit).
+
+        Parameters
+        ----------
+        n : int
+            Harmonics per state, >= 1.
+        """
         X = np.fft.rfft(self.x[:-1], axis=0) / (self.x.shape[0] - 1)
         out = {}
         for i, name in enumerate(self.state_names):
@@ -178,7 +201,57 @@ class PeriodicOrbit(PeriodStats, Result):
             "contact_fraction": self.contact_fraction,
             "source": self.source,
             "stats": self.stats,
+            "options": self.options.to_dict(),
+            "solver": self.solver.to_dict(),
+            "trivial_index": self.trivial_index,
+            "state_names": list(self.state_names),
+            "state_units": dict(self.system.state_units),
+            "state_scale": [float(v) for v in self.system.scale],
+            "system": self.system.tag,
+            # one period on the uniform grid t = linspace(0, period, len(samples)) [SI]
+            "samples": self.x.tolist(),
         }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "PeriodicOrbit":
+        """The orbit back from :meth:`to_dict` (its samples included; ``system`` only names
+        the states: nothing can be integrated from it)."""
+        x = np.asarray(d["samples"], float).reshape(-1, len(d["state_names"]))
+        return cls._from(d, np.linspace(0.0, float(d["period_s"]), x.shape[0]), x)
+
+    @classmethod
+    def from_frame(cls, frame, doc: dict[str, Any]) -> "PeriodicOrbit":
+        """The orbit back from its table (:meth:`to_frame`: one period) and document."""
+        t = frame.iloc[:, 0].to_numpy(dtype=float)
+        x = frame.iloc[:, 1:].to_numpy(dtype=float)
+        return cls._from(doc, t, x)
+
+    @classmethod
+    def _from(cls, d, t, x) -> "PeriodicOrbit":
+        system = SavedSystem(
+            tuple(d["state_names"]),
+            dict(d["state_units"]),
+            np.asarray(d["state_scale"], float),
+            d.get("parameter_set") or "",
+            d.get("system") or "saved",
+        )
+        mu = np.array([complex(re, im) for re, im in d["floquet_multipliers"]])
+        return cls(
+            system,  # type: ignore[arg-type]
+            bool(d["converged"]),
+            float(d["residual"]),
+            int(d["iterations"]),
+            float(d["period_s"]),
+            t,
+            x,
+            mu,
+            int(d["trivial_index"]),
+            dict(d["contact_fraction"]),
+            dict(d["stats"]),
+            d.get("source", ""),
+            ShootingOptions.from_dict(d["options"]),
+            Solver(**d["solver"]),
+        )
 
     def summary(self) -> str:
         units = self.system.state_units
@@ -229,7 +302,15 @@ class PeriodicOrbit(PeriodStats, Result):
 # ---------------------------------------------------------------------- numerics
 def floquet(Phis: list[np.ndarray], f0: np.ndarray) -> tuple[np.ndarray, int]:
     """Multipliers of the monodromy Φ_{M−1} ⋯ Φ_0 (scaled), largest first, and the index of
-    the trivial one (eigenvector best aligned with f(z_0))."""
+    the trivial one (eigenvector best aligned with f(z_0)).
+
+    Parameters
+    ----------
+    Phis : list of ndarray
+        The segments' scaled sensitivity matrices Φ_0 .. Φ_{M−1}, in order.
+    f0 : ndarray
+        The scaled vector field at the first segment's start z_0.
+    """
     Mono = np.eye(Phis[0].shape[0])
     for P in Phis:
         Mono = P @ Mono
@@ -254,24 +335,43 @@ def shoot(
     system: OdeSystem,
     guess: OrbitGuess,
     *,
-    segments: int = 2,
+    options: ShootingOptions | None = None,
     solver: Solver | None = None,
-    tol: float = 1e-5,
-    max_iter: int = 25,
-    n_dense: int = 1024,
+    segments: int | None = None,
+    tol: float | None = None,
+    max_iter: int | None = None,
+    n_dense: int | None = None,
     c: np.ndarray | None = None,
 ) -> PeriodicOrbit:
     """Multiple shooting (module docstring) from ``guess``; always returns the orbit with its
-    ``converged`` flag and ``residual`` (see :func:`find_orbit` for the checked call)."""
+    ``converged`` flag and ``residual`` (see :func:`find_orbit` for the checked call).
+
+    Parameters
+    ----------
+    system : OdeSystem
+    guess : OrbitGuess
+        A state [SI] on or near the orbit and its period [s].
+    options : ShootingOptions
+        Segments, tolerance, iterations, period bounds (default ``ShootingOptions()``).
+    solver : Solver
+        Tolerances of the flow maps (default :data:`ORBIT_SOLVER`).
+    segments, tol, max_iter, n_dense
+        Shorthands that replace the same fields of ``options``.
+    c : array, optional
+        The system's constants (default ``system.constants``).
+    """
     if not isinstance(system, OdeSystem):
         raise LspumpTypeError(f"shoot: system must be an OdeSystem, got {type(system).__name__}")
     if not isinstance(guess, OrbitGuess):
         raise LspumpTypeError(f"shoot: guess must be an OrbitGuess, got {type(guess).__name__}")
-    if not (isinstance(segments, int) and 1 <= segments <= 64):
-        raise LspumpError(f"shoot: segments must be a whole number in 1..64, got {segments!r}")
+    opts = with_overrides(
+        options, ShootingOptions, segments=segments, tol=tol, max_iter=max_iter, n_dense=n_dense
+    )
+    segments, tol, max_iter, n_dense = opts.segments, opts.tol, opts.max_iter, opts.n_dense
     if not (math.isfinite(guess.period) and guess.period > 0):
         raise LspumpError(f"shoot: the guessed period must be > 0 s, got {guess.period!r}")
     solver = as_solver(solver, ORBIT_SOLVER)
+    p_lo, p_hi = opts.min_period_ratio, opts.max_period_ratio
     c = system.constants if c is None else np.asarray(c, float)
     S = system.scale
     n, M = system.n, segments
@@ -364,7 +464,7 @@ def shoot(
         for _ in range(8):
             zt = [z[i] + lam * d[i * n : (i + 1) * n] for i in range(M)]
             Tt = T + lam * d[-1] * T0
-            if not 0.2 * T0 < Tt < 5 * T0:  # the period may move, not run away
+            if not p_lo * T0 < Tt < p_hi * T0:  # the period may move, not run away
                 lam *= 0.5
                 continue
             try:
@@ -382,7 +482,7 @@ def shoot(
             continue
         if not accepted:  # take the damped step anyway once; the loop judges convergence
             zt = [z[i] + lam * d[i * n : (i + 1) * n] for i in range(M)]
-            Tt = min(max(T + lam * d[-1] * T0, 0.2 * T0), 5 * T0)
+            Tt = min(max(T + lam * d[-1] * T0, p_lo * T0), p_hi * T0)
             Rt = residual(zt, flows(zt, Tt, sens=False))
         z, T, R = zt, Tt, Rt
         it += 1
@@ -444,7 +544,20 @@ def shoot(
         "crossings": events,
     }
     return PeriodicOrbit(
-        system, bool(converged), res, it, float(T), t, X, mu, k, contact, stats, guess.source, tol
+        system,
+        bool(converged),
+        res,
+        it,
+        float(T),
+        t,
+        X,
+        mu,
+        k,
+        contact,
+        stats,
+        guess.source,
+        opts,
+        solver,
     )
 
 
@@ -502,18 +615,32 @@ def guess_from_simulation(
     params: Parameters | ParameterSet,
     *,
     solver: Solver | None = None,
-    t_max: float = 30.0,
-    settle_tol: float = 0.01,
+    options: SettleOptions | None = None,
+    t_max: float | None = None,
+    settle_tol: float | None = None,
     start: OrbitGuess | None = None,
 ) -> OrbitGuess:
     """Simulate until an oscillation settles and take a state and period from its tail.
 
     Start: ``start`` (its state, its period as the time scale) or by default the operating point
-    perturbed along its least stable mode (5 % of the state scale), or the Ch. 4.1 state at rest
-    when the model has no equilibrium. Windows of about 30 periods of that mode (at least
-    0.25 s; doubled while its second half holds fewer than four crossings of the mean) are
-    simulated until the peak-to-peak of every scaled position and pressure changes by less
-    than ``settle_tol`` between two windows, at most ``t_max`` s.
+    perturbed along its least stable mode (``options.perturbation`` of the state scale), or the
+    Ch. 4.1 state at rest when the model has no equilibrium. Windows of about
+    ``options.window_periods`` periods of that mode (at least ``options.min_window`` s; doubled
+    while its second half holds fewer than four crossings of the mean) are simulated until the
+    peak-to-peak of every scaled position and pressure changes by less than ``settle_tol``
+    between two windows, at most ``t_max`` s.
+
+    Parameters
+    ----------
+    params : Parameters or ParameterSet
+    solver : Solver
+        Integrator of the settling simulation (default ``Solver()``).
+    options : SettleOptions
+        The windows and the settling test (default ``SettleOptions()``).
+    t_max, settle_tol
+        Shorthands that replace the same fields of ``options`` ([s], [-]).
+    start : OrbitGuess, optional
+        Start from this state and time scale instead of the perturbed equilibrium.
 
     Raises
     ------
@@ -526,6 +653,8 @@ def guess_from_simulation(
 
     params, _ = as_params(params, "guess_from_simulation: params")
     solver = as_solver(solver)
+    sopts = with_overrides(options, SettleOptions, t_max=t_max, settle_tol=settle_tol)
+    t_max, settle_tol = sopts.t_max, sopts.settle_tol
     S = model.state_scale(params)
     given = start
     try:
@@ -534,7 +663,7 @@ def guess_from_simulation(
         k = int(np.argmax(ev.real))
         v = np.real(V[:, k])
         v = v / max(np.max(np.abs(v)), 1e-300)
-        x = op.state + 0.05 * v * S
+        x = op.state + sopts.perturbation * v * S
         w = abs(ev[k].imag) if abs(ev[k].imag) > 1e-9 else 2 * math.pi * 5.0
         origin = f"the {op.branch} equilibrium perturbed along its least stable mode"
         stable_eq = op.stable
@@ -550,7 +679,7 @@ def guess_from_simulation(
             )
         x, w, origin = np.asarray(given.x0, float), 2 * math.pi / given.period, given.source
     period_est = 2 * math.pi / w
-    W = max(0.25, min(30 * period_est, t_max / 6))
+    W = max(sopts.min_window, min(sopts.window_periods * period_est, t_max / 6))
     dt = min(1e-3, period_est / 80)
     W = math.ceil(W / dt) * dt
     prev = None
@@ -686,11 +815,12 @@ def find_orbit(
     params: Parameters | ParameterSet | OdeSystem,
     guess: OrbitGuess | None = None,
     *,
+    options: ShootingOptions | None = None,
     solver: Solver | None = None,
-    segments: int = 2,
-    tol: float = 1e-5,
-    max_iter: int = 25,
-    n_dense: int = 1024,
+    segments: int | None = None,
+    tol: float | None = None,
+    max_iter: int | None = None,
+    n_dense: int | None = None,
     require_converged: bool = True,
 ) -> PeriodicOrbit:
     """The periodic orbit of a parameter set (or any :class:`OdeSystem` given a guess).
@@ -699,15 +829,17 @@ def find_orbit(
     ----------
     params : Parameters, ParameterSet or OdeSystem
     guess : OrbitGuess, optional
-        Default: :func:`guess_from_simulation` (pump only).
+        Default: :func:`guess_from_simulation` (pump only; ``options.settle``).
+    options : ShootingOptions
+        Segments, tolerance, iterations, period bounds and the settling simulation (default
+        ``ShootingOptions()``). When Newton stagnates within ``retry_factor`` × ``tol`` of
+        convergence the orbit is solved again from its best iterate with 2M, then 4M ... (up
+        to ``max_segments``) segments; the orbit's ``source`` says so.
     solver : Solver
         Tolerances of the flow maps (default :data:`ORBIT_SOLVER`, rtol = atol = 1e-9).
-    segments : int
-        Shooting segments M (1 = single shooting). When Newton stagnates within 1000 ``tol``
-        of convergence the orbit is solved again from its best iterate with 2M, then 4M ...
-        (up to 16) segments; the orbit's ``source`` says so.
-    tol : float
-        Newton tolerance on max |R_i| [scaled states].
+    segments, tol, max_iter, n_dense
+        Shorthands that replace the same fields of ``options`` (shooting segments M, Newton
+        tolerance on max |R_i| [scaled states], iterations, grid intervals of the period).
     require_converged : bool
         Raise :class:`~lspump.errors.SolverError` (with the residual) when Newton does not
         reach ``tol``; ``False`` returns the orbit flagged ``converged=False``.
@@ -717,6 +849,10 @@ def find_orbit(
     NoCycleError
         No cycle to start from (the simulation settles).
     """
+    opts = with_overrides(
+        options, ShootingOptions, segments=segments, tol=tol, max_iter=max_iter, n_dense=n_dense
+    )
+    tol = opts.tol
     solver = as_solver(solver, ORBIT_SOLVER)
     if isinstance(params, OdeSystem):
         system = params
@@ -726,24 +862,25 @@ def find_orbit(
         p, _ = as_params(params, "find_orbit: params")
         system = pump_system(params)
         if guess is None:
-            guess = guess_from_simulation(p, solver=Solver(rtol=1e-6, atol=1e-6))
-    orbit = shoot(
-        system, guess, segments=segments, solver=solver, tol=tol, max_iter=max_iter, n_dense=n_dense
-    )
-    tried = [segments]
-    while not orbit.converged and tried[-1] < 16 and orbit.residual < 1e3 * tol:
+            guess = guess_from_simulation(
+                p, solver=Solver(rtol=1e-6, atol=1e-6), options=opts.settle
+            )
+    orbit = shoot(system, guess, options=opts, solver=solver)
+    tried = [opts.segments]
+    while (
+        not orbit.converged
+        and tried[-1] < opts.max_segments
+        and orbit.residual < opts.retry_factor * tol
+    ):
         # stagnated near the answer (flow-map noise over long segments, e.g. a spool resting
         # on its stop): the same orbit with twice the segments, from the best iterate
-        m = 2 * tried[-1]
+        m = min(2 * tried[-1], opts.max_segments)
         tried.append(m)
         orbit = shoot(
             system,
             OrbitGuess(orbit.x0, orbit.period, f"{orbit.source}; retried with {m} segments"),
-            segments=m,
+            options=opts.replace(segments=m),
             solver=solver,
-            tol=tol,
-            max_iter=max_iter,
-            n_dense=n_dense,
         )
     if require_converged and not orbit.converged:
         raise SolverError(

@@ -32,7 +32,7 @@ from ..model.parameters import Parameters, check_key
 from ..model.sets import ParameterSet, as_params
 from ..solve.flow import FlowDriver, Surface, compile_flow_driver
 
-__all__ = ["OdeSystem", "Family", "pump_system", "pump_family", "CONTACTS"]
+__all__ = ["OdeSystem", "SavedSystem", "Family", "pump_system", "pump_family", "CONTACTS"]
 
 #: Contact and branch indicators of the pump: name -> (surface, side on which it holds)
 CONTACTS = {
@@ -49,7 +49,33 @@ class OdeSystem:
     """``dx/dt = f(x; c)``: CasADi SX symbols ``x`` (n) and ``c`` (constants), expression ``f``
     (SI), the current constants ``constants``, state ``scale`` (typical magnitudes), switching
     ``surfaces`` and ``contacts`` (name -> (surface name, "below"|"above")). ``tag`` names the
-    structure uniquely (the compiled driver is reused by it)."""
+    structure uniquely (the compiled driver is reused by it).
+
+    Attributes
+    ----------
+    tag : str
+        Unique name of the structure (the compiled flow driver is cached by it).
+    state_names : tuple of str
+        Names of the states, in order.
+    x, c : casadi.SX
+        Symbols of the state (n) and of the constants.
+    f : casadi.SX
+        The right-hand side dx/dt in terms of ``x`` and ``c`` [SI per second].
+    constants : ndarray
+        The current value of ``c``.
+    scale : ndarray
+        Typical magnitude of each state [SI] (error control and Newton scaling).
+    surfaces : tuple of Surface
+        Switching surfaces (stops, valve branches) where the flow map applies saltation.
+    contacts : dict
+        ``{name: (surface name, "below" | "above")}``: the contact regions reported.
+    state_units : dict
+        ``{state: unit}`` for labels.
+    params : Parameters or None
+        The pump parameters behind ``constants`` (``None`` for a bare system).
+    parameter_set : str
+        The parameter set's name.
+    """
 
     tag: str
     state_names: tuple[str, ...]
@@ -69,6 +95,15 @@ class OdeSystem:
         return len(self.state_names)
 
     def with_constants(self, c: np.ndarray, params: Parameters | None = None) -> "OdeSystem":
+        """A copy of the system with other constants (same structure, same compiled driver).
+
+        Parameters
+        ----------
+        c : array_like
+            The new constants vector.
+        params : Parameters, optional
+            The pump parameters behind ``c``; default the current ones.
+        """
         return dataclasses.replace(
             self,
             constants=np.asarray(c, float),
@@ -87,14 +122,41 @@ class OdeSystem:
         )
 
     def rhs(self, x, c=None) -> np.ndarray:
+        """The right-hand side f(x; c) [SI per second].
+
+        Parameters
+        ----------
+        x : array_like
+            State [SI], length :attr:`n`.
+        c : array_like, optional
+            Constants vector; default :attr:`constants`.
+        """
         c = self.constants if c is None else c
         return np.asarray(self._functions[0](x, c)).ravel()
 
     def jacobian(self, x, c=None) -> np.ndarray:
+        """∂f/∂x at state ``x`` [SI per second per SI unit of each state].
+
+        Parameters
+        ----------
+        x : array_like
+            State [SI], length :attr:`n`.
+        c : array_like, optional
+            Constants vector; default :attr:`constants`.
+        """
         c = self.constants if c is None else c
         return np.asarray(self._functions[1](x, c))
 
     def jacobian_c(self, x, c=None) -> np.ndarray:
+        """∂f/∂c at state ``x``: the derivative of the right-hand side by the constants.
+
+        Parameters
+        ----------
+        x : array_like
+            State [SI], length :attr:`n`.
+        c : array_like, optional
+            Constants vector; default :attr:`constants`.
+        """
         c = self.constants if c is None else c
         return np.asarray(self._functions[2](x, c))
 
@@ -106,7 +168,20 @@ class OdeSystem:
         return compile_flow_driver(self.tag, self.x, u, self.c, self.f, self.scale, self.surfaces)
 
     def flow(self, x0, T, c=None, **kw):
-        """:meth:`lspump.solve.flow.FlowDriver.flow` with this system's constants."""
+        """:meth:`lspump.solve.flow.FlowDriver.flow` with this system's constants.
+
+        Parameters
+        ----------
+        x0 : array_like
+            Initial state [SI].
+        T : float
+            Integration time [s], > 0.
+        c : array_like, optional
+            Constants vector; default :attr:`constants`.
+        **kw
+            Options of :meth:`lspump.solve.flow.FlowDriver.flow` (``rtol``, ``atol``, ``sens``,
+            ``dc``, ``n_dense``, ...).
+        """
         return self.driver.flow(x0, T, self.constants if c is None else c, **kw)
 
     @classmethod
@@ -123,7 +198,29 @@ class OdeSystem:
         surfaces: Sequence[Surface] = (),
         contacts: dict | None = None,
     ):
-        """A system from CasADi SX symbols and expression (for user or textbook models)."""
+        """A system from CasADi SX symbols and expression (for user or textbook models).
+
+        Parameters
+        ----------
+        tag : str
+            Unique name of the structure (the compiled flow driver is cached by it).
+        x : casadi.SX
+            State symbols (n).
+        c : casadi.SX
+            Constant symbols.
+        f : casadi.SX
+            The right-hand side dx/dt [SI per second].
+        constants : array_like
+            The value of ``c``.
+        scale : array_like, optional
+            Typical magnitude of each state [SI]; default ones.
+        state_names : sequence of str, optional
+            Names of the states; default ``x1`` .. ``xn``.
+        surfaces : sequence of Surface
+            Switching surfaces where the flow map applies saltation.
+        contacts : dict, optional
+            ``{name: (surface name, "below" | "above")}``.
+        """
         n = x.shape[0]
         names = tuple(state_names or (f"x{i + 1}" for i in range(n)))
         return cls(
@@ -139,10 +236,37 @@ class OdeSystem:
         )
 
 
+@dataclass(frozen=True, eq=False)
+class SavedSystem:
+    """What a result read back from a saved document knows of its system: the state names,
+    units and scale and the parameter set's name (no model: nothing can be integrated)."""
+
+    state_names: tuple[str, ...]
+    state_units: dict
+    scale: np.ndarray
+    parameter_set: str = ""
+    tag: str = "saved"
+    params: None = None
+    surfaces: tuple = ()
+    contacts: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        return len(self.state_names)
+
+
 def pump_system(params: Parameters | ParameterSet, u=None) -> OdeSystem:
     """The pump model (Eqs. 4-22, either load variant) as an :class:`OdeSystem`: constants are
     ``[model constants, inputs]``, surfaces the spool and actuator stops (where the contact
-    force jumps: saltation) and the valve branch x4 = x_null (a kink)."""
+    force jumps: saltation) and the valve branch x4 = x_null (a kink).
+
+    Parameters
+    ----------
+    params : Parameters or ParameterSet
+        The pump (either load model).
+    u : array_like, optional
+        Constant inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's.
+    """
     import casadi as ca
 
     params, name = as_params(params, "pump_system: params")
@@ -218,7 +342,17 @@ _INPUT_KEYS = {"A_o": 0, "omega_p": 1}
 def pump_family(params: Parameters | ParameterSet, key: str, u=None) -> Family:
     """The family of the pump's constants when the parameter ``key`` varies (``A_o`` and
     ``omega_p`` are inputs: their entry of the inputs moves too). dc/dv by central differences
-    of the algebraic map v -> constants (smooth: relative error ~1e-10)."""
+    of the algebraic map v -> constants (smooth: relative error ~1e-10).
+
+    Parameters
+    ----------
+    params : Parameters or ParameterSet
+        The pump.
+    key : str
+        The varied parameter (a numeric :class:`~lspump.model.parameters.Parameters` field).
+    u : array_like, optional
+        Constant inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's.
+    """
     params, _ = as_params(params, "pump_family: params")
     f = check_key(key)
     if f.metadata.get("check") != "number":

@@ -21,7 +21,15 @@ __all__ = [
 def plot_stability_map(m: dict, boundary=()):
     """Fraction of unstable designs per bin (``m`` from
     :func:`lspump.campaign.analysis.stability_map`), the designs as points (red: unstable) and
-    the boundary polylines in black."""
+    the boundary polylines in black.
+
+    Parameters
+    ----------
+    m : dict
+        A :func:`lspump.campaign.analysis.stability_map`.
+    boundary : sequence of ndarray
+        Boundary polylines ``(k, 2)`` [SI] (:func:`lspump.campaign.analysis.boundary`).
+    """
     fig, ax = new_figure(figsize=(6.5, 5))
     xe, ye = np.asarray(m["x_edges"]), np.asarray(m["y_edges"])
     frac = np.ma.masked_invalid(m["fraction_unstable"])
@@ -51,7 +59,15 @@ def plot_stability_map(m: dict, boundary=()):
 
 def plot_margin_histogram(max_real, title: str = "stability margin"):
     """Histogram of ``max_real`` [rad/s] (the largest real part of the eigenvalues), the
-    stable side in green, the hunting side in red."""
+    stable side in green, the hunting side in red.
+
+    Parameters
+    ----------
+    max_real : array_like
+        The largest real part of the eigenvalues of each design [rad/s].
+    title : str
+        Figure title.
+    """
     v = np.asarray(max_real, dtype=float)
     v = v[np.isfinite(v)]
     fig, ax = new_figure(figsize=(6.5, 3.8))
@@ -69,7 +85,17 @@ def plot_margin_histogram(max_real, title: str = "stability margin"):
 
 
 def plot_margin_vs_keys(values: dict, max_real, log: dict | None = None):
-    """The margin against each key (one panel per key), unstable designs in red."""
+    """The margin against each key (one panel per key), unstable designs in red.
+
+    Parameters
+    ----------
+    values : dict of str to array_like
+        The designs' values of each key [SI units of each key].
+    max_real : array_like
+        The largest real part of the eigenvalues of each design [rad/s].
+    log : dict of str to bool, optional
+        Keys drawn on a log axis.
+    """
     log = log or {}
     keys = list(values)
     n = max(1, len(keys))
@@ -94,30 +120,39 @@ def plot_margin_vs_keys(values: dict, max_real, log: dict | None = None):
     return fig
 
 
-def plot_indices(blocks: list[dict]):
+def plot_indices(blocks: list):
     """Bars of sensitivity indices (``S1`` and, if present, ``ST``, with their intervals), one
-    panel per output."""
+    panel per output.
+
+    Parameters
+    ----------
+    blocks : list of IndexBlock
+        Index blocks (records with ``output``, ``method``, ``keys``, ``S1``, ``S1_conf``,
+        ``ST``, ``ST_conf``) of :func:`lspump.campaign.analysis.sobol_indices` or
+        :func:`~lspump.campaign.analysis.first_order_indices`.
+    """
     n = len(blocks)
     fig, axes = new_figure(1, n, figsize=(4.2 * n, 3.6), squeeze=False)
     for ax, b in zip(axes[0], blocks):
-        keys = b["keys"]
+        keys = list(b.keys)
         x = np.arange(len(keys))
-        w = 0.38 if "ST" in b else 0.7
+        total = b.ST is not None
+        w = 0.38 if total else 0.7
         ax.bar(
-            x - (w / 2 if "ST" in b else 0),
-            b["S1"],
+            x - (w / 2 if total else 0),
+            b.S1,
             w,
-            yerr=b.get("S1_conf"),
+            yerr=b.S1_conf or None,
             label="first order S1",
             color="C0",
             capsize=2,
         )
-        if "ST" in b:
+        if total:
             ax.bar(
                 x + w / 2,
-                b["ST"],
+                b.ST,
                 w,
-                yerr=b.get("ST_conf"),
+                yerr=b.ST_conf,
                 label="total ST",
                 color="C1",
                 capsize=2,
@@ -126,7 +161,7 @@ def plot_indices(blocks: list[dict]):
         ax.set_xticklabels(keys, rotation=30, ha="right", fontsize=8)
         ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
         ax.set_ylabel("sensitivity index [-]", fontsize=8)
-        ax.set_title(f"{b.get('method', 'indices')}: {b['output']}", fontsize=8)
+        ax.set_title(f"{b.method or 'indices'}: {b.output}", fontsize=8)
         ax.legend(fontsize=7)
         ax.grid(True, axis="y", alpha=0.3)
     return fig
@@ -134,7 +169,18 @@ def plot_indices(blocks: list[dict]):
 
 def plot_sensitivity_ranking(rows: list[dict], top: int = 15, title: str = ""):
     """Horizontal bars of ``d_max_real_d_log_p`` and ``d_frequency_hz_d_log_p`` for the
-    ``top`` most influential parameters (``rows`` most influential first)."""
+    ``top`` most influential parameters (``rows`` most influential first).
+
+    Parameters
+    ----------
+    rows : list of dict
+        The ranking (:meth:`lspump.stability.sensitivity.EigenSensitivity.ranking`), most
+        influential first.
+    top : int
+        Parameters shown, >= 1.
+    title : str
+        Figure title.
+    """
     rows = rows[:top][::-1]
     keys = [r["key"] for r in rows]
     y = np.arange(len(rows))

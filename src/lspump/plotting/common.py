@@ -41,7 +41,17 @@ _DISPLAY = {"Pa": "MPa", "m": "mm", "m/s": "mm/s", "rad": "deg", "m^3/s": "L/min
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(6.5, 4.0), **subplot_kw):
-    """``(Figure, axes)`` without pyplot (``axes`` as ``Figure.subplots`` returns it)."""
+    """``(Figure, axes)`` without pyplot (``axes`` as ``Figure.subplots`` returns it).
+
+    Parameters
+    ----------
+    nrows, ncols : int
+        Subplot grid, >= 1.
+    figsize : (float, float)
+        Figure size [in].
+    **subplot_kw
+        Keywords of :meth:`matplotlib.figure.Figure.subplots` (``sharex``, ...).
+    """
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=figsize, layout="constrained")
@@ -49,7 +59,15 @@ def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(6.5, 4.0), **subplot_
 
 
 def display(values, si_unit: str):
-    """``(values in the display unit, that unit)`` for an SI unit (Pa -> MPa, m -> mm, ...)."""
+    """``(values in the display unit, that unit)`` for an SI unit (Pa -> MPa, m -> mm, ...).
+
+    Parameters
+    ----------
+    values : array_like
+        Values in SI [si_unit].
+    si_unit : str
+        Their SI unit (``"Pa"``, ``"m"``, ``"m^3/s"``, ...).
+    """
     unit = _DISPLAY.get(si_unit)
     if unit is None:
         return values, si_unit
@@ -66,12 +84,26 @@ def signal_unit(name: str) -> str:
 
 
 def axis_label(name: str, unit: str) -> str:
-    """``"name [unit]"`` (``name`` alone when ``unit`` is empty)."""
+    """``"name [unit]"`` (``name`` alone when ``unit`` is empty).
+
+    Parameters
+    ----------
+    name : str
+        The quantity.
+    unit : str
+        Its unit ("" for none).
+    """
     return f"{name} [{unit}]" if unit else name
 
 
 def key_unit(key: str) -> str:
-    """The SI unit of a parameter key (``"-"`` for a dimensionless or unknown key)."""
+    """The SI unit of a parameter key (``"-"`` for a dimensionless or unknown key).
+
+    Parameters
+    ----------
+    key : str
+        A parameter key.
+    """
     from ..model.parameters import Parameters
 
     for f in dataclasses.fields(Parameters):
@@ -81,13 +113,29 @@ def key_unit(key: str) -> str:
 
 
 def key_label(key: str, unit: str | None = None) -> str:
-    """Axis label of a parameter key with its unit (``"K_AG [N s/m]"``, ``"beta [Pa]"``)."""
+    """Axis label of a parameter key with its unit (``"K_AG [N s/m]"``, ``"beta [Pa]"``).
+
+    Parameters
+    ----------
+    key : str
+        A parameter key.
+    unit : str, optional
+        The unit shown; default the key's SI unit (:func:`key_unit`).
+    """
     return axis_label(key, unit or key_unit(key))
 
 
 def parse_plot_formats(text: str | None, option: str = "--plot-format") -> tuple[str, ...]:
     """``"png"``, ``"svg,pdf"``, ``"png|svg|pdf"`` or ``"all"`` as suffixes (``(".png",)``);
-    ``None`` gives PNG. An unknown format is one error naming ``option``."""
+    ``None`` gives PNG. An unknown format is one error naming ``option``.
+
+    Parameters
+    ----------
+    text : str or None
+        The formats as given.
+    option : str
+        The CLI option named in messages.
+    """
     if text is None:
         return (".png",)
     raw = [p.strip().lower().lstrip(".") for p in str(text).replace("|", ",").split(",")]
@@ -105,7 +153,17 @@ def parse_plot_formats(text: str | None, option: str = "--plot-format") -> tuple
 
 def figure_writer(fig, suffix: str, provenance: Mapping[str, Any] | None = None):
     """``writer(tmp)`` saving ``fig`` in the format of ``suffix`` (.png, .svg, .pdf), with
-    lspump (and, given ``provenance``, its one-line summary) in the file's metadata."""
+    lspump (and, given ``provenance``, its one-line summary) in the file's metadata.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    suffix : str
+        ``".png"``, ``".svg"`` or ``".pdf"``.
+    provenance : mapping, optional
+        Provenance record (:func:`lspump.provenance.provenance`).
+    """
     from ..provenance import figure_metadata
 
     fmt = suffix.lower().lstrip(".")
@@ -118,7 +176,17 @@ def figure_writer(fig, suffix: str, provenance: Mapping[str, Any] | None = None)
 
 
 def save_figure(fig, path: str | os.PathLike, provenance: Mapping[str, Any] | None = None) -> Path:
-    """Write one figure atomically; the format follows the suffix (.png, .svg, .pdf)."""
+    """Write one figure atomically; the format follows the suffix (.png, .svg, .pdf).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or path-like
+        The file written (.png, .svg or .pdf).
+    provenance : mapping, optional
+        Provenance record stored in the file's metadata (PNG text chunks, SVG/PDF metadata).
+    """
     from ..io import check_output_path
 
     path = check_output_path(path, FIGURE_FORMATS, "figure")
@@ -132,7 +200,19 @@ def save_figures(
     provenance: Mapping[str, Any] | None = None,
 ) -> list[Path]:
     """Write ``{name: Figure}`` into ``directory`` (created if needed) in every format of
-    ``formats`` (suffixes), every file or none."""
+    ``formats`` (suffixes), every file or none.
+
+    Parameters
+    ----------
+    figs : dict of str to Figure
+        The figures by file stem.
+    directory : str or path-like
+        The folder written.
+    formats : sequence of str
+        File suffixes (``".png"``, ``".svg"``, ``".pdf"``).
+    provenance : mapping, optional
+        Provenance record stored in each file's metadata.
+    """
     d = check_output_dir(directory, "figure folder")
     out = Outputs()
     for name, fig in figs.items():
@@ -147,7 +227,19 @@ def dense_oscillation(
 ) -> float | None:
     """The frequency [Hz] of a sustained oscillation of ``y(t)`` too dense to draw as one line
     (at least ``min_cycles`` periods over the run, and a peak-to-peak over the second half of
-    at least ``rel_amplitude`` of the whole run's), else ``None``."""
+    at least ``rel_amplitude`` of the whole run's), else ``None``.
+
+    Parameters
+    ----------
+    t : ndarray
+        Time [s], increasing.
+    y : ndarray
+        The signal [any unit].
+    min_cycles : float
+        Fewest periods over the run for "dense" [-], > 0.
+    rel_amplitude : float
+        Smallest second-half peak-to-peak relative to the whole run's [-], > 0.
+    """
     from ..signals import dominant_frequency
 
     t = np.asarray(t, dtype=float)
@@ -167,7 +259,17 @@ def dense_oscillation(
 
 def envelope(t, y, block: int):
     """``(t_mid, lower, upper)``: min and max of ``y`` over consecutive blocks of ``block``
-    samples (a last, shorter block included)."""
+    samples (a last, shorter block included).
+
+    Parameters
+    ----------
+    t : ndarray
+        Time [s].
+    y : ndarray
+        The signal [any unit].
+    block : int
+        Samples per block, >= 1.
+    """
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     block = max(1, int(block))
@@ -185,7 +287,17 @@ def envelope(t, y, block: int):
 
 
 def zoom_window(t, frequency_hz: float, periods: float = 5.0) -> tuple[float, float]:
-    """The last ``periods`` periods of the run [s]."""
+    """The last ``periods`` periods of the run [s].
+
+    Parameters
+    ----------
+    t : ndarray
+        Time of the run [s].
+    frequency_hz : float
+        The oscillation's frequency [Hz], > 0.
+    periods : float
+        Periods in the window [-], > 0.
+    """
     t1 = float(t[-1])
     return max(float(t[0]), t1 - periods / frequency_hz), t1
 
@@ -204,7 +316,29 @@ def draw_signal(
 ):
     """Draw ``y(t)`` on ``ax``: a line, or, for a dense oscillation (``frequency_hz`` given,
     see :func:`dense_oscillation`), its envelope (min and max over two periods, shaded) with
-    the ``window`` marked; ``zoom_ax`` gets the waveform inside ``window``."""
+    the ``window`` marked; ``zoom_ax`` gets the waveform inside ``window``.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+        The axes.
+    t : ndarray
+        Time [s].
+    y : ndarray
+        The signal [display unit].
+    color : str
+        Matplotlib colour.
+    label : str, optional
+        Legend label.
+    frequency_hz : float, optional
+        Frequency of a dense oscillation [Hz] (:func:`dense_oscillation`): draw its envelope.
+    zoom_ax : matplotlib Axes, optional
+        Axes for the waveform inside ``window``.
+    window : (float, float), optional
+        The zoom window [s].
+    lw : float
+        Line width [pt].
+    """
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     if frequency_hz:
@@ -230,7 +364,13 @@ def draw_signal(
 
 
 def fig_to_base64(fig) -> str:
-    """The figure as a base64 PNG (for self-contained HTML)."""
+    """The figure as a base64 PNG (for self-contained HTML).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    """
     import base64
     import io
 

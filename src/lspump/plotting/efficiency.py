@@ -76,6 +76,11 @@ def plot_efficiency(acc) -> dict:
     * ``losses``: the loss power by kind, stacked [kW];
     * ``energy``: energy of each phase split into output, losses and the rest [kJ], with the
       phase's efficiency.
+
+    Parameters
+    ----------
+    acc : EnergyAccount or CycleEfficiency
+        The account.
     """
     P = acc.powers
     t = acc.t

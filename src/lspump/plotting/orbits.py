@@ -12,7 +12,13 @@ _PORTRAITS = [("x6", "x7"), ("x4", "x5"), ("x6", "x1"), ("x4", "x2")]
 
 
 def plot_orbit(orbit) -> dict:
-    """``{"states": Figure, "phase_portraits": Figure}`` of a PeriodicOrbit."""
+    """``{"states": Figure, "phase_portraits": Figure}`` of a PeriodicOrbit.
+
+    Parameters
+    ----------
+    orbit : PeriodicOrbit
+        The orbit.
+    """
     names = orbit.state_names
     units = orbit.system.state_units
     n = len(names)
@@ -53,14 +59,24 @@ def plot_bifurcation_diagram(result, state: str = "x6", overlays: dict | None = 
     """Parameter against ``state`` (equilibrium value, cycles' min and max) and against the
     frequency; stable solid, unstable dashed, special points marked; optional overlays
     ``{label: (values, state values, frequencies [Hz])}`` (e.g. DF predictions, long
-    simulations)."""
+    simulations).
+
+    Parameters
+    ----------
+    result : ContinuationResult
+        The continuation.
+    state : str
+        The state on the upper axis (``"x1"`` .. ``"x8"``).
+    overlays : dict, optional
+        ``{label: (values [unit of the parameter], state values [SI], frequencies [Hz])}``.
+    """
     fig, (a1, a2) = new_figure(2, 1, figsize=(7.5, 7), sharex=True)
     unit_p = result.unit
-    eq = result.equilibria
-    if eq:
-        v = np.array([e["value"] for e in eq])
-        y = np.array([e["state"].get(state, np.nan) for e in eq])
-        st = np.array([e["stable"] for e in eq])
+    eq = result.equilibria  # a frame: value, stable, the states ...
+    if len(eq):
+        v = eq["value"].to_numpy(float)
+        y = eq[state].to_numpy(float) if state in eq.columns else np.full(v.size, np.nan)
+        st = eq["stable"].to_numpy(bool)
         yd, u = display(y, result.state_units.get(state, ""))
         for mask, ls in ((st, "-"), (~st, "--")):
             yy = np.where(mask, yd, np.nan)
@@ -68,16 +84,14 @@ def plot_bifurcation_diagram(result, state: str = "x6", overlays: dict | None = 
         a1.plot([], [], "k-", label="equilibrium (solid stable, dashed unstable)")
     else:
         u = result.state_units.get(state, "")
-    cyc = result.cycles
-    branches: dict = {}
-    for c in cyc:  # one line per branch (a branch from each Hopf point, from a simulation ...)
-        branches.setdefault(c.get("branch_index", c.get("origin")), []).append(c)
-    for part in branches.values():
-        v = np.array([c["value"] for c in part])
-        lo = np.array([c["min"][state] for c in part])
-        hi = np.array([c["max"][state] for c in part])
-        fr = np.array([c["frequency_hz"] for c in part])
-        st = np.array([c["stable"] for c in part])
+    # one line per branch (a branch from each Hopf point, from a simulation ...)
+    parts = [b.frame for b in result.branches if len(b.frame)]
+    for part in parts:
+        v = part["value"].to_numpy(float)
+        lo = part[f"min_{state}"].to_numpy(float)
+        hi = part[f"max_{state}"].to_numpy(float)
+        fr = part["frequency_hz"].to_numpy(float)
+        st = part["stable"].to_numpy(bool)
         lod, _ = display(lo, result.state_units.get(state, ""))
         hid, _ = display(hi, result.state_units.get(state, ""))
         for mask, ls in ((st, "-"), (~st, "--")):
@@ -86,7 +100,7 @@ def plot_bifurcation_diagram(result, state: str = "x6", overlays: dict | None = 
             for yy in (lod, hid):
                 a1.plot(v, np.where(wide, yy, np.nan), ls, color="C0", lw=1.2)
             a2.plot(v, np.where(wide, fr, np.nan), ls, color="C0", lw=1.2)
-    if cyc:
+    if parts:
         a1.plot([], [], "-", color="C0", label="cycle max/min")
         a2.plot([], [], "-", color="C0", label="cycle frequency")
     marks = {
@@ -98,18 +112,18 @@ def plot_bifurcation_diagram(result, state: str = "x6", overlays: dict | None = 
         "branch_change": "x",
         "grazing": "P",
     }
-    for b in result.bifurcations:
-        m = marks.get(b["type"], "*")
-        a1.axvline(b["value"], color="0.7", lw=0.6, ls=":")
-        if b.get("frequency_hz"):
-            a2.plot([b["value"]], [b["frequency_hz"]], m, color="C3", ms=6)
+    for b in result.bifurcations:  # SpecialPoint
+        m = marks.get(b.kind, "*")
+        a1.axvline(b.value, color="0.7", lw=0.6, ls=":")
+        if b.frequency_hz:
+            a2.plot([b.value], [b.frequency_hz], m, color="C3", ms=6)
         a1.plot(
-            [b["value"]],
-            [display(b.get("state", {}).get(state, np.nan), result.state_units.get(state, ""))[0]],
+            [b.value],
+            [display((b.state or {}).get(state, np.nan), result.state_units.get(state, ""))[0]],
             m,
             color="C3",
             ms=6,
-            label=b["type"],
+            label=b.kind,
         )
     for k, (vals, ys, fs) in (overlays or {}).items():
         ysd, _ = display(np.asarray(ys, float), result.state_units.get(state, ""))

@@ -18,7 +18,13 @@ __all__ = [
 
 
 def plot_linear_reduction(red):
-    """|G|, |G_r|, |G − G_r| and the phases against ω (a LinearReduction)."""
+    """|G|, |G_r|, |G − G_r| and the phases against ω (a LinearReduction).
+
+    Parameters
+    ----------
+    red : LinearReduction
+        The reduction.
+    """
     w = red._grid()
     g, gr = red.G.freqresp(w), red.G_r.freqresp(w)
     fig, (a1, a2) = new_figure(2, 1, sharex=True, figsize=(6.5, 5))
@@ -41,7 +47,19 @@ def plot_linear_reduction(red):
 
 
 def plot_nonlinear_reduction(full, reduced: dict, states=("x1", "x6"), title: str = ""):
-    """Trajectories of the full model and of reduced models ``{label: SimulationResult}``."""
+    """Trajectories of the full model and of reduced models ``{label: SimulationResult}``.
+
+    Parameters
+    ----------
+    full : SimulationResult
+        The full model's run.
+    reduced : dict of str to SimulationResult
+        The reduced models' runs by label.
+    states : sequence of str
+        The states drawn, one axis each.
+    title : str
+        Figure title.
+    """
     fig, axes = new_figure(
         len(states), 1, sharex=True, figsize=(6.5, 1.9 * len(states) + 0.6), squeeze=False
     )
@@ -63,7 +81,15 @@ def plot_nonlinear_reduction(full, reduced: dict, states=("x1", "x6"), title: st
 
 def plot_phase_plane(pp, ax=None):
     """Vector field, nullclines, equilibria, the reduced model's limit cycle and the full
-    model's trajectory projected onto the plane (a PhasePlane)."""
+    model's trajectory projected onto the plane (a PhasePlane).
+
+    Parameters
+    ----------
+    pp : PhasePlane
+        The phase plane.
+    ax : matplotlib Axes, optional
+        The axes to draw on; default a new figure.
+    """
     if ax is None:
         fig, ax = new_figure(figsize=(6.2, 5.0))
     else:
@@ -115,16 +141,16 @@ def plot_phase_plane(pp, ax=None):
             label=f"limit cycle of the reduction ({pp.cycle_frequency_hz:.3g} Hz)",
         )
     for e in pp.equilibria:
-        ex, _ = display(np.array([e["state"][0]]), ua)
-        ey, _ = display(np.array([e["state"][1]]), ub)
+        ex, _ = display(np.array([e.state[0]]), ua)
+        ey, _ = display(np.array([e.state[1]]), ub)
         ax.plot(
             ex,
             ey,
             "o",
             ms=7,
-            mfc="white" if not e["stable"] else "k",
+            mfc="white" if not e.stable else "k",
             mec="k",
-            label=f"equilibrium ({e['type']})",
+            label=f"equilibrium ({e.type})",
         )
     ax.set_xlim(X.min(), X.max())
     ax.set_ylim(Y.min(), Y.max())
@@ -141,26 +167,32 @@ def plot_phase_plane(pp, ax=None):
 
 def plot_root_locus(rl):
     """One panel per varied parameter: every eigenvalue along the locus (grey), the tracked
-    critical mode coloured by the parameter, its crossing marked."""
+    critical mode coloured by the parameter, its crossing marked.
+
+    Parameters
+    ----------
+    rl : RootLocus
+        The root loci.
+    """
     n = len(rl.loci)
     cols = min(n, 2)
     rows = (n + cols - 1) // cols
     fig, axes = new_figure(rows, cols, figsize=(5.2 * cols, 4.2 * rows), squeeze=False)
     for ax, loc in zip(axes.ravel(), rl.loci):
-        ev = loc["eigenvalues"]
+        ev = loc.eigenvalues
         ok = np.all(np.isfinite(ev), axis=1)
         for j in range(ev.shape[1]):
             ax.plot(ev[ok, j].real, ev[ok, j].imag, ".", color="0.75", ms=2)
-        crit = loc["critical"]
+        crit = loc.critical
         sc = ax.scatter(
-            crit[ok].real, crit[ok].imag, c=loc["values"][ok], s=10, cmap="viridis", zorder=3
+            crit[ok].real, crit[ok].imag, c=loc.values[ok], s=10, cmap="viridis", zorder=3
         )
-        fig.colorbar(sc, ax=ax, label=f"{loc['key']} [{loc['unit'] or '-'}]")
-        for c in loc["crossings"]:
-            ax.plot([c["real"]], [c["imag"]], "rx", ms=9, mew=2, zorder=4)
+        fig.colorbar(sc, ax=ax, label=f"{loc.key} [{loc.unit or '-'}]")
+        for c in loc.crossings:
+            ax.plot([c.real], [c.imag], "rx", ms=9, mew=2, zorder=4)
             ax.annotate(
-                f"{loc['key']} = {c['value']:.5g}",
-                (c["real"], c["imag"]),
+                f"{loc.key} = {c.value:.5g}",
+                (c.real, c.imag),
                 fontsize=7,
                 xytext=(5, 5),
                 textcoords="offset points",
@@ -177,7 +209,7 @@ def plot_root_locus(rl):
         ax.set_xlabel("Re λ [rad/s]")
         ax.set_ylabel("Im λ [rad/s]")
         ax.set_title(
-            f"{rl.parameter_set}: {loc['key']} {loc['values'][0]:.4g} .. {loc['values'][-1]:.4g}",
+            f"{rl.parameter_set}: {loc.key} {loc.values[0]:.4g} .. {loc.values[-1]:.4g}",
             fontsize=9,
         )
         ax.grid(True, alpha=0.3)
@@ -187,20 +219,26 @@ def plot_root_locus(rl):
 
 
 def plot_routh_check(rh):
-    """The grid check: max Re λ of the reduced model against the Routh-Hurwitz verdict."""
+    """The grid check: max Re λ of the reduced model against the Routh-Hurwitz verdict.
+
+    Parameters
+    ----------
+    rh : RouthHurwitz
+        A result with its grid check (:meth:`~lspump.reduce.routh.RouthHurwitz.run_check`).
+    """
     fig, ax = new_figure(figsize=(6.2, 4.2))
-    pts = rh.check["points"]
+    pts = rh.check.points if rh.check else ()
     if not pts:
         return fig
     from ..model.parameters import check_key
 
     keys = rh.symbols
     units = {k: check_key(k).metadata.get("unit") or "-" for k in keys}
-    x = np.array([p["values"][keys[0]] for p in pts])
-    y = np.array([p["max_real"] for p in pts])
-    ok = np.array([p["routh_stable"] for p in pts])
+    x = np.array([p.values[keys[0]] for p in pts])
+    y = np.array([p.max_real for p in pts])
+    ok = np.array([p.routh_stable for p in pts])
     if len(keys) > 1:
-        xx = np.array([p["values"][keys[1]] for p in pts])
+        xx = np.array([p.values[keys[1]] for p in pts])
         sc = ax.scatter(
             x,
             xx,
@@ -225,7 +263,7 @@ def plot_routh_check(rh):
     ax.grid(True, alpha=0.3)
     ax.set_title(
         f"Routh-Hurwitz on the order-{rh.order} reduction: "
-        f"{rh.check['agree']} of {len(pts)} grid points agree",
+        f"{rh.check.agree} of {len(pts)} grid points agree",
         fontsize=9,
     )
     return fig

@@ -33,7 +33,13 @@ ZOOM_PERIODS = 5.0
 def plot_simulation(res) -> dict:
     """``{name: Figure}`` in the Figs. 16-20 layout for a
     :class:`~lspump.solve.simulation.SimulationResult`; a limit cycle as its envelope beside a
-    zoom on the last :data:`ZOOM_PERIODS` periods."""
+    zoom on the last :data:`ZOOM_PERIODS` periods.
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run.
+    """
     from ..model import equations as model
 
     figs = {}

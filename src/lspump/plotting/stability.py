@@ -31,7 +31,15 @@ __all__ = [
 
 
 def plot_eigenvalues(eigenvalues, title: str = "eigenvalues"):
-    """Eigenvalues in the complex plane [rad/s], with a zoom on the slowest modes."""
+    """Eigenvalues in the complex plane [rad/s], with a zoom on the slowest modes.
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+        Complex eigenvalues [rad/s].
+    title : str
+        Figure title.
+    """
     ev = np.asarray(eigenvalues, dtype=complex)
     fig, (a1, a2) = new_figure(1, 2, figsize=(9, 3.8))
     for ax in (a1, a2):
@@ -52,7 +60,15 @@ def plot_eigenvalues(eigenvalues, title: str = "eigenvalues"):
 
 
 def plot_nyquist(analysis, ax=None):
-    """The thesis's picture: −G(jω) and −1/N(A) (the negative-feedback convention)."""
+    """The thesis's picture: −G(jω) and −1/N(A) (the negative-feedback convention).
+
+    Parameters
+    ----------
+    analysis : DescribingFunctionAnalysis
+        The analysis.
+    ax : matplotlib Axes, optional
+        The axes to draw on; default a new figure.
+    """
     fig = None
     if ax is None:
         fig, ax = new_figure(figsize=(6, 5))
@@ -87,7 +103,13 @@ def plot_nyquist(analysis, ax=None):
 
 
 def plot_bode(analysis):
-    """Bode diagram of G(s) (Figs. 53-54) with ω* and its harmonics marked."""
+    """Bode diagram of G(s) (Figs. 53-54) with ω* and its harmonics marked.
+
+    Parameters
+    ----------
+    analysis : DescribingFunctionAnalysis
+        The analysis (its G(s) and ω*).
+    """
     fig, (a1, a2) = new_figure(2, 1, sharex=True, figsize=(6.5, 5))
     w, g = analysis.omega_grid, analysis.G_grid
     a1.semilogx(w, 20 * np.log10(np.abs(g) + 1e-300), lw=0.8)
@@ -105,7 +127,13 @@ def plot_bode(analysis):
 
 
 def plot_describing_function(analysis):
-    """N(A) against A (Figs. 39-40)."""
+    """N(A) against A (Figs. 39-40).
+
+    Parameters
+    ----------
+    analysis : DescribingFunctionAnalysis
+        The analysis (its nonlinearity and amplitude grid).
+    """
     nl = analysis.nonlinearity
     fig, ax = new_figure(figsize=(6, 3.5))
     a0 = max(nl.a_min, 1e-12)
@@ -121,7 +149,13 @@ def plot_describing_function(analysis):
 
 def plot_verification(v):
     """The saturated quantity in the loop simulation and in the nonlinear model; a limit cycle
-    as its envelope beside a zoom on its last five periods."""
+    as its envelope beside a zoom on its last five periods.
+
+    Parameters
+    ----------
+    v : Verification
+        The verification.
+    """
     st = v.analysis.G.state
     runs = [
         (v.t_loop, v.y_loop, "G(s) in the loop with the nonlinearity", "C0"),
@@ -182,7 +216,13 @@ def plot_linear_comparison(c):
 
     The axes follow the nonlinear response; where the linear model diverges (an unstable
     operating point) its curve is drawn until it leaves the axis, the exit time is marked and
-    the growth it reaches by the end of the run is written in the panel."""
+    the growth it reaches by the end of the run is written in the panel.
+
+    Parameters
+    ----------
+    c : LinearComparison
+        The comparison.
+    """
     n = len(c.names)
     rows = (n + 1) // 2
     fig, axes = new_figure(rows, 2, figsize=(10, 2.1 * rows), sharex=True, squeeze=False)
@@ -256,7 +296,16 @@ _COLUMN_UNITS = {
 
 
 def plot_stability_map(result, color: str = "max_real_eig"):
-    """2-D stability map: ``color`` over the two swept keys, the boundary in black."""
+    """2-D stability map: ``color`` over the two swept keys, the boundary in black.
+
+    Parameters
+    ----------
+    result : SweepResult
+        A sweep over two keys.
+    color : str
+        The column coloured [unit of the column]; default the largest real part of the
+        eigenvalues [1/s].
+    """
     from matplotlib.colors import TwoSlopeNorm
 
     from ..errors import LspumpError
@@ -317,7 +366,13 @@ def plot_root_locus(result):
     """Eigenvalues of every design of a 1-D sweep, coloured by the swept value; the second
     panel zooms on the critical mode (the largest real part over the sweep, followed from
     design to design): its track, the upper half plane only (the eigenvalues are conjugate
-    pairs), and where it crosses the imaginary axis."""
+    pairs), and where it crosses the imaginary axis.
+
+    Parameters
+    ----------
+    result : SweepResult
+        A sweep over one key.
+    """
     from ..errors import LspumpError
 
     key = result.keys[0]

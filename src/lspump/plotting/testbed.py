@@ -21,7 +21,13 @@ def _axes(title, xlabel, ylabel, size=(8, 3.2)):
 
 
 def plot_test_data(d):
-    """Load and discharge pressure of a run (and its flow)."""
+    """Load and discharge pressure of a run (and its flow).
+
+    Parameters
+    ----------
+    d : TestData
+        The run.
+    """
     kind = "SYNTHETIC run" if d.synthetic else "run"
     fig, ax = _axes(f"{kind} {d.source}", "time [s]", "pressure [MPa]")
     ax.plot(d.t, from_si(d.discharge_pressure, "MPa"), lw=0.6, label="discharge pressure")
@@ -31,6 +37,13 @@ def plot_test_data(d):
 
 
 def plot_test_simulation(s):
+    """Measured against predicted discharge pressure (and flow) of a test-bed simulation.
+
+    Parameters
+    ----------
+    s : TestSimulation
+        The test-bed simulation.
+    """
     fig, ax = _axes("test-bed simulation", "time [s]", "pressure [MPa]")
     ax.plot(s.t, from_si(s.discharge_pressure, "MPa"), lw=0.8, label="discharge (model)")
     ax.plot(s.t, from_si(s.load_input, "MPa"), lw=0.6, label="load pressure (input)")
@@ -40,7 +53,15 @@ def plot_test_simulation(s):
 
 
 def plot_validation(r, fft_set: int | None = None) -> dict:
-    """``{"pressure", "flow", "rmse", "fft"}`` figures of a ValidationResult."""
+    """``{"pressure", "flow", "rmse", "fft"}`` figures of a ValidationResult.
+
+    Parameters
+    ----------
+    r : ValidationResult
+        The validation.
+    fft_set : int, optional
+        The set whose spectrum is drawn, 1-based; default the one with the largest RMSE.
+    """
     d, s = r.data, r.sim
     tag = "SYNTHETIC data: " if d.synthetic else ""
     figs = {}
@@ -75,7 +96,15 @@ def plot_validation(r, fft_set: int | None = None) -> dict:
 
 
 def plot_correlation(keys, correlation):
-    """The correlation matrix of calibrated parameters [-]."""
+    """The correlation matrix of calibrated parameters [-].
+
+    Parameters
+    ----------
+    keys : sequence of str
+        The calibrated keys.
+    correlation : ndarray
+        Their correlation matrix [-], (k, k).
+    """
     fig, ax = new_figure(figsize=(4 + 0.4 * len(keys), 3.5))
     im = ax.imshow(correlation, vmin=-1, vmax=1, cmap="coolwarm")
     ax.set_xticks(range(len(keys)), keys, rotation=45)

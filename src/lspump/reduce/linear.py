@@ -28,16 +28,18 @@ Varga, *Model reduction software in the SLICOT library* (2001); Skogestad & Post
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from .._check import choice, integer
 from ..errors import LspumpError, LspumpTypeError
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
-from ..results import Result
+from ..results import Result, from_saved_fields, saved_fields
 from ..solve.operating_point import OperatingPoint, trim
 from ..stability.describing import analyze, saturation_for
 from ..stability.loop import CASES, LoopTransfer, frequency_grid, loop_transfer
@@ -45,6 +47,7 @@ from ..stability.loop import CASES, LoopTransfer, frequency_grid, loop_transfer
 __all__ = [
     "METHODS",
     "LinearReduction",
+    "DFComparison",
     "stable_unstable_split",
     "hankel_singular_values",
     "balanced_truncation",
@@ -66,7 +69,19 @@ def _scaled(G: LoopTransfer):
 def stable_unstable_split(A, B, C, *, tol: float = 0.0):
     """``((A_s, B_s, C_s), (A_u, B_u, C_u))`` with C(sI−A)⁻¹B = G_s(s) + G_u(s), A_s the poles
     with Re < ``tol`` [rad/s] and A_u the others, decoupled exactly (ordered real Schur form
-    plus the Sylvester equation T11 X − X T22 = T12)."""
+    plus the Sylvester equation T11 X − X T22 = T12).
+
+    Parameters
+    ----------
+    A : ndarray
+        State matrix (n, n) [1/s].
+    B : ndarray
+        Input matrix (n, 1).
+    C : ndarray
+        Output matrix (1, n).
+    tol : float
+        Real-part threshold between stable and unstable poles [rad/s].
+    """
     from scipy.linalg import schur, solve_sylvester
 
     A = np.asarray(A, float)
@@ -86,7 +101,18 @@ def stable_unstable_split(A, B, C, *, tol: float = 0.0):
 
 def hankel_singular_values(G) -> np.ndarray:
     """Hankel singular values of the stable part of ``G`` (a LoopTransfer or a
-    ``control.StateSpace``), largest first, through ``control.hsvd`` [units of G]."""
+    ``control.StateSpace``), largest first, through ``control.hsvd`` [units of G].
+
+    Parameters
+    ----------
+    G : LoopTransfer or control.StateSpace
+        The system.
+    """
+    if not isinstance(G, LoopTransfer) and not all(hasattr(G, k) for k in "ABC"):  # H6
+        raise LspumpTypeError(
+            "hankel_singular_values: G must be a LoopTransfer (lspump.loop_transfer(op, case)) "
+            f"or a control.StateSpace, got {type(G).__name__}"
+        )
     import control
 
     if isinstance(G, LoopTransfer):
@@ -104,7 +130,19 @@ def hankel_singular_values(G) -> np.ndarray:
 def balanced_truncation(A, B, C, order: int):
     """``(A_r, B_r, C_r, hsv, n_unstable)``: the antistable part kept, the stable part balanced
     and truncated to ``order − n_unstable`` states (``control.balred``, method
-    ``"truncate"``)."""
+    ``"truncate"``).
+
+    Parameters
+    ----------
+    A : ndarray
+        State matrix (n, n) [1/s].
+    B : ndarray
+        Input matrix (n, 1).
+    C : ndarray
+        Output matrix (1, n).
+    order : int
+        Reduced order, >= the number of unstable poles.
+    """
     import control
 
     (As, Bs, Cs), (Au, Bu, Cu) = stable_unstable_split(A, B, C)
@@ -138,7 +176,19 @@ def balanced_truncation(A, B, C, order: int):
 
 def modal_truncation(A, B, C, order: int):
     """``(A_r, B_r, C_r, kept, dropped)``: the ``order`` slowest poles (by |λ|) of A in real
-    modal form (2x2 blocks for complex pairs), the fastest dropped."""
+    modal form (2x2 blocks for complex pairs), the fastest dropped.
+
+    Parameters
+    ----------
+    A : ndarray
+        State matrix (n, n) [1/s].
+    B : ndarray
+        Input matrix (n, 1).
+    C : ndarray
+        Output matrix (1, n).
+    order : int
+        Reduced order, 1 .. n.
+    """
     A = np.asarray(A, float)
     lam, V = np.linalg.eig(A)
     idx = np.argsort(np.abs(lam), kind="stable")
@@ -215,7 +265,15 @@ def modal_truncation(A, B, C, order: int):
 def linf_norm(freqresp, w: np.ndarray) -> tuple[float, float]:
     """``(sup_ω |H(jω)|, ω at the peak)`` [rad/s] of a frequency response function ``freqresp``
     on the grid ``w`` [rad/s], the peak refined by a bounded Brent search between its grid
-    neighbours."""
+    neighbours.
+
+    Parameters
+    ----------
+    freqresp : callable
+        ``freqresp(w)`` -> complex response on the grid ``w`` [rad/s].
+    w : ndarray
+        Frequency grid [rad/s], increasing.
+    """
     from scipy.optimize import minimize_scalar
 
     mag = np.abs(freqresp(w))
@@ -232,6 +290,30 @@ def linf_norm(freqresp, w: np.ndarray) -> tuple[float, float]:
         if -r.fun > best[0]:
             best = (float(-r.fun), float(r.x))
     return best
+
+
+@dataclass(frozen=True)
+class DFComparison:
+    """The DF prediction (the stable limit cycle of largest amplitude) of G_r against G's:
+    whether each predicts one, whether the verdicts agree, the cycles' ω [rad/s] and amplitude
+    [m] (``None`` without one), their relative errors (``None`` unless both predict one) and
+    the number of intersections of each."""
+
+    predicted_full: bool
+    predicted_reduced: bool
+    verdict_agrees: bool
+    frequency_rel: float | None = None
+    amplitude_rel: float | None = None
+    omega_full: float | None = None
+    omega_reduced: float | None = None
+    amplitude_full: float | None = None
+    amplitude_reduced: float | None = None
+    intersections_full: int = 0
+    intersections_reduced: int = 0
+
+    def to_dict(self) -> dict:
+        """The ``error.df`` object of ``lspump reduce --json``."""
+        return dataclasses.asdict(self)
 
 
 @dataclass
@@ -292,39 +374,28 @@ class LinearReduction(Result):
         return max(st, key=lambda i: i.amplitude) if st else None
 
     @property
-    def df_error(self) -> dict:
-        """The DF prediction (stable limit cycle of largest amplitude) of G_r against G's:
-        ``frequency_rel``, ``amplitude_rel`` (``None`` without a prediction on both),
-        ``verdict_agrees`` (both predict a stable limit cycle, or neither)."""
+    def df_error(self) -> DFComparison:
+        """The DF prediction (stable limit cycle of largest amplitude) of G_r against G's
+        (:class:`DFComparison`)."""
         a, b = self._prediction(self.df_full), self._prediction(self.df_reduced)
-        out = {
-            "predicted_full": a is not None,
-            "predicted_reduced": b is not None,
-            "verdict_agrees": (a is None) == (b is None),
-            "frequency_rel": None,
-            "amplitude_rel": None,
-            "omega_full": None,
-            "omega_reduced": None,
-            "amplitude_full": None,
-            "amplitude_reduced": None,
-            "intersections_full": 0 if self.df_full is None else len(self.df_full.intersections),
-            "intersections_reduced": 0
-            if self.df_reduced is None
-            else len(self.df_reduced.intersections),
-        }
-        if a is not None:
-            out.update(omega_full=a.omega, amplitude_full=a.amplitude)
-        if b is not None:
-            out.update(omega_reduced=b.omega, amplitude_reduced=b.amplitude)
-        if a is not None and b is not None:
-            out.update(
-                frequency_rel=(b.omega - a.omega) / a.omega,
-                amplitude_rel=(b.amplitude - a.amplitude) / a.amplitude,
-            )
-        return out
+        return DFComparison(
+            a is not None,
+            b is not None,
+            (a is None) == (b is None),
+            (b.omega - a.omega) / a.omega if a is not None and b is not None else None,
+            (b.amplitude - a.amplitude) / a.amplitude if a is not None and b is not None else None,
+            None if a is None else a.omega,
+            None if b is None else b.omega,
+            None if a is None else a.amplitude,
+            None if b is None else b.amplitude,
+            0 if self.df_full is None else len(self.df_full.intersections),
+            0 if self.df_reduced is None else len(self.df_reduced.intersections),
+        )
 
     def to_dict(self) -> dict:
-        """The ``lspump reduce --json`` document of a linear method (docs/future-work.md)."""
+        """The ``lspump reduce --json`` document of a linear method (docs/future-work.md),
+        with the saved ``fields`` (G, G_r, the DF analyses) :meth:`from_dict` rebuilds the
+        reduction from."""
         return {
             "parameter_set": self.parameter_set,
             "method": self.method,
@@ -342,9 +413,15 @@ class LinearReduction(Result):
                 "hinf_abs": self.hinf_abs,
                 "hinf_omega": self.hinf_omega,
                 "bound": self.bound,
-                "df": self.df_error,
+                "df": self.df_error.to_dict(),
             },
+            **saved_fields(self),
         }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "LinearReduction":
+        """The reduction from its :meth:`to_dict` document."""
+        return from_saved_fields(cls, d)
 
     def summary(self) -> str:
         e = self.df_error
@@ -363,13 +440,13 @@ class LinearReduction(Result):
         ]
         if self.hsv is not None:
             lines.append("  Hankel singular values: " + ", ".join(f"{v:.4g}" for v in self.hsv))
-        if e["predicted_full"] or e["predicted_reduced"]:
+        if e.predicted_full or e.predicted_reduced:
             f = lambda v, u="": "-" if v is None else f"{v:.4g}{u}"  # noqa: E731
             lines.append(
-                f"  DF limit cycle: full {f(e['omega_full'], ' rad/s')} / "
-                f"{f(e['amplitude_full'])}, reduced {f(e['omega_reduced'], ' rad/s')} "
-                f"/ {f(e['amplitude_reduced'])}; frequency error "
-                f"{f(e['frequency_rel'])}, amplitude error {f(e['amplitude_rel'])}"
+                f"  DF limit cycle: full {f(e.omega_full, ' rad/s')} / "
+                f"{f(e.amplitude_full)}, reduced {f(e.omega_reduced, ' rad/s')} "
+                f"/ {f(e.amplitude_reduced)}; frequency error "
+                f"{f(e.frequency_rel)}, amplitude error {f(e.amplitude_rel)}"
             )
         else:
             lines.append("  DF: no stable limit cycle predicted by either model")
@@ -439,17 +516,17 @@ def reduce_loop(
     method : {"balanced", "modal"}
     df : bool
         Also run the describing-function analysis on both (needs the case's linear range).
+    parameter_set : str
+        Name recorded in the result.
     """
     if not isinstance(G, LoopTransfer):
         raise LspumpTypeError(
             f"reduce_loop: G must be a LoopTransfer (lspump.loop_transfer(op, "
             f"case)), got {type(G).__name__}"
         )
-    if method not in METHODS:
-        raise LspumpError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    method = choice(method, "method", METHODS)
     n = G.A.shape[0]
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 1 <= order <= n:
-        raise LspumpError(f"order must be a whole number in 1..{n}, got {order!r}")
+    order = integer(order, "order", lo=1, hi=n)
     A, B, C = _scaled(G)
     hsv, bound, dropped, nu = None, None, np.zeros(0, complex), 0
     if method == "balanced":
@@ -498,9 +575,22 @@ def reduce_linear(
     case: str = "spool",
     df: bool = True,
 ) -> LinearReduction:
-    """:func:`reduce_loop` of the loop ``case`` at the operating point of ``p`` (trimmed)."""
-    if case not in CASES:
-        raise LspumpError(f"case must be one of {', '.join(sorted(CASES))}, got {case!r}")
+    """:func:`reduce_loop` of the loop ``case`` at the operating point of ``p`` (trimmed).
+
+    Parameters
+    ----------
+    p : Parameters, ParameterSet or OperatingPoint
+        The design (trimmed) or its operating point.
+    order : int
+        Reduced order, 1 .. n − 1.
+    method : {"balanced", "modal"}
+        Balanced truncation or modal truncation.
+    case : {"actuator", "spool"}
+        The saturation case whose loop G(s) is reduced.
+    df : bool
+        Also run the describing-function analysis on the full and the reduced loop.
+    """
+    case = choice(case, "case", sorted(CASES))
     if isinstance(p, OperatingPoint):
         op = p
         name = p.parameter_set

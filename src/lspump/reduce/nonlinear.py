@@ -50,6 +50,7 @@ from typing import Any
 
 import numpy as np
 
+from .._check import integer
 from .._numerics import damped_newton
 from ..errors import LspumpError, LspumpTypeError, SolverError
 from ..model import equations as model
@@ -79,9 +80,18 @@ _NET_FLOW = {
 
 
 def default_slow_states(p: Parameters | str, order: int) -> tuple[str, ...]:
-    """The slow states of the default reduction of ``order`` (module table)."""
+    """The slow states of the default reduction of ``order`` (module table).
+
+    Parameters
+    ----------
+    p : Parameters or str
+        A parameter set or a load model name (``"motor"``, ``"testbed"``).
+    order : int
+        Number of slow states, 1 .. n − 1.
+    """
     names = model.state_names(p)
     n = len(names)
+    order = integer(order, "order", lo=1, hi=n)
     orders = [n]
     fast: list[str] = []
     chosen: tuple[str, ...] | None = None if order != n else ()
@@ -91,11 +101,14 @@ def default_slow_states(p: Parameters | str, order: int) -> tuple[str, ...]:
             orders.append(n - len(fast))
             if n - len(fast) == order:
                 chosen = tuple(fast)
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or chosen is None:
+    if chosen is None:
         lm = p.load_model if isinstance(p, Parameters) else p
         raise LspumpError(
             f"order must be one of {', '.join(map(str, orders))} for the {lm} "
-            f"model ({n} states; {n} itself is the full model), got {order!r}"
+            f"model ({n} states; {n} itself is the full model), got {order!r}",
+            argument="order",
+            value=order,
+            valid=", ".join(map(str, orders)),
         )
     return tuple(k for k in names if k not in chosen)
 
@@ -173,7 +186,15 @@ def _build(load_model: str, slow: tuple[str, ...]):
 
 def reduced_jacobian(J: np.ndarray, slow_idx, fast_idx) -> np.ndarray:
     """Schur complement J_ss − J_sf J_ff⁻¹ J_fs: the Jacobian of the reduced model on its slow
-    manifold (the linear singular perturbation of ``J``), same units as ``J``."""
+    manifold (the linear singular perturbation of ``J``), same units as ``J``.
+
+    Parameters
+    ----------
+    J : ndarray
+        The full Jacobian (n, n).
+    slow_idx, fast_idx : sequence of int
+        Indices of the slow and the fast states.
+    """
     J = np.asarray(J, dtype=float)
     s, f = list(slow_idx), list(fast_idx)
     if not f:
@@ -224,7 +245,17 @@ class ReducedModel:
     # ---------------------------------------------------------------- algebra
     def fast_state(self, xs, guess=None, *, u=None) -> np.ndarray:
         """The quasi-steady states [SI] at slow state ``xs`` [SI] (damped Newton on g = 0 with
-        its exact Jacobian, from ``guess`` or the equilibrium's values)."""
+        its exact Jacobian, from ``guess`` or the equilibrium's values).
+
+        Parameters
+        ----------
+        xs : array_like
+            Slow state [SI], in the order of :attr:`slow`.
+        guess : array_like, optional
+            Newton start for the fast states [SI]; default the equilibrium's.
+        u : array_like, optional
+            Inputs (A_o [m²], omega_p [rad/s], p_load [Pa]); default the set's constants.
+        """
         b = self._b
         if not b.fi:
             return np.zeros(0)
@@ -259,7 +290,15 @@ class ReducedModel:
 
     def full_state(self, xs, guess=None) -> np.ndarray:
         """Slow state [SI] completed by its quasi-steady states: a point of the full model's
-        state space on the slow manifold."""
+        state space on the slow manifold.
+
+        Parameters
+        ----------
+        xs : array_like
+            Slow state [SI], in the order of :attr:`slow`.
+        guess : array_like, optional
+            Newton start for the fast states [SI]; default the equilibrium's.
+        """
         b = self._b
         x = np.empty(len(b.names))
         x[b.si] = xs
@@ -267,7 +306,15 @@ class ReducedModel:
         return x
 
     def rhs(self, xs, guess=None) -> np.ndarray:
-        """dx_s/dt of the reduced model [SI per second]."""
+        """dx_s/dt of the reduced model [SI per second].
+
+        Parameters
+        ----------
+        xs : array_like
+            Slow state [SI], in the order of :attr:`slow`.
+        guess : array_like, optional
+            Newton start for the fast states [SI]; default the equilibrium's.
+        """
         x = self.full_state(xs, guess)
         b = self._b
         f = np.asarray(b.f_full(x, self.inputs, model.constants(self.params))).ravel()
@@ -289,7 +336,13 @@ class ReducedModel:
 
     def jacobian(self, x=None) -> np.ndarray:
         """Reduced Jacobian at the full state ``x`` on the manifold (default the equilibrium)
-        [SI], from the exact Jacobian (:func:`reduced_jacobian`)."""
+        [SI], from the exact Jacobian (:func:`reduced_jacobian`).
+
+        Parameters
+        ----------
+        x : array_like, optional
+            A full state on the slow manifold [SI] (:meth:`full_state`); default the equilibrium.
+        """
         x = self._op.state if x is None else np.asarray(x, float)
         b = self._b
         J = model.jacobian(self.params, x, self.inputs)
@@ -412,6 +465,8 @@ class ReducedModel:
         solver : Solver
             ``rtol``, ``atol`` (scaled states), ``max_steps``, ``max_order``; integrator
             ``"reference"`` = SciPy BDF with a Newton solve per call, anything else IDAS.
+        progress : callable, optional
+            ``progress(fraction, t)`` during the run.
         """
         solver = as_solver(solver)
         n_steps = check_time_grid(t_end, dt_save)

@@ -25,29 +25,35 @@ Bendixson); Strogatz, *Nonlinear Dynamics and Chaos* (2015) Ch. 6-7.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._check import integer, real
 from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
-from ..results import Result
+from ..results import Result, from_saved_fields, saved_fields
 from ..signals import dominant_frequency
 from ..solve.simulation import simulate
 from ..solve.solver import Solver, as_solver
 from .nonlinear import singular_perturbation
 
-__all__ = ["PhasePlane", "phase_plane", "classify"]
+__all__ = ["PhasePlane", "Equilibrium", "phase_plane", "classify"]
 
 _SOLVER = Solver(rtol=1e-7, atol=1e-7)
 
 
 def classify(lam: np.ndarray) -> str:
     """Type of a planar equilibrium from its two eigenvalues [rad/s]: stable/unstable focus,
-    node, or saddle."""
+    node, or saddle.
+
+    Parameters
+    ----------
+    lam : ndarray
+        The two eigenvalues [rad/s].
+    """
     lam = np.asarray(lam)
     if np.any(np.abs(lam.imag) > 1e-9 * np.max(np.abs(lam))):
         return "stable focus" if lam[0].real < 0 else "unstable focus"
@@ -57,10 +63,41 @@ def classify(lam: np.ndarray) -> str:
     return "stable node" if re[-1] < 0 else "unstable node"
 
 
+@dataclass(frozen=True)
+class Equilibrium:
+    """One equilibrium on the plane: its two slow states [SI], type (:func:`classify`),
+    stability and the two eigenvalues of the reduced Jacobian [rad/s]."""
+
+    state: tuple[float, float]
+    type: str
+    stable: bool
+    eigenvalues: tuple[complex, ...]
+
+    def to_dict(self) -> dict:
+        """``{"state", "type", "stable", "eigenvalues": [[re, im], ...]}`` (the CLI layout)."""
+        return {
+            "state": [float(v) for v in self.state],
+            "type": self.type,
+            "stable": self.stable,
+            "eigenvalues": [[float(z.real), float(z.imag)] for z in self.eigenvalues],
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Equilibrium":
+        """The inverse of :meth:`to_dict`."""
+        return cls(
+            tuple(float(v) for v in d["state"]),  # type: ignore[arg-type]
+            str(d["type"]),
+            bool(d["stable"]),
+            tuple(complex(float(re), float(im)) for re, im in d["eigenvalues"]),
+        )
+
+
 @dataclass
 class PhasePlane(Result):
     """Phase plane of an order-2 reduction (module docstring). Arrays in SI: x1 [Pa], x6 [m];
-    fields in [Pa/s] and [m/s]; trajectories (n, 2)."""
+    fields in [Pa/s] and [m/s]; trajectories (n, 2); ``equilibria`` a list of
+    :class:`Equilibrium`."""
 
     parameter_set: str
     states: tuple
@@ -83,19 +120,13 @@ class PhasePlane(Result):
     notes: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
-        """The ``lspump phase-plane --json`` document (no arrays but the cycle's extent)."""
+        """The ``lspump phase-plane --json`` document: the report (the cycle's extent, no
+        arrays) and the saved ``fields`` (grids, fields, trajectories) that :meth:`from_dict`
+        rebuilds the plane from."""
         return {
             "parameter_set": self.parameter_set,
             "states": list(self.states),
-            "equilibria": [
-                {
-                    "state": [float(v) for v in e["state"]],
-                    "type": e["type"],
-                    "stable": e["stable"],
-                    "eigenvalues": [[float(z.real), float(z.imag)] for z in e["eigenvalues"]],
-                }
-                for e in self.equilibria
-            ],
+            "equilibria": [e.to_dict() for e in self.equilibria],
             "limit_cycle": None
             if self.cycle is None
             else {
@@ -112,16 +143,22 @@ class PhasePlane(Result):
                 "failed": int(np.sum(~np.isfinite(self.field_x))),
             },
             "notes": list(self.notes),
+            **saved_fields(self),
         }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "PhasePlane":
+        """The plane from its :meth:`to_dict` document."""
+        return from_saved_fields(cls, d)
 
     def summary(self) -> str:
         a, b = self.states
         lines = [f"phase plane ({a}, {b}) of the order-2 reduction of {self.parameter_set}"]
         for e in self.equilibria:
-            ev = ", ".join(f"{z.real:.4g}{z.imag:+.4g}j" for z in e["eigenvalues"])
+            ev = ", ".join(f"{z.real:.4g}{z.imag:+.4g}j" for z in e.eigenvalues)
             lines.append(
-                f"  equilibrium {a} = {e['state'][0] / 1e6:.4g} MPa, {b} = "
-                f"{e['state'][1] * 1e3:.4g} mm: {e['type']} ({ev} rad/s)"
+                f"  equilibrium {a} = {e.state[0] / 1e6:.4g} MPa, {b} = "
+                f"{e.state[1] * 1e3:.4g} mm: {e.type} ({ev} rad/s)"
             )
         if self.cycle is not None:
             lines.append(
@@ -220,37 +257,22 @@ def phase_plane(
     dt_save : float
         Output step [s].
     cycle_rtol : float
-        Relative agreement of the last two periods' x6 peak-to-peak for a converged cycle.
+        Relative agreement of the last two periods' x6 peak-to-peak for a converged cycle
+        [-], > 0.
     solver : Solver
         rtol, atol (scaled states) of both runs.
     progress : callable, optional
         ``progress(fraction)``.
     """
     params, name = as_params(p, "phase_plane: p")
-    for what, k, k_lo, k_hi in (("n_grid", n_grid, 5, 81), ("n_null", n_null, 11, 201)):
-        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not k_lo <= k <= k_hi:
-            raise LspumpError(
-                f"phase_plane: {what} must be an integer in {k_lo}..{k_hi}, got {k!r}"
-            )
-    for what, v, lo, hi, closed in (
-        ("t_full [s]", t_full, 0.0, 20.0, False),
-        ("kick [y_max]", kick, -1.0, 1.0, True),
-        ("dt_save [s]", dt_save, 0.0, 0.01, False),
-        ("cycle_rtol", cycle_rtol, 0.0, 1.0, False),
-    ):
-        number = not isinstance(v, bool) and isinstance(v, (int, float, np.floating))
-        inside = number and math.isfinite(v) and (lo <= v if closed else lo < v) and v <= hi
-        if not inside:
-            interval = f"[{lo:g}, {hi:g}]" if closed else f"({lo:g}, {hi:g}]"
-            raise LspumpError(f"phase_plane: {what} must be a number in {interval}, got {v!r}")
-    if t_reduced is not None and (
-        isinstance(t_reduced, bool)
-        or not isinstance(t_reduced, (int, float))
-        or not 0 < t_reduced <= 40
-    ):
-        raise LspumpError(
-            f"phase_plane: t_reduced must be a number in (0, 40] s, got {t_reduced!r}"
-        )
+    n_grid = integer(n_grid, "n_grid", lo=5, hi=81)
+    n_null = integer(n_null, "n_null", lo=11, hi=201)
+    t_full = real(t_full, "t_full", lo=0.0, hi=20.0, lo_open=True, unit="s")
+    kick = real(kick, "kick", lo=-1.0, hi=1.0, unit="[y_max]")
+    dt_save = real(dt_save, "dt_save", lo=0.0, hi=0.01, lo_open=True, unit="s")
+    cycle_rtol = real(cycle_rtol, "cycle_rtol", lo=0.0, hi=1.0, lo_open=True)
+    if t_reduced is not None:
+        t_reduced = real(t_reduced, "t_reduced", lo=0.0, hi=40.0, lo_open=True, unit="s")
     if progress is not None and not callable(progress):
         raise LspumpTypeError("phase_plane: progress must be a callable or None")
     solver = as_solver(solver if solver is not None else _SOLVER)
@@ -315,12 +337,12 @@ def phase_plane(
     lam = np.linalg.eigvals(red.jacobian())
     typ = classify(lam)
     eqs = [
-        {
-            "state": (float(op.state[i1]), float(op.state[i6])),
-            "type": typ,
-            "stable": bool(np.all(lam.real < 0)),
-            "eigenvalues": lam,
-        }
+        Equilibrium(
+            (float(op.state[i1]), float(op.state[i6])),
+            typ,
+            bool(np.all(lam.real < 0)),
+            tuple(complex(z) for z in lam),
+        )
     ]
     failed = int(np.sum(~np.isfinite(FX)) + np.sum(~np.isfinite(NFX)))
     if failed:

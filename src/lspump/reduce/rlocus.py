@@ -22,11 +22,11 @@ mode tracking); Seydel, *Practical Bifurcation and Stability Analysis* (2010) Ch
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._check import integer, is_real, real
 from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
 from ..model.parameters import Parameters, check_key
@@ -34,7 +34,7 @@ from ..model.sets import ParameterSet, as_params
 from ..results import Result
 from ..solve.operating_point import trim
 
-__all__ = ["RootLocus", "root_locus", "track_modes", "mode_match"]
+__all__ = ["RootLocus", "Locus", "Crossing", "root_locus", "track_modes", "mode_match"]
 
 
 def _eig(params: Parameters, x_guess=None):
@@ -57,7 +57,19 @@ def _eig(params: Parameters, x_guess=None):
 def mode_match(lam0, V0, lam1, V1) -> tuple[np.ndarray, float]:
     """``(perm, worst)``: mode j of the new set that continues mode i of the old one
     (``lam1[perm[i]]``), maximising Σ|v_i^H w_j| with the relative eigenvalue distance as a
-    tie-breaker; ``worst`` is the smallest |v_i^H w_perm(i)| of the assignment."""
+    tie-breaker; ``worst`` is the smallest |v_i^H w_perm(i)| of the assignment.
+
+    Parameters
+    ----------
+    lam0 : ndarray
+        The old eigenvalues (n,) [rad/s].
+    V0 : ndarray
+        Their unit eigenvectors (n, n), one per column.
+    lam1 : ndarray
+        The new eigenvalues (n,) [rad/s].
+    V1 : ndarray
+        Their unit eigenvectors (n, n).
+    """
     from scipy.optimize import linear_sum_assignment
 
     M = np.abs(V0.conj().T @ V1)
@@ -76,7 +88,19 @@ def track_modes(values, eig_at, *, min_match: float = 0.9, max_halvings: int = 1
     ``eig_at(v)`` returns ``(lam, V)`` or ``None``. Returns ``(E, ok, matches, extra)``:
     ``E`` (n_values, n) complex with column j one continuous mode (NaN where no equilibrium
     exists; tracking restarts after a gap), ``ok`` a mask, ``matches`` the worst match per
-    step, ``extra`` the number of intermediate values inserted."""
+    step, ``extra`` the number of intermediate values inserted.
+
+    Parameters
+    ----------
+    values : sequence of float
+        The parameter values, in order [unit of the parameter].
+    eig_at : callable
+        ``eig_at(v)`` -> ``(lam, V)`` or ``None`` (no equilibrium).
+    min_match : float
+        Smallest eigenvector match accepted before the step is halved [-], in (0, 1].
+    max_halvings : int
+        Halvings of a step at most, >= 0.
+    """
     values = np.asarray(values, float)
     first = eig_at(values[0])
     n = None if first is None else first[0].size
@@ -149,80 +173,214 @@ def _march(v0, v1, lam0, V0, eig_at, min_match, max_halvings):
             h, halvings = 2 * h, max(halvings - 1, 0)
 
 
+def _pair(z) -> list[float] | None:
+    """``[re, im]`` of a finite complex number, ``None`` otherwise (no equilibrium)."""
+    return [float(z.real), float(z.imag)] if np.isfinite(z) else None
+
+
+def _unpair(p) -> complex:
+    return complex(np.nan, 0.0) if p is None else complex(float(p[0]), float(p[1]))
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """A crossing of the imaginary axis along a locus.
+
+    Attributes
+    ----------
+    value : float
+        The parameter's value at the crossing [SI].
+    real, imag : float
+        The eigenvalue there [rad/s] (``real`` = 0, ``imag`` >= 0).
+    frequency_hz : float
+        ``imag`` / 2π [Hz].
+    direction : str
+        ``"destabilising"`` or ``"stabilising"`` with increasing value.
+    continuous : bool
+        The eigenvectors are followed across it (match >= ``min_match``).
+    kind : str
+        ``"hopf"`` (a complex pair crosses continuously), ``"real"`` (a real eigenvalue
+        crosses) or ``"jump"`` (the eigenvalues change discontinuously, e.g. where a stop
+        engages: not a Hopf point).
+    mode : int
+        The tracked mode (column of :attr:`Locus.eigenvalues`).
+    critical : bool
+        It is the critical mode's crossing.
+    """
+
+    value: float
+    real: float
+    imag: float
+    frequency_hz: float
+    direction: str
+    continuous: bool = True
+    kind: str = "hopf"
+    mode: int = 0
+    critical: bool = True
+
+    def to_dict(self) -> dict:
+        """The ``crossings`` entry of ``lspump rlocus --json``."""
+        return {
+            "value": self.value,
+            "real": self.real,
+            "imag": self.imag,
+            "frequency_hz": self.frequency_hz,
+            "direction": self.direction,
+            "continuous": self.continuous,
+            "kind": self.kind,
+            "mode": self.mode,
+            "critical": self.critical,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Crossing":
+        """The inverse of :meth:`to_dict` (``None`` for a non-finite number: NaN)."""
+
+        def num(k):
+            return math.nan if d[k] is None else float(d[k])
+
+        return cls(
+            num("value"),
+            num("real"),
+            num("imag"),
+            num("frequency_hz"),
+            str(d["direction"]),
+            bool(d.get("continuous", True)),
+            str(d.get("kind", "hopf")),
+            int(d.get("mode", 0)),
+            bool(d.get("critical", True)),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class Locus:
+    """The root locus over one parameter.
+
+    Attributes
+    ----------
+    key, unit : str
+        The varied parameter and its SI unit.
+    values : ndarray, shape (n,)
+        Its values [SI].
+    eigenvalues : ndarray, shape (n, n_states)
+        Complex [rad/s] in tracked order (NaN where no equilibrium exists).
+    ok : ndarray of bool, shape (n,)
+        An equilibrium was found.
+    critical_index : int
+        The column of the critical mode.
+    crossings : tuple of Crossing
+        By increasing value.
+    worst_match, inserted : float, int
+        Tracking quality: the poorest eigenvector match and the number of inserted steps.
+    branches : tuple
+        The equilibrium's branch at each value (``None`` without one).
+    """
+
+    key: str
+    unit: str
+    values: np.ndarray
+    eigenvalues: np.ndarray
+    ok: np.ndarray
+    critical_index: int
+    crossings: tuple[Crossing, ...] = ()
+    worst_match: float = 1.0
+    inserted: int = 0
+    branches: tuple = ()
+
+    @property
+    def critical(self) -> np.ndarray:
+        """The critical mode along the locus (n,) [rad/s]."""
+        return self.eigenvalues[:, self.critical_index]
+
+    def to_dict(self) -> dict:
+        """One ``loci`` entry of ``lspump rlocus --json`` (eigenvalues as ``[re, im]``,
+        ``None`` where no equilibrium exists)."""
+        return {
+            "key": self.key,
+            "unit": self.unit,
+            "values": [float(v) for v in self.values],
+            "eigenvalues": [[_pair(e) for e in row] for row in self.eigenvalues],
+            "critical_mode": [_pair(e) for e in self.critical],
+            "critical_index": self.critical_index,
+            "crossings": [c.to_dict() for c in self.crossings],
+            "stable": [
+                None if not o else bool(np.all(row.real < 0))
+                for o, row in zip(self.ok, self.eigenvalues)
+            ],
+            "branch": list(self.branches),
+            "worst_match": self.worst_match,
+            "inserted_steps": self.inserted,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Locus":
+        """The inverse of :meth:`to_dict`."""
+        values = np.array([float(v) for v in d["values"]], dtype=float)
+        E = np.array([[_unpair(p) for p in row] for row in d["eigenvalues"]], dtype=complex)
+        if E.ndim != 2 or E.shape[0] != values.size:
+            raise LspumpError(
+                f"RootLocus document: the locus of {d.get('key')!r} needs {values.size} rows of "
+                f"eigenvalues ([re, im] pairs or null), got shape {E.shape}"
+            )
+        return cls(
+            str(d["key"]),
+            str(d["unit"]),
+            values,
+            E,
+            np.array([s is not None for s in d["stable"]], dtype=bool),
+            int(d["critical_index"]),
+            tuple(Crossing.from_dict(c) for c in d["crossings"]),
+            math.nan if d["worst_match"] is None else float(d["worst_match"]),
+            int(d["inserted_steps"]),
+            tuple(d["branch"]),
+        )
+
+
 @dataclass
 class RootLocus(Result):
     """Root loci of one or more one-parameter sweeps (each from the base design).
 
-    ``loci``: one dict per key with ``key``, ``unit``, ``values`` (n,), ``eigenvalues``
-    (n, n_states) complex [rad/s] in tracked order, ``ok`` (equilibrium found), ``critical``
-    (n,) the critical mode, ``critical_index``, ``crossings`` (list of dicts: ``value``,
-    ``frequency_hz``, ``imag``, ``real`` (= 0), ``direction`` "destabilising"/"stabilising"
-    with increasing value, ``mode`` (its column), ``critical``, ``kind`` "hopf" (a complex pair crosses
-    continuously), "real" (a real eigenvalue crosses) or "jump" (the
-    eigenvectors cannot be followed across it: the equilibrium's eigenvalues change
-    discontinuously, e.g. where a stop engages), ``continuous``), ``worst_match`` and ``inserted`` (tracking quality), ``branches``."""
+    ``loci``: one :class:`Locus` per key (values, tracked eigenvalues, the critical mode, its
+    :class:`Crossing`\\ s and the tracking quality)."""
 
     parameter_set: str
-    loci: list = field(default_factory=list)
+    loci: list[Locus] = field(default_factory=list)
 
     def to_dict(self) -> dict:
-        """The ``lspump rlocus --json`` document (docs/future-work.md)."""
-        out = []
-        for loc in self.loci:
-            ev = loc["eigenvalues"]
-            out.append(
-                {
-                    "key": loc["key"],
-                    "unit": loc["unit"],
-                    "values": [float(v) for v in loc["values"]],
-                    "eigenvalues": [
-                        [
-                            None if not np.isfinite(e) else [float(e.real), float(e.imag)]
-                            for e in row
-                        ]
-                        for row in ev
-                    ],
-                    "critical_mode": [
-                        None if not np.isfinite(e) else [float(e.real), float(e.imag)]
-                        for e in loc["critical"]
-                    ],
-                    "crossings": loc["crossings"],
-                    "stable": [
-                        None if not o else bool(np.all(row.real < 0))
-                        for o, row in zip(loc["ok"], ev)
-                    ],
-                    "branch": loc["branches"],
-                    "worst_match": loc["worst_match"],
-                    "inserted_steps": loc["inserted"],
-                }
-            )
-        return {"parameter_set": self.parameter_set, "loci": out}
+        """The ``lspump rlocus --json`` document (docs/future-work.md); :meth:`from_dict`
+        rebuilds the loci from it."""
+        return {"parameter_set": self.parameter_set, "loci": [loc.to_dict() for loc in self.loci]}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RootLocus":
+        """The loci from their :meth:`to_dict` document."""
+        return cls(str(d["parameter_set"]), [Locus.from_dict(loc) for loc in d["loci"]])
 
     def summary(self) -> str:
         lines = []
         for loc in self.loci:
-            c0, c1 = loc["critical"][0], loc["critical"][-1]
+            c0, c1 = loc.critical[0], loc.critical[-1]
             lines.append(
-                f"{loc['key']} = {loc['values'][0]:.5g} .. {loc['values'][-1]:.5g} "
-                f"{loc['unit']} ({len(loc['values'])} values): critical mode "
+                f"{loc.key} = {loc.values[0]:.5g} .. {loc.values[-1]:.5g} "
+                f"{loc.unit} ({len(loc.values)} values): critical mode "
                 f"{c0.real:.4g}{c0.imag:+.4g}j -> {c1.real:.4g}{c1.imag:+.4g}j rad/s; "
-                f"worst eigenvector match {loc['worst_match']:.3f}"
+                f"worst eigenvector match {loc.worst_match:.3f}"
             )
-            if not loc["crossings"]:
+            if not loc.crossings:
                 lines.append("  no crossing of the imaginary axis")
-            for c in loc["crossings"]:
-                if c.get("kind") == "jump":
+            for c in loc.crossings:
+                if c.kind == "jump":
                     lines.append(
-                        f"  jump across the imaginary axis at {loc['key']} = "
-                        f"{c['value']:.7g} {loc['unit']} ({c['direction']} with "
-                        f"increasing {loc['key']}; eigenvectors not continuous: not a "
+                        f"  jump across the imaginary axis at {loc.key} = "
+                        f"{c.value:.7g} {loc.unit} ({c.direction} with "
+                        f"increasing {loc.key}; eigenvectors not continuous: not a "
                         f"Hopf point)"
                     )
                     continue
                 lines.append(
-                    f"  crossing at {loc['key']} = {c['value']:.7g} {loc['unit']}, "
-                    f"{c['frequency_hz']:.4g} Hz, {c['direction']} with increasing "
-                    f"{loc['key']}" + ("" if c.get("critical", True) else " (another mode)")
+                    f"  crossing at {loc.key} = {c.value:.7g} {loc.unit}, "
+                    f"{c.frequency_hz:.4g} Hz, {c.direction} with increasing "
+                    f"{loc.key}" + ("" if c.critical else " (another mode)")
                 )
         return "\n".join(lines)
 
@@ -232,10 +390,10 @@ class RootLocus(Result):
 
         rows = []
         for loc in self.loci:
-            for v, c, row, o in zip(loc["values"], loc["critical"], loc["eigenvalues"], loc["ok"]):
+            for v, c, row, o in zip(loc.values, loc.critical, loc.eigenvalues, loc.ok):
                 rows.append(
                     {
-                        "key": loc["key"],
+                        "key": loc.key,
                         "value": float(v),
                         "critical re [rad/s]": float(c.real) if o else None,
                         "critical im [rad/s]": float(c.imag) if o else None,
@@ -253,14 +411,12 @@ class RootLocus(Result):
 
 def _real(x) -> bool:
     """A finite real number (not a bool, not a string)."""
-    return isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(float(x))
+    return is_real(x) and math.isfinite(float(x))
 
 
 def _count(k, what: str) -> int:
     """A number of values: an integer 2..2000."""
-    if isinstance(k, bool) or not isinstance(k, numbers.Integral) or not 2 <= int(k) <= 2000:
-        raise LspumpError(f"{what}: the number of values must be an integer 2..2000, got {k!r}")
-    return int(k)
+    return integer(k, what, lo=2, hi=2000)
 
 
 def _parse_value(key: str, v):
@@ -291,20 +447,12 @@ def root_locus(
         ``progress(fraction)`` after each value.
     """
     params, name = as_params(p, "root_locus: p")
-    n = _count(n, "root_locus: n")
+    n = _count(n, "n")
     if progress is not None and not callable(progress):
         raise LspumpTypeError(
             f"root_locus: progress must be a callable or None, got {type(progress).__name__}"
         )
-    if (
-        not isinstance(min_match, numbers.Real)
-        or isinstance(min_match, bool)
-        or not 0.0 < float(min_match) <= 1.0
-    ):
-        raise LspumpError(
-            f"root_locus: min_match (the eigenvector match that counts as the same mode) must "
-            f"be a number in (0, 1], got {min_match!r}"
-        )
+    min_match = real(min_match, "min_match", lo=0.0, hi=1.0, lo_open=True)
     if isinstance(vary, dict):
         items = list(vary.items())
     elif isinstance(vary, (list, tuple)) and all(
@@ -332,7 +480,7 @@ def root_locus(
                     f"{spec!r}"
                 )
             a_, b_ = float(spec[0]), float(spec[1])
-            k = _count(spec[2], f"root locus: {key} n") if len(spec) == 3 else n
+            k = _count(spec[2], f"{key} n") if len(spec) == 3 else n
             if a_ == b_:
                 raise LspumpError(f"root locus: {key}: START equals STOP ({a_:g})")
             values = np.linspace(a_, b_, k)
@@ -404,7 +552,6 @@ def _analyse(key, unit, values, E, ok, matches, extra, eig_at, branches, min_mat
             best_first, crit = s[0], j
     if crit is None:
         crit = int(np.argmax(E[idx_ok[-1]].real))
-    critical = E[:, crit]
     # every tracked mode's crossings (one member of a conjugate pair), the critical one first
     crossings = []
     for j in [crit] + [m for m in range(E.shape[1]) if m != crit]:
@@ -414,38 +561,47 @@ def _analyse(key, unit, values, E, ok, matches, extra, eig_at, branches, min_mat
             ra, rb = E[a, j].real, E[b, j].real
             if not np.sign(ra) * np.sign(rb) < 0 or E[a, j].imag < -1e-9 * abs(E[a, j]):
                 continue
-            c = _refine(values[a], values[b], E[a], j, eig_at, min_match, key, ra < rb)
+            value, imag, direction = _refine(
+                values[a], values[b], E[a], j, eig_at, min_match, key, ra < rb
+            )
             # a crossing the eigenvectors cannot follow (match below min_match across the
             # step, after the halvings) is a jump of the equilibrium's eigenvalues (a stop
             # engaging, a change of branch), not a Hopf point
-            c["continuous"] = bool(np.isfinite(matches[b]) and matches[b] >= min_match)
-            c["kind"] = ("hopf" if c["imag"] > 0 else "real") if c["continuous"] else "jump"
-            c["mode"] = int(j)
-            c["critical"] = bool(j == crit)
+            continuous = bool(np.isfinite(matches[b]) and matches[b] >= min_match)
+            c = Crossing(
+                value,
+                0.0,
+                imag,
+                imag / (2 * math.pi),
+                direction,
+                continuous,
+                ("hopf" if imag > 0 else "real") if continuous else "jump",
+                int(j),
+                bool(j == crit),
+            )
             if any(
-                abs(c["value"] - o["value"]) <= 1e-9 * max(abs(c["value"]), 1e-300)
-                and abs(c["imag"] - o["imag"]) <= 1e-6 * max(c["imag"], 1.0)
+                abs(c.value - o.value) <= 1e-9 * max(abs(c.value), 1e-300)
+                and abs(c.imag - o.imag) <= 1e-6 * max(c.imag, 1.0)
                 for o in crossings
             ):
                 continue  # the same crossing seen through another member of a pair
             crossings.append(c)
-    crossings.sort(key=lambda c: c["value"])
-    return {
-        "key": key,
-        "unit": unit,
-        "values": values,
-        "eigenvalues": E,
-        "ok": ok,
-        "critical": critical,
-        "critical_index": int(crit),
-        "crossings": crossings,
-        "worst_match": float(np.nanmin(matches)) if np.isfinite(matches).any() else 1.0,
-        "inserted": int(extra),
-        "branches": branches,
-    }
+    crossings.sort(key=lambda c: c.value)
+    return Locus(
+        key,
+        unit,
+        values,
+        E,
+        ok,
+        int(crit),
+        tuple(crossings),
+        float(np.nanmin(matches)) if np.isfinite(matches).any() else 1.0,
+        int(extra),
+        tuple(branches),
+    )
 
 
-def _refine(va, vb, lam_a, j, eig_at, min_match, key, rising) -> dict:
+def _refine(va, vb, lam_a, j, eig_at, min_match, key, rising) -> tuple[float, float, str]:
     """Brent's method on Re of the tracked mode j between grid values va and vb."""
     from scipy.optimize import brentq
 
@@ -461,10 +617,8 @@ def _refine(va, vb, lam_a, j, eig_at, min_match, key, rising) -> dict:
         lambda x: tracked(x).real, va, vb, xtol=1e-12 * max(abs(va), abs(vb), 1e-300), rtol=1e-12
     )
     lam = tracked(v)
-    return {
-        "value": float(v),
-        "real": 0.0,
-        "imag": float(abs(lam.imag)),
-        "frequency_hz": float(abs(lam.imag) / (2 * math.pi)),
-        "direction": "destabilising" if (rising == (vb > va)) else "stabilising",
-    }
+    return (
+        float(v),
+        float(abs(lam.imag)),
+        "destabilising" if (rising == (vb > va)) else "stabilising",
+    )

@@ -36,6 +36,7 @@ Khalil & O'Reilly, *Singular Perturbation Methods in Control* (1986) Ch. 2.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from types import SimpleNamespace
@@ -47,12 +48,15 @@ from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
 from ..model.parameters import Parameters, check_key
 from ..model.sets import ParameterSet, as_params
-from ..results import Result
+from ..results import Result, from_saved_fields, saved_fields
 from ..solve.operating_point import check_inputs, trim
 from .nonlinear import default_slow_states, singular_perturbation
 
 __all__ = [
     "RouthHurwitz",
+    "RouthCheck",
+    "CheckPoint",
+    "Boundary",
     "routh_hurwitz",
     "routh_array",
     "routh_first_column",
@@ -71,6 +75,11 @@ def routh_array(coeffs) -> list[list[Any]]:
     construction (no ε-substitution): an exact zero in the first column is left as it is.
 
     References: Routh (1877); Ogata, *Modern Control Engineering* (2010) §5-6.
+
+    Parameters
+    ----------
+    coeffs : sequence
+        ``[b_0, ..., b_n]`` of b_0 s^n + ... + b_n (numbers or SymPy expressions).
     """
     b = list(coeffs)
     n = len(b) - 1
@@ -111,7 +120,13 @@ def _simplify(v):
 
 
 def routh_first_column(coeffs) -> list[Any]:
-    """First column of :func:`routh_array` (n + 1 entries)."""
+    """First column of :func:`routh_array` (n + 1 entries).
+
+    Parameters
+    ----------
+    coeffs : sequence
+        ``[b_0, ..., b_n]`` of b_0 s^n + ... + b_n (numbers or SymPy expressions).
+    """
     return [row[0] for row in routh_array(coeffs)]
 
 
@@ -120,7 +135,15 @@ def hurwitz_stable(coeffs, *, rtol: float = 1e-9) -> bool | None:
     has Re < 0, ``False`` if some has Re > 0, ``None`` on the boundary (a first-column entry
     within ``rtol`` of zero relative to the scaled coefficients). The polynomial is made monic
     and frequency-scaled (s = ω₀ σ, ω₀ = |b_n/b_0|^(1/n)) first, so that coefficients spanning
-    many decades keep their precision."""
+    many decades keep their precision.
+
+    Parameters
+    ----------
+    coeffs : sequence of float
+        ``[b_0, ..., b_n]``, b_0 != 0.
+    rtol : float
+        Relative threshold of a zero first-column entry [-], > 0.
+    """
     b = np.asarray(coeffs, dtype=float)
     if b.ndim != 1 or b.size < 2 or not np.all(np.isfinite(b)) or b[0] == 0:
         raise LspumpError(f"hurwitz_stable: need finite coefficients with b_0 != 0, got {coeffs!r}")
@@ -402,6 +425,166 @@ def symbolic_jacobian(p: Parameters | ParameterSet, keys, *, u=None):
     return J, syms, eq_syms, x0, nominal
 
 
+# ---------------------------------------------------------------------- records
+def _opt_bool(v) -> bool | None:
+    return None if v is None else bool(v)
+
+
+def _opt_float(v) -> float | None:
+    return None if v is None else float(v)
+
+
+@dataclass(frozen=True)
+class CheckPoint:
+    """One point of :meth:`RouthHurwitz.run_check`: the symbols' ``values`` [SI], the
+    Routh-Hurwitz verdict, the largest eigenvalue real part ``max_real`` [rad/s] and its
+    verdict, whether they ``agree`` (``None`` on the boundary), the relative distance
+    ``root_error`` of the roots of P(s) from the eigenvalues and whether the point is on the
+    nominal design's ``nominal_branch``. Without an equilibrium every entry but ``values``
+    is ``None``."""
+
+    values: dict[str, float]
+    routh_stable: bool | None = None
+    max_real: float | None = None
+    eigen_stable: bool | None = None
+    agree: bool | None = None
+    root_error: float | None = None
+    nominal_branch: bool | None = None
+
+    def to_dict(self) -> dict:
+        """One ``check.points`` entry of ``lspump routh --json``."""
+        return {
+            "values": dict(self.values),
+            "routh_stable": self.routh_stable,
+            "max_real": self.max_real,
+            "eigen_stable": self.eigen_stable,
+            "agree": self.agree,
+            "root_error": self.root_error,
+            "nominal_branch": self.nominal_branch,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "CheckPoint":
+        """The inverse of :meth:`to_dict` (a ``null`` root error of a point with an
+        equilibrium is the infinite one of root sets of different sizes)."""
+        has_eq = d["max_real"] is not None
+        err = d["root_error"]
+        return cls(
+            {str(k): float(v) for k, v in d["values"].items()},
+            _opt_bool(d["routh_stable"]),
+            _opt_float(d["max_real"]),
+            _opt_bool(d["eigen_stable"]),
+            _opt_bool(d["agree"]),
+            (math.inf if err is None else float(err)) if has_eq else _opt_float(err),
+            _opt_bool(d["nominal_branch"]),
+        )
+
+
+@dataclass(frozen=True)
+class RouthCheck:
+    """The grid check of :meth:`RouthHurwitz.run_check`: its :class:`CheckPoint`\\ s, the
+    counts (``agree``, ``disagree``, ``boundary``, ``no_equilibrium``, ``off_branch`` of
+    ``n_points``), ``max_root_error`` over the points on the nominal branch and the ``grid``
+    of every symbol [SI]."""
+
+    points: tuple[CheckPoint, ...]
+    agree: int
+    disagree: int
+    boundary: int
+    no_equilibrium: int
+    off_branch: int
+    max_root_error: float
+    grid: dict[str, tuple[float, ...]]
+
+    @property
+    def n_points(self) -> int:
+        return len(self.points)
+
+    def to_dict(self) -> dict:
+        """The ``check`` object of ``lspump routh --json``."""
+        return {
+            "points": [p.to_dict() for p in self.points],
+            "n_points": self.n_points,
+            "agree": self.agree,
+            "disagree": self.disagree,
+            "boundary": self.boundary,
+            "no_equilibrium": self.no_equilibrium,
+            "off_branch": self.off_branch,
+            "max_root_error": self.max_root_error,
+            "grid": {k: list(g) for k, g in self.grid.items()},
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RouthCheck":
+        """The inverse of :meth:`to_dict`."""
+        return cls(
+            tuple(CheckPoint.from_dict(p) for p in d["points"]),
+            int(d["agree"]),
+            int(d["disagree"]),
+            int(d["boundary"]),
+            int(d["no_equilibrium"]),
+            int(d["off_branch"]),
+            float(d["max_root_error"]),
+            {str(k): tuple(float(v) for v in g) for k, g in d["grid"].items()},
+        )
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """A change of the Routh-Hurwitz verdict along one symbol (:meth:`RouthHurwitz.
+    boundaries`): the symbol's ``value`` [SI] and the ``direction`` ("stabilising" or
+    "destabilising" with increasing value)."""
+
+    value: float
+    direction: str
+
+    def to_dict(self) -> dict:
+        return {"value": self.value, "direction": self.direction}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Boundary":
+        return cls(float(d["value"]), str(d["direction"]))
+
+
+def _exact(e) -> str:
+    """A SymPy expression as the exact text :func:`_expression` reads back."""
+    import sympy as sp
+
+    return sp.srepr(e)
+
+
+#: the names an exact expression text (``sympy.srepr`` of the coefficients) may call: a
+#: document is data, never code (SymPy's parser evaluates what it reads)
+_SREPR_NAMES = frozenset(
+    "Add Mul Pow Symbol Integer Rational Float Half One Zero NegativeOne real True False "
+    "precision pi E Exp1 exp log Abs sign sin cos tan asin acos atan atan2 sinh cosh tanh "
+    "Max Min Heaviside Piecewise ExprCondPair StrictGreaterThan StrictLessThan GreaterThan "
+    "LessThan BooleanTrue BooleanFalse Infinity NegativeInfinity NaN ImaginaryUnit".split()
+)
+
+
+def _expression(text, what: str):
+    import re
+
+    import sympy as sp
+
+    if not isinstance(text, str):
+        raise LspumpError(f"RouthHurwitz document: {what} must be a SymPy text, got {text!r}")
+    unquoted = re.sub(r"'[A-Za-z0-9_.+\-]*'", "''", text)
+    bad = sorted(set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", unquoted)) - _SREPR_NAMES)
+    if bad or not re.fullmatch(r"[A-Za-z0-9_'(),=.+\- ]*", unquoted):
+        raise LspumpError(
+            f"RouthHurwitz document: {what} is not an exact expression text (sympy.srepr of "
+            f"numbers and symbols){': unexpected ' + ', '.join(bad[:5]) if bad else ''}"
+        )
+    try:
+        return sp.sympify(text)
+    except (sp.SympifyError, SyntaxError, TypeError, ValueError) as e:
+        raise LspumpError(
+            f"RouthHurwitz document: {what} is not a SymPy expression ({e})"
+        ) from None
+
+
 # ---------------------------------------------------------------------- the result
 @dataclass
 class RouthHurwitz(Result):
@@ -428,8 +611,8 @@ class RouthHurwitz(Result):
         Routh array first column in terms of the coefficient symbols ``b0 .. bn``.
     nominal : dict
         Nominal values of the symbols [SI].
-    check : dict
-        Result of :meth:`check` (empty until run).
+    check : RouthCheck or None
+        Result of :meth:`run_check` (``None`` until run).
     """
 
     parameter_set: str
@@ -443,7 +626,7 @@ class RouthHurwitz(Result):
     entries: dict
     params: Parameters = field(repr=False)
     inputs: np.ndarray = field(repr=False)
-    check: dict = field(default_factory=dict)
+    check: RouthCheck | None = None
 
     # -------------------------------------------------------------- evaluation
     @property
@@ -467,7 +650,15 @@ class RouthHurwitz(Result):
         return fn
 
     def entries_at(self, values: dict | None = None, x_eq=None) -> dict:
-        """The symbolic Jacobian entries [1/s] evaluated at ``values`` and ``x_eq``."""
+        """The symbolic Jacobian entries [1/s] evaluated at ``values`` and ``x_eq``.
+
+        Parameters
+        ----------
+        values : dict, optional
+            ``{key: value}`` of the parameter symbols [SI units of each key]; default nominal.
+        x_eq : array_like, optional
+            Equilibrium state of the reduced model [SI]; default trimmed at ``values``.
+        """
         f_entries, _ = self._fn()
         vals = f_entries(*self._args(values, x_eq))
         return {h: float(v) for h, v in zip(self.entries, vals)}
@@ -483,7 +674,15 @@ class RouthHurwitz(Result):
 
     def coefficients_at(self, values: dict | None = None, x_eq=None) -> np.ndarray:
         """Numeric b_0..b_n at parameter ``values`` ({key: SI value}, default nominal) and
-        equilibrium state ``x_eq`` [SI] (default: trimmed at those values)."""
+        equilibrium state ``x_eq`` [SI] (default: trimmed at those values).
+
+        Parameters
+        ----------
+        values : dict, optional
+            ``{key: value}`` of the parameter symbols [SI units of each key]; default nominal.
+        x_eq : array_like, optional
+            Equilibrium state of the reduced model [SI]; default trimmed at ``values``.
+        """
         f_entries, f_coeffs = self._fn()
         e = f_entries(*self._args(values, x_eq))
         return np.array([float(v) for v in f_coeffs(*e)], dtype=float)
@@ -508,7 +707,13 @@ class RouthHurwitz(Result):
         return out
 
     def stable_at(self, values: dict | None = None) -> bool | None:
-        """The Routh-Hurwitz verdict at ``values`` (:func:`hurwitz_stable`)."""
+        """The Routh-Hurwitz verdict at ``values`` (:func:`hurwitz_stable`).
+
+        Parameters
+        ----------
+        values : dict, optional
+            ``{key: value}`` of the parameter symbols [SI units of each key]; default nominal.
+        """
         return hurwitz_stable(self.coefficients_at(values))
 
     @property
@@ -530,7 +735,13 @@ class RouthHurwitz(Result):
         digits; only without equilibrium symbols, :meth:`coefficients_in_parameters`), or
         ``None`` when there is no such form or a formula would be longer than ``max_chars``.
         Each first-column entry's denominator is a product of earlier entries (positive under
-        the earlier conditions), so its numerator's sign is the condition."""
+        the earlier conditions), so its numerator's sign is the condition.
+
+        Parameters
+        ----------
+        max_chars : int
+            Longest formula returned [characters], >= 1.
+        """
         import sympy as sp
 
         cp = self.coefficients_in_parameters()
@@ -548,11 +759,21 @@ class RouthHurwitz(Result):
             out.append(text)
         return out
 
-    def boundaries(self, key: str, values, *, rtol: float = 1e-10) -> list[dict]:
+    def boundaries(self, key: str, values, *, rtol: float = 1e-10) -> list[Boundary]:
         """Stability boundaries along one symbol: every change of the Routh-Hurwitz verdict
         between consecutive ``values`` [SI] (the other symbols nominal), refined by bisection
-        on the verdict to ``rtol``. Returns ``[{"value", "direction"}]`` ("stabilising" /
-        "destabilising" with increasing value)."""
+        on the verdict to ``rtol``. Returns :class:`Boundary` records (value, "stabilising" /
+        "destabilising" with increasing value).
+
+        Parameters
+        ----------
+        key : str
+            One of the result's parameter symbols.
+        values : array_like
+            Increasing values of ``key`` scanned for verdict changes [SI units of ``key``].
+        rtol : float
+            Relative tolerance of the bisection on each boundary [-], > 0.
+        """
         if key not in self.symbols:
             raise LspumpError(f"routh: {key} is not one of the symbols {', '.join(self.symbols)}")
         vs = np.asarray(values, float)
@@ -569,15 +790,13 @@ class RouthHurwitz(Result):
                     lo = mid
                 else:
                     hi = mid
-            out.append(
-                {"value": 0.5 * (lo + hi), "direction": "stabilising" if vb else "destabilising"}
-            )
+            out.append(Boundary(0.5 * (lo + hi), "stabilising" if vb else "destabilising"))
         return out
 
     # -------------------------------------------------------------- the grid check
     def run_check(
         self, values: dict | None = None, *, n: int = 9, progress=None, boundary_rtol: float = 1e-6
-    ) -> dict:
+    ) -> RouthCheck:
         """Compare the Routh-Hurwitz verdict with the reduced model's eigenvalues on a grid.
 
         Parameters
@@ -587,13 +806,15 @@ class RouthHurwitz(Result):
             the nominal (log-spaced; 0 .. 1 linear for a nominal 0).
         n : int
             Values per symbol for the default grid.
+        progress : callable, optional
+            ``progress(fraction)`` as the grid points are evaluated.
         boundary_rtol : float
             A point whose largest eigenvalue real part is within ``boundary_rtol`` · |λ| of 0
             is *on the boundary* and not counted as agreement or disagreement.
 
         Returns
         -------
-        dict
+        RouthCheck
             ``points`` (per point: ``values``, ``routh_stable``, ``max_real`` [rad/s],
             ``eigen_stable``, ``agree``, ``root_error``, ``nominal_branch``), ``agree``,
             ``disagree``, ``boundary``, ``no_equilibrium``, ``n_points``, ``off_branch``
@@ -614,7 +835,7 @@ class RouthHurwitz(Result):
                 g = np.geomspace(0.25 * v0, 4 * v0, n) if v0 > 0 else np.linspace(0, 1, n)
             grids[k] = g
         combos = list(itertools.product(*[grids[k] for k in self.symbols]))
-        pts: list[dict[str, Any]] = []
+        pts: list[CheckPoint] = []
         counts = {"agree": 0, "disagree": 0, "boundary": 0, "no_equilibrium": 0, "off_branch": 0}
         max_root_err = 0.0
         for i, combo in enumerate(combos):
@@ -626,17 +847,7 @@ class RouthHurwitz(Result):
                 lam = np.linalg.eigvals(red.jacobian())
             except LspumpError:
                 counts["no_equilibrium"] += 1
-                pts.append(
-                    {
-                        "values": vals,
-                        "routh_stable": None,
-                        "max_real": None,
-                        "eigen_stable": None,
-                        "agree": None,
-                        "root_error": None,
-                        "nominal_branch": None,
-                    }
-                )
+                pts.append(CheckPoint(vals))
                 continue
             b = self.coefficients_at(vals, x_eq)
             verdict = hurwitz_stable(b)
@@ -660,36 +871,31 @@ class RouthHurwitz(Result):
             on_branch = bool(err < 1e-6)
             if not on_branch:
                 counts["off_branch"] += 1
-            pts.append(
-                {
-                    "values": vals,
-                    "routh_stable": verdict,
-                    "max_real": mr,
-                    "eigen_stable": eig_st,
-                    "agree": agree,
-                    "root_error": err,
-                    "nominal_branch": on_branch,
-                }
-            )
+            pts.append(CheckPoint(vals, verdict, mr, eig_st, agree, err, on_branch))
             if progress is not None:
                 progress((i + 1) / len(combos))
-        self.check = {
-            "points": pts,
-            "n_points": len(pts),
-            **counts,
-            "max_root_error": max_root_err,
-            "grid": {k: [float(v) for v in g] for k, g in grids.items()},
-        }
+        self.check = RouthCheck(
+            tuple(pts),
+            counts["agree"],
+            counts["disagree"],
+            counts["boundary"],
+            counts["no_equilibrium"],
+            counts["off_branch"],
+            max_root_err,
+            {k: tuple(float(v) for v in g) for k, g in grids.items()},
+        )
         return self.check
 
     # -------------------------------------------------------------- protocol
     def to_dict(self) -> dict:
-        """The ``lspump routh --json`` document (docs/future-work.md)."""
+        """The ``lspump routh --json`` document (docs/future-work.md), with the exact
+        expressions (``symbolic``: ``sympy.srepr`` texts) and the saved ``fields``
+        (parameters, inputs) that :meth:`from_dict` rebuilds the result from."""
         import sympy as sp
 
         nominal_b = self.coefficients_at()
         cpar = self.coefficients_in_parameters()
-        chk = {k: v for k, v in self.check.items()} if self.check else None
+        chk = self.check.to_dict() if self.check else None
         return {
             "parameter_set": self.parameter_set,
             "order": self.order,
@@ -708,7 +914,36 @@ class RouthHurwitz(Result):
             "conditions_in_parameters": self.conditions_in_parameters(),
             "stable_nominal": hurwitz_stable(nominal_b),
             "check": chk,
+            "symbolic": {
+                "coefficients": [_exact(b) for b in self.coefficients],
+                "first_column": [_exact(c) for c in self.first_column],
+                "entries": {h: _exact(e) for h, e in self.entries.items()},
+            },
+            **saved_fields(self, skip=("coefficients", "first_column", "entries", "check")),
         }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RouthHurwitz":
+        """The result from its :meth:`to_dict` document."""
+        sym = d.get("symbolic")
+        if not isinstance(sym, dict):
+            raise LspumpError(
+                "RouthHurwitz document without its exact expressions ('symbolic'): written "
+                "by an older lspump"
+            )
+        chk = d.get("check")
+        return from_saved_fields(
+            cls,
+            d,
+            coefficients=[
+                _expression(t, f"coefficient b{k}") for k, t in enumerate(sym["coefficients"])
+            ],
+            first_column=[
+                _expression(t, f"first-column entry {k}") for k, t in enumerate(sym["first_column"])
+            ],
+            entries={str(h): _expression(t, h) for h, t in sym["entries"].items()},
+            check=None if chk is None else RouthCheck.from_dict(chk),
+        )
 
     def summary(self) -> str:
         import sympy as sp
@@ -744,11 +979,11 @@ class RouthHurwitz(Result):
         if self.check:
             c = self.check
             lines.append(
-                f"  grid check against eigenvalues: {c['agree']} of {c['n_points']} "
-                f"agree, {c['disagree']} disagree, {c['boundary']} on the boundary, "
-                f"{c['no_equilibrium']} without equilibrium, {c['off_branch']} off the "
+                f"  grid check against eigenvalues: {c.agree} of {c.n_points} "
+                f"agree, {c.disagree} disagree, {c.boundary} on the boundary, "
+                f"{c.no_equilibrium} without equilibrium, {c.off_branch} off the "
                 f"nominal branch; roots of P(s) vs "
-                f"eigenvalues {c['max_root_error']:.2e} relative"
+                f"eigenvalues {c.max_root_error:.2e} relative"
             )
         return "\n".join(lines)
 
@@ -757,25 +992,28 @@ class RouthHurwitz(Result):
         import pandas as pd
 
         rows = []
-        for p in self.check.get("points", []):
+        for p in self.check.points if self.check else ():
             rows.append(
                 {
-                    **p["values"],
-                    "routh_stable": p["routh_stable"],
-                    "max_real [rad/s]": p["max_real"],
-                    "eigen_stable": p["eigen_stable"],
-                    "agree": p["agree"],
-                    "root_error": p["root_error"],
+                    **p.values,
+                    "routh_stable": p.routh_stable,
+                    "max_real [rad/s]": p.max_real,
+                    "eigen_stable": p.eigen_stable,
+                    "agree": p.agree,
+                    "root_error": p.root_error,
                 }
             )
         return pd.DataFrame(rows)
 
     def plot(self):
-        """The grid check: max Re λ against the Routh-Hurwitz verdict (runs the check)."""
+        """The grid check: max Re λ against the Routh-Hurwitz verdict (without a check
+        yet, the default one is run for the figure, on a copy: the result is not changed)."""
         from ..plotting.reduce import plot_routh_check
 
         if not self.check:
-            self.run_check()
+            done = dataclasses.replace(self)
+            done.run_check()
+            return plot_routh_check(done)
         return plot_routh_check(self)
 
 

@@ -30,18 +30,27 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._check import is_integer, positive, real
 from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params, load_set
-from ..results import Result
+from ..results import Result, from_saved_fields, saved_fields
 from ..signals import dominant_frequency
 from ..solve.operating_point import trim
 from ..solve.simulation import simulate
 from ..solve.solver import Solver, as_solver
 from .nonlinear import default_slow_states, singular_perturbation
 
-__all__ = ["NonlinearReduction", "compare_reduction", "nrms", "REDUCTION_SOLVER"]
+__all__ = [
+    "NonlinearReduction",
+    "ReductionRow",
+    "StepError",
+    "ScenarioComparison",
+    "compare_reduction",
+    "nrms",
+    "REDUCTION_SOLVER",
+]
 
 #: Solver of the comparisons: rtol = atol = 1e-7 on the scaled states.
 REDUCTION_SOLVER = Solver(rtol=1e-7, atol=1e-7)
@@ -49,7 +58,15 @@ REDUCTION_SOLVER = Solver(rtol=1e-7, atol=1e-7)
 
 def nrms(y_ref: np.ndarray, y: np.ndarray) -> float:
     """Normalised RMS error rms(y − y_ref) / (max y_ref − min y_ref) [-] (``inf`` for a
-    constant reference with a nonzero error, 0 if both are equal)."""
+    constant reference with a nonzero error, 0 if both are equal).
+
+    Parameters
+    ----------
+    y_ref : ndarray
+        The reference signal [any unit].
+    y : ndarray
+        The signal compared, same samples and unit.
+    """
     y_ref, y = np.asarray(y_ref, float), np.asarray(y, float)
     err = float(np.sqrt(np.mean((y - y_ref) ** 2)))
     rng = float(np.ptp(y_ref))
@@ -63,62 +80,138 @@ def _osc(t, y, t_measure):
     return dominant_frequency(t[m], y[m]), float(np.ptp(y[m]))
 
 
+@dataclass(frozen=True)
+class StepError:
+    """The step response's normalised RMS errors [-] (:func:`nrms`) of x1, x6 and the
+    larger of the two."""
+
+    nrms: float
+    nrms_x1: float
+    nrms_x6: float
+
+    def to_dict(self) -> dict:
+        return {"nrms": self.nrms, "nrms_x1": self.nrms_x1, "nrms_x6": self.nrms_x6}
+
+
+@dataclass(frozen=True)
+class ScenarioComparison:
+    """One reduction against the full model on one hunting scenario: dominant frequencies
+    [Hz] (``None``: no oscillation), x6 peak-to-peak [m] over the measuring window, their
+    relative errors (``None`` without a reference), the ``hunting`` verdict ("kept", "lost",
+    "changed") and the reduced run's integrator record ``info``."""
+
+    frequency_hz: float | None
+    frequency_full_hz: float | None
+    p2p_x6: float
+    p2p_x6_full: float
+    frequency_rel: float | None
+    p2p_rel: float | None
+    hunting: str
+    info: dict = field(default_factory=dict, compare=False)
+
+    def to_dict(self) -> dict:
+        """The CLI layout (without ``info``)."""
+        return {
+            "frequency_hz": self.frequency_hz,
+            "frequency_full_hz": self.frequency_full_hz,
+            "p2p_x6": self.p2p_x6,
+            "p2p_x6_full": self.p2p_x6_full,
+            "frequency_rel": self.frequency_rel,
+            "p2p_rel": self.p2p_rel,
+            "hunting": self.hunting,
+        }
+
+
+@dataclass(frozen=True)
+class ReductionRow:
+    """One order's comparison: its slow states, :class:`StepError` and a
+    :class:`ScenarioComparison` per scenario."""
+
+    order: int
+    slow: tuple[str, ...]
+    step: StepError
+    scenarios: dict[str, ScenarioComparison]
+
+    def to_dict(self) -> dict:
+        return {
+            "order": self.order,
+            "slow": list(self.slow),
+            "step": self.step.to_dict(),
+            "scenarios": {k: v.to_dict() for k, v in self.scenarios.items()},
+        }
+
+
 @dataclass
 class NonlinearReduction(Result):
     """Reduced nonlinear models simulated against the full model (module docstring).
 
-    ``rows``: one dict per order with ``order``, ``slow``, ``step`` (``nrms``,
-    ``nrms_x1``, ``nrms_x6``) and ``scenarios`` ({set: ``frequency_hz``, ``frequency_full_hz``,
-    ``p2p_x6`` [m], ``p2p_x6_full`` [m], ``frequency_rel``, ``p2p_rel``, ``hunting``
-    "kept"/"lost"/"changed", ``info`` (the integrator's record)}). ``runs``: the
-    SimulationResults, ``{(set, order): result}`` (order 8 = the full model)."""
+    ``rows``: one :class:`ReductionRow` per order. ``runs``: the SimulationResults,
+    ``{(set, order): result}`` (order 0 = the full model)."""
 
     step_set: str
     scenarios: tuple
     orders: tuple
-    rows: list
+    rows: list[ReductionRow]
     settings: dict
     runs: dict = field(default_factory=dict, repr=False)
 
-    def row(self, order: int) -> dict:
+    def row(self, order: int) -> ReductionRow:
+        """The result's row of one reduced order (the reduced model's numbers per scenario).
+
+        Parameters
+        ----------
+        order : int
+            A reduced order present in the result (:attr:`orders`); another is an error listing them.
+        """
         for r in self.rows:
-            if r["order"] == order:
+            if r.order == order:
                 return r
         raise LspumpError(
             f"no reduction of order {order} here (orders {', '.join(map(str, self.orders))})"
         )
 
-    def to_dict(self) -> dict:
+    def to_dict(self, series: bool = True) -> dict:
         """The ``error`` part of ``lspump reduce --method singular-perturbation --json``
-        per order, with the settings."""
-        out = []
-        for r in self.rows:
-            sc = {
-                k: {kk: vv for kk, vv in v.items() if kk != "info"}
-                for k, v in r["scenarios"].items()
-            }
-            out.append(
-                {"order": r["order"], "slow": list(r["slow"]), "step": r["step"], "scenarios": sc}
-            )
+        per order, with the settings, and the saved ``fields`` :meth:`from_dict` rebuilds
+        the comparison from: with ``series`` (default) the simulations too (the plots' data),
+        without (the CLI's report) the comparison loads back without its plots.
+
+        Parameters
+        ----------
+        series : bool
+            Include the simulations (the plots' data); ``False`` for the CLI's report.
+        """
         return {
             "step_set": self.step_set,
             "scenarios": list(self.scenarios),
             "orders": list(self.orders),
             "settings": self.settings,
-            "reductions": out,
+            "reductions": [r.to_dict() for r in self.rows],
+            **saved_fields(self, skip=() if series else ("runs",)),
         }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "NonlinearReduction":
+        """The comparison from its :meth:`to_dict` document."""
+        return from_saved_fields(cls, d)
 
     def error(self, order: int) -> dict:
         """``{"nrms": ..., "frequency_rel": {set: ...}, "p2p_rel": {set: ...}, "hunting":
-        {set: ...}}`` of one order (the ``error`` object of the CLI's JSON)."""
+        {set: ...}}`` of one order (the ``error`` object of the CLI's JSON).
+
+        Parameters
+        ----------
+        order : int
+            A reduced order present in the result (:attr:`orders`).
+        """
         r = self.row(order)
         return {
-            "nrms": r["step"]["nrms"],
-            "nrms_x1": r["step"]["nrms_x1"],
-            "nrms_x6": r["step"]["nrms_x6"],
-            "frequency_rel": {k: v["frequency_rel"] for k, v in r["scenarios"].items()},
-            "p2p_rel": {k: v["p2p_rel"] for k, v in r["scenarios"].items()},
-            "hunting": {k: v["hunting"] for k, v in r["scenarios"].items()},
+            "nrms": r.step.nrms,
+            "nrms_x1": r.step.nrms_x1,
+            "nrms_x6": r.step.nrms_x6,
+            "frequency_rel": {k: v.frequency_rel for k, v in r.scenarios.items()},
+            "p2p_rel": {k: v.p2p_rel for k, v in r.scenarios.items()},
+            "hunting": {k: v.hunting for k, v in r.scenarios.items()},
         }
 
     def summary(self) -> str:
@@ -127,16 +220,14 @@ class NonlinearReduction(Result):
             f"response on {self.step_set}, oscillations on {', '.join(self.scenarios)}"
         ]
         for r in self.rows:
-            parts = [
-                f"order {r['order']} ({', '.join(r['slow'])}): step nrms {r['step']['nrms']:.3g}"
-            ]
-            for k, v in r["scenarios"].items():
-                f = v["frequency_hz"]
+            parts = [f"order {r.order} ({', '.join(r.slow)}): step nrms {r.step.nrms:.3g}"]
+            for k, v in r.scenarios.items():
+                f, ff = v.frequency_hz, v.frequency_full_hz
                 parts.append(
                     f"{k}: {'-' if f is None else f'{f:.4g} Hz'} (full "
-                    f"{v['frequency_full_hz']:.4g} Hz), x6 p2p "
-                    f"{1e3 * v['p2p_x6']:.3g} mm (full {1e3 * v['p2p_x6_full']:.3g}), "
-                    f"hunting {v['hunting']}"
+                    f"{'-' if ff is None else f'{ff:.4g}'} Hz), x6 p2p "
+                    f"{1e3 * v.p2p_x6:.3g} mm (full {1e3 * v.p2p_x6_full:.3g}), "
+                    f"hunting {v.hunting}"
                 )
             lines.append("  " + "; ".join(parts))
         return "\n".join(lines)
@@ -147,19 +238,19 @@ class NonlinearReduction(Result):
 
         rows = []
         for r in self.rows:
-            for k, v in r["scenarios"].items():
+            for k, v in r.scenarios.items():
                 rows.append(
                     {
-                        "order": r["order"],
+                        "order": r.order,
                         "scenario": k,
-                        "step nrms": r["step"]["nrms"],
-                        "frequency [Hz]": v["frequency_hz"],
-                        "frequency full [Hz]": v["frequency_full_hz"],
-                        "frequency_rel": v["frequency_rel"],
-                        "p2p x6 [m]": v["p2p_x6"],
-                        "p2p x6 full [m]": v["p2p_x6_full"],
-                        "p2p_rel": v["p2p_rel"],
-                        "hunting": v["hunting"],
+                        "step nrms": r.step.nrms,
+                        "frequency [Hz]": v.frequency_hz,
+                        "frequency full [Hz]": v.frequency_full_hz,
+                        "frequency_rel": v.frequency_rel,
+                        "p2p x6 [m]": v.p2p_x6,
+                        "p2p x6 full [m]": v.p2p_x6_full,
+                        "p2p_rel": v.p2p_rel,
+                        "hunting": v.hunting,
                     }
                 )
         return pd.DataFrame(rows)
@@ -222,27 +313,21 @@ def compare_reduction(
         ``progress(fraction)``.
     """
     solver = as_solver(solver if solver is not None else REDUCTION_SOLVER)
-    if not (0 < t_measure < t_osc) or t_step <= 0:
+    t_osc = positive(t_osc, "t_osc", unit="s")
+    t_measure = real(t_measure, "t_measure", lo=0.0, hi=t_osc, lo_open=True, hi_open=True, unit="s")
+    t_step = positive(t_step, "t_step", unit="s")
+    step = real(step, "step", lo=-0.9, hi=5.0, lo_open=True, hi_open=True)
+    if step == 0:
         raise LspumpError(
-            f"compare_reduction: need 0 < t_measure < t_osc and t_step > 0, got "
-            f"t_measure={t_measure}, t_osc={t_osc}, t_step={t_step}"
+            "step (the relative FCV area change) must be nonzero, got 0",
+            argument="step",
+            value=step,
+            valid="in (-0.9, 5), nonzero",
         )
-    if not -0.9 < step < 5 or step == 0:
-        raise LspumpError(
-            f"compare_reduction: step must be a nonzero relative area change in -0.9..5, got {step}"
-        )
-    if (
-        isinstance(keep_fraction, bool)
-        or not isinstance(keep_fraction, (int, float))
-        or not 0.0 < keep_fraction < 1.0
-    ):
-        raise LspumpError(
-            f"compare_reduction: keep_fraction (of the full model's x6 peak-to-peak that counts "
-            f"as keeping the hunting) must be a number in (0, 1), got {keep_fraction!r}"
-        )
+    keep_fraction = real(keep_fraction, "keep_fraction", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
     if progress is not None and not callable(progress):
         raise LspumpTypeError("compare_reduction: progress must be a callable or None")
-    if isinstance(orders, (int, np.integer)) and not isinstance(orders, bool):
+    if is_integer(orders):
         orders = (int(orders),)
     if not isinstance(orders, (list, tuple)) or not orders:
         raise LspumpError(
@@ -291,7 +376,7 @@ def compare_reduction(
         runs[(step_name, o)] = red
         e1 = nrms(full.x[:, i1], red.x[:, i1])
         e6 = nrms(full.x[:, i6], red.x[:, i6])
-        step_err[o] = {"nrms": max(e1, e6), "nrms_x1": e1, "nrms_x6": e6}
+        step_err[o] = StepError(max(e1, e6), e1, e6)
         tick()
     # --- the oscillations
     osc: dict = {o: {} for o in orders}
@@ -321,28 +406,23 @@ def compare_reduction(
                 hunting = "kept"
             else:
                 hunting = "changed"
-            osc[o][name] = {
-                "frequency_hz": fr,
-                "frequency_full_hz": ff,
-                "p2p_x6": pr,
-                "p2p_x6_full": pf,
-                "frequency_rel": None if (fr is None or not ff) else (fr - ff) / ff,
-                "p2p_rel": (pr - pf) / pf if pf > 0 else None,
-                "hunting": hunting,
-                "info": {
+            osc[o][name] = ScenarioComparison(
+                fr,
+                ff,
+                pr,
+                pf,
+                None if (fr is None or not ff) else (fr - ff) / ff,
+                (pr - pf) / pf if pf > 0 else None,
+                hunting,
+                {
                     k: v
                     for k, v in r.solver.items()
                     if k in ("integrator", "reference_steps", "restarts", "wall_seconds")
                 },
-            }
+            )
             tick()
     rows = [
-        {
-            "order": int(o),
-            "slow": default_slow_states(p_step, o),
-            "step": step_err[o],
-            "scenarios": osc[o],
-        }
+        ReductionRow(int(o), tuple(default_slow_states(p_step, o)), step_err[o], osc[o])
         for o in orders
     ]
     settings = {

@@ -5,7 +5,6 @@ matrices of the predictions against simulation."""
 
 from __future__ import annotations
 
-import dataclasses
 import html
 import os
 import warnings
@@ -25,7 +24,13 @@ __all__ = ["render_campaign", "write_campaign_report", "campaign_provenance"]
 def campaign_provenance(res: CampaignResult) -> dict[str, Any]:
     """The provenance of a campaign: its base parameters (with the sources of the named set
     where it can be loaded, and the spec's overrides) and the ``sim`` level's integrator
-    settings."""
+    settings.
+
+    Parameters
+    ----------
+    res : CampaignResult
+        The campaign.
+    """
     from ..model.sets import ParameterSet, load_set
 
     spec = res.spec
@@ -47,7 +52,7 @@ def campaign_provenance(res: CampaignResult) -> dict[str, Any]:
         )
     except LspumpError:  # a set file given relative to the spec: values without sources
         pass
-    solver = {"level": "sim", **dataclasses.asdict(spec.sim)} if "sim" in spec.levels else None
+    solver = {"level": "sim", **spec.sim.to_dict()} if "sim" in spec.levels else None
     return make_provenance(params, solver)
 
 
@@ -55,14 +60,14 @@ def _pct(x) -> str:
     return "-" if x is None else f"{100 * x:.2f} %"
 
 
-def _proportion_row(verdict: str, d: dict) -> dict:
-    """A table row of a proportion ``d`` (``n``, ``count``, ``fraction``, ``ci95``)."""
-    ci = d.get("ci95")
+def _proportion_row(verdict: str, d) -> dict:
+    """A table row of a :class:`~lspump.campaign.analysis.Proportion`."""
+    ci = d.ci95
     return {
         "verdict": verdict,
-        "designs": d["n"],
-        "count": d["count"],
-        "fraction": _pct(d["fraction"]),
+        "designs": d.n,
+        "count": d.count,
+        "fraction": _pct(d.fraction),
         "95 % interval": f"{_pct(ci[0])} .. {_pct(ci[1])}" if ci else "-",
     }
 
@@ -71,9 +76,19 @@ def render_campaign(
     res: CampaignResult, title: str | None = None, provenance: Mapping[str, Any] | None = None
 ) -> str:
     """HTML text of the report of ``res`` (:func:`lspump.campaign.load_campaign`), with a
-    table of contents and its provenance (default :func:`campaign_provenance`)."""
+    table of contents and its provenance (default :func:`campaign_provenance`).
+
+    Parameters
+    ----------
+    res : CampaignResult
+        The campaign (:func:`lspump.campaign.load_campaign`).
+    title : str, optional
+        The page title; default from the campaign's name.
+    provenance : mapping, optional
+        Provenance record shown at the end; default :func:`campaign_provenance`.
+    """
     spec = res.spec
-    s = res.summary_dict
+    s = res.numbers
     title = title or f"lspump campaign: {spec.name or spec.spec_hash[:12]}"
     parts = [f"<h1>{html.escape(title)}</h1>"]
     parts.append(
@@ -82,8 +97,8 @@ def render_campaign(
         f"<b>{html.escape(spec.params)}</b>"
         + (f" with overrides {html.escape(str(dict(spec.overrides)))}" if spec.overrides else "")
         + f"; sampler <b>{spec.sampler}</b>, seed {spec.seed}; levels "
-        f"{', '.join(spec.levels)}; {s['n_done']} of {s['n_designs']} designs done"
-        + ("" if s["complete"] else " <span class=bad>(incomplete)</span>")
+        f"{', '.join(spec.levels)}; {s.n_done} of {s.n_designs} designs done"
+        + ("" if s.complete else " <span class=bad>(incomplete)</span>")
         + ".</p>"
     )
     if spec.vary:
@@ -122,35 +137,35 @@ def render_campaign(
             )
         )
     parts.append("<h2>Probability of hunting</h2>")
-    if s.get("fraction_unstable") is not None:
-        lo, hi = s["ci95"]
+    if s.fraction_unstable is not None and s.ci95 is not None:
+        lo, hi = s.ci95
         parts.append(
             f"<p>Unstable operating point (an eigenvalue of the exact Jacobian in the "
-            f"right half plane, or no equilibrium): <b>{s['n_unstable']} of "
-            f"{s['n_analysed']} = {_pct(s['fraction_unstable'])}</b>, 95 % Wilson "
-            f"interval {_pct(lo)} .. {_pct(hi)}; {s['n_no_equilibrium']} designs "
-            f"without equilibrium, {s['n_invalid']} outside the physical ranges.</p>"
+            f"right half plane, or no equilibrium): <b>{s.n_unstable} of "
+            f"{s.n_analysed} = {_pct(s.fraction_unstable)}</b>, 95 % Wilson "
+            f"interval {_pct(lo)} .. {_pct(hi)}; {s.n_no_equilibrium} designs "
+            f"without equilibrium, {s.n_invalid} outside the physical ranges.</p>"
         )
     rows = []
-    for name, d in (s.get("df_limit_cycle") or {}).items():
+    for name, d in (s.df_limit_cycle or {}).items():
         rows.append(_proportion_row(f"DF predicts a stable limit cycle ({name})", d))
-    if s.get("sim_hunts"):
-        rows.append(_proportion_row("simulation: sustained or growing oscillation", s["sim_hunts"]))
-    if s.get("orbit"):
-        o = s["orbit"]
+    if s.sim_hunts is not None:
+        rows.append(_proportion_row("simulation: sustained or growing oscillation", s.sim_hunts))
+    if s.orbit is not None:
+        o = s.orbit
         rows.append(
             {
                 "verdict": "exact periodic orbit: stable cycle found (unstable designs)",
-                "designs": o["tried"],
-                "count": o["stable_cycles"],
-                "fraction": _pct(o["stable_cycles"] / o["tried"]) if o["tried"] else "-",
+                "designs": o.tried,
+                "count": o.stable_cycles,
+                "fraction": _pct(o.stable_cycles / o.tried) if o.tried else "-",
                 "95 % interval": "-",
             }
         )
     if rows:
         parts.append(html_table(rows))
-    if s.get("max_real_quantiles"):
-        q = s["max_real_quantiles"]
+    if s.max_real_quantiles:
+        q = s.max_real_quantiles
         parts.append(
             f"<p>Stability margin max Re λ [rad/s]: 5 % {q[5]:.4g}, median "
             f"{q[50]:.4g}, 95 % {q[95]:.4g}.</p>"
@@ -166,7 +181,7 @@ def render_campaign(
         parts.append(
             html_table(
                 [
-                    {k: (f"{v:.3f}" if isinstance(v, float) else v) for k, v in c.items()}
+                    {k: (f"{v:.3f}" if isinstance(v, float) else v) for k, v in c.to_dict().items()}
                     for c in res.confusion
                 ],
                 units={k: "-" for k in ("accuracy", "true_positive_rate", "true_negative_rate")},
@@ -176,16 +191,16 @@ def render_campaign(
     if blocks:
         parts.append("<h2>Global sensitivity</h2>")
         for b in blocks:
-            if "error" in b:
-                parts.append(f"<p>{html.escape(b['output'])}: {html.escape(b['error'])}</p>")
+            if b.error is not None:
+                parts.append(f"<p>{html.escape(b.output)}: {html.escape(b.error)}</p>")
                 continue
             tab = []
-            for i, k in enumerate(b["keys"]):
-                row = {"key": k, "S1": b["S1"][i], "S1 ±": b["S1_conf"][i]}
-                if "ST" in b:
-                    row.update({"ST": b["ST"][i], "ST ±": b["ST_conf"][i]})
+            for i, k in enumerate(b.keys):
+                row = {"key": k, "S1": b.S1[i], "S1 ±": b.S1_conf[i]}
+                if b.ST is not None and b.ST_conf is not None:
+                    row.update({"ST": b.ST[i], "ST ±": b.ST_conf[i]})
                 tab.append(row)
-            parts.append(f"<h3>{html.escape(b['method'])}: {html.escape(b['output'])}</h3>")
+            parts.append(f"<h3>{html.escape(b.method)}: {html.escape(b.output)}</h3>")
             parts.append(html_table(tab, units={c: "-" for c in ("S1", "S1 ±", "ST", "ST ±")}))
     figs = res.plot()
     if figs:
@@ -231,7 +246,17 @@ def render_campaign(
 def write_campaign_report(
     res: CampaignResult, path: str | os.PathLike, provenance: Mapping[str, Any] | None = None
 ) -> Path:
-    """Write :func:`render_campaign` atomically."""
+    """Write :func:`render_campaign` atomically.
+
+    Parameters
+    ----------
+    res : CampaignResult
+        The campaign.
+    path : str or path-like
+        The HTML file written.
+    provenance : mapping, optional
+        Provenance record shown at the end; default :func:`campaign_provenance`.
+    """
     from ..io import atomic_write, check_output_path, text_writer
 
     path = check_output_path(path, (".html", ".htm"), "report")

@@ -35,7 +35,17 @@ def html_table(
     rows: list[dict], cols: list[str] | None = None, units: Mapping[str, str] | None = None
 ) -> str:
     """``rows`` as a table; ``units`` maps a column to its unit, shown in the column head
-    (``"re [rad/s]"``)."""
+    (``"re [rad/s]"``).
+
+    Parameters
+    ----------
+    rows : list of dict
+        One dict per row.
+    cols : list of str, optional
+        The columns, in order; default the keys of the first row.
+    units : mapping of str to str, optional
+        The unit of each column, shown in its head.
+    """
     if not rows:
         return "<p>(none)</p>"
     cols = cols or list(rows[0])
@@ -57,12 +67,26 @@ def html_table(
 
 
 def html_img(fig) -> str:
-    """A figure as an inline PNG image."""
+    """A figure as an inline PNG image.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    """
     return f'<img src="data:image/png;base64,{fig_to_base64(fig)}"/>'
 
 
 def heading_id(text: str, taken: set[str]) -> str:
-    """A unique ``id`` for a heading: its text in lower case, words joined by ``-``."""
+    """A unique ``id`` for a heading: its text in lower case, words joined by ``-``.
+
+    Parameters
+    ----------
+    text : str
+        The heading's text.
+    taken : set of str
+        The ids already used on the page (the new one is added).
+    """
     plain = re.sub(r"<[^>]+>", "", html.unescape(text)).lower()
     base = re.sub(r"[^a-z0-9]+", "-", plain).strip("-") or "section"
     hid, k = base, 2
@@ -112,7 +136,13 @@ def _toc(body: str) -> tuple[str, str]:
 
 def html_provenance(prov: Mapping[str, Any]) -> str:
     """The "Provenance" section: version, date, command, parameter set and the source of every
-    value, solver settings, input data (synthetic or measured)."""
+    value, solver settings, input data (synthetic or measured).
+
+    Parameters
+    ----------
+    prov : mapping
+        A provenance record (:func:`lspump.provenance.provenance`).
+    """
     rows = [
         {"item": "lspump version", "value": prov.get("lspump_version")},
         {"item": "created (UTC)", "value": prov.get("created_utc")},
@@ -195,7 +225,19 @@ def html_page(
     With ``provenance`` (:func:`lspump.provenance.provenance`) the page gets a one-line origin
     under its title, a banner when the data is synthetic, the "Provenance" section at the end
     and the record as JSON (``<script type="application/json" id="lspump-provenance">``).
-    ``toc``: a table of contents of the ``<h2>``/``<h3>`` headings after the title."""
+    ``toc``: a table of contents of the ``<h2>``/``<h3>`` headings after the title.
+
+    Parameters
+    ----------
+    title : str
+        The page title.
+    body : str
+        The HTML body (headings, tables, figures).
+    provenance : mapping, optional
+        Provenance record (:func:`lspump.provenance.provenance`).
+    toc : bool
+        Add a table of contents.
+    """
     top = ""
     if provenance is not None:
         from ..provenance import provenance_line

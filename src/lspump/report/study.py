@@ -48,7 +48,13 @@ def _unit(name: str) -> str:
 
 def study_provenance(study: Study) -> dict[str, Any]:
     """The provenance of a study: its parameter set (with sources) and the solver of its
-    simulations."""
+    simulations.
+
+    Parameters
+    ----------
+    study : Study
+        The study.
+    """
     return make_provenance(
         study.param_set if study.param_set is not None else study.op.params, study.simulation.solver
     )
@@ -56,7 +62,15 @@ def study_provenance(study: Study) -> dict[str, Any]:
 
 def render(study: Study, provenance: Mapping[str, Any] | None = None) -> str:
     """HTML text of the report: table of contents, the chain's results and, at the end, the
-    provenance (``provenance``, default :func:`study_provenance`)."""
+    provenance (``provenance``, default :func:`study_provenance`).
+
+    Parameters
+    ----------
+    study : Study
+        The study (:func:`~lspump.study.scenarios.run_study`).
+    provenance : mapping, optional
+        Provenance record shown at the end; default :func:`study_provenance`.
+    """
     op = study.op
     parts = [
         f"<h1>lspump study: {html.escape(study.scenario)} ({html.escape(study.parameter_set)})</h1>"
@@ -138,7 +152,7 @@ def render(study: Study, provenance: Mapping[str, Any] | None = None) -> str:
             parts.append("<p>Not computed.</p>")
         else:
             parts.append(
-                f"<p><b>No cycle</b> ({html.escape(study.orbit_kind or '')}): "
+                f"<p><b>No periodic orbit</b> ({html.escape(study.orbit_kind or '')}): "
                 f"{html.escape(study.orbit_reason)}</p>"
             )
     else:
@@ -217,7 +231,17 @@ def render(study: Study, provenance: Mapping[str, Any] | None = None) -> str:
 def write_report(
     study: Study, path: str | os.PathLike, provenance: Mapping[str, Any] | None = None
 ) -> Path:
-    """Write the report atomically (no half-written file on failure)."""
+    """Write the report atomically (no half-written file on failure).
+
+    Parameters
+    ----------
+    study : Study
+        The study to report (:func:`~lspump.study.scenarios.run_study`).
+    path : str or path-like
+        The HTML file written.
+    provenance : mapping, optional
+        Provenance record shown in the report (:func:`lspump.provenance.provenance`).
+    """
     from ..io import atomic_write, check_output_path, text_writer
 
     path = check_output_path(path, (".html", ".htm"), "report")

@@ -19,7 +19,13 @@ __all__ = ["render_validation", "write_validation_report", "validation_provenanc
 
 
 def validation_provenance(result: ValidationResult) -> dict[str, Any]:
-    """The provenance of a validation: parameter set (with sources), solver, the data run."""
+    """The provenance of a validation: parameter set (with sources), solver, the data run.
+
+    Parameters
+    ----------
+    result : ValidationResult
+        The validation.
+    """
     return make_provenance(result.param_set, result.sim.info, result.data)
 
 
@@ -28,7 +34,17 @@ def render_validation(
     title: str = "lspump validation report",
     provenance: Mapping[str, Any] | None = None,
 ) -> str:
-    """HTML text of the report (``provenance`` default :func:`validation_provenance`)."""
+    """HTML text of the report (``provenance`` default :func:`validation_provenance`).
+
+    Parameters
+    ----------
+    result : ValidationResult
+        The validation (:func:`~lspump.testbed.metrics.validate`).
+    title : str
+        The page title.
+    provenance : mapping, optional
+        Provenance record shown at the end; default :func:`validation_provenance`.
+    """
     s = result.rmse_summary()
     summary = [
         {
@@ -41,11 +57,11 @@ def render_validation(
     ]
     sets = [
         {
-            "set": r["index"],
-            "phase": r["phase"],
-            "t_start": r["t_start"],
-            "t_end": r["t_end"],
-            "RMSE": from_si(r["rmse_pa"], "kPa"),
+            "set": r.index,
+            "phase": r.phase,
+            "t_start": r.t_start,
+            "t_end": r.t_end,
+            "RMSE": from_si(r.rmse_pa, "kPa"),
         }
         for r in result.sets()
     ]
@@ -86,7 +102,17 @@ def render_validation(
 def write_validation_report(
     result: ValidationResult, path: str | os.PathLike, provenance: Mapping[str, Any] | None = None
 ) -> Path:
-    """Write :func:`render_validation` atomically."""
+    """Write :func:`render_validation` atomically.
+
+    Parameters
+    ----------
+    result : ValidationResult
+        The validation to report (:func:`~lspump.testbed.metrics.validate`).
+    path : str or path-like
+        The HTML file written.
+    provenance : mapping, optional
+        Provenance record shown in the report (:func:`lspump.provenance.provenance`).
+    """
     from ..io import atomic_write, check_output_path, text_writer
 
     path = check_output_path(path, (".html", ".htm"), "report")

@@ -221,7 +221,21 @@ def compile_flow_driver(tag: str, x, u, c, f, scale, surfaces: Sequence[Surface]
     ``dx/dt = f(x, u, c)``: CasADi SX symbols ``x`` (n), ``u`` (3 inputs) and ``c`` (constants)
     and the expression ``f``, states scaled by ``scale``. ``tag`` must be unique per expression
     (drivers are reused within a process by tag, scale and surfaces; across processes by a
-    hash of the generated code)."""
+    hash of the generated code).
+
+    Parameters
+    ----------
+    tag : str
+        Unique name of the expression.
+    x, u, c : casadi.SX
+        Symbols of the state (n), the inputs (3) and the constants.
+    f : casadi.SX
+        The right-hand side [SI per second].
+    scale : ndarray
+        Typical magnitude of each state [SI].
+    surfaces : sequence of Surface
+        Switching surfaces where saltation applies.
+    """
     import casadi as ca
 
     S = np.asarray(scale, float)

@@ -12,11 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._check import choice
 from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
-from ..results import Result
+from ..results import Result, saved_fields
 from .operating_point import OperatingPoint, trim
 
 __all__ = ["Linearization", "linearize", "appendix_b_jacobian", "jacobian_comparison"]
@@ -50,6 +51,11 @@ class Linearization(Result):
         the SI model's; an initial state for ``initial_response`` is ``x0 / state_scale``.
         The SI matrices span ~1e-3 .. 1e13 and python-control's zeros and polynomial methods
         lose accuracy on them: ``scaled=False`` gives them (states named ``x1``, ...) as is.
+
+        Parameters
+        ----------
+        scaled : bool
+            The state-scaled realisation (default) or the SI matrices as they are.
         """
         import control
 
@@ -87,6 +93,7 @@ class Linearization(Result):
             "branch": self.op.branch,
             "eigenvalues": [[float(e.real), float(e.imag)] for e in self.op.eigenvalues],
             "stable": self.op.stable,
+            **saved_fields(self),
         }
 
     def to_frame(self):
@@ -120,9 +127,17 @@ def linearize(
     and the margin pressure x1 − x3 [Pa].
 
     ``jacobian="appendix-b"`` replaces A by the App. B formulas as printed (motor mode only).
+
+    Parameters
+    ----------
+    p : Parameters or ParameterSet
+        The parameter set.
+    op : OperatingPoint, optional
+        The equilibrium; default :func:`~lspump.solve.operating_point.trim` of ``p``.
+    jacobian : {"exact", "appendix-b"}
+        The exact Jacobian (CasADi AD) or the App. B partials as printed (motor mode only).
     """
-    if jacobian not in ("exact", "appendix-b"):
-        raise LspumpError(f"jacobian must be 'exact' or 'appendix-b', got {jacobian!r}")
+    jacobian = choice(jacobian, "jacobian", ("exact", "appendix-b"))
     if op is not None and not isinstance(op, OperatingPoint):
         raise LspumpTypeError(
             f"linearize: op must be an OperatingPoint (lspump.trim(p)), got {type(op).__name__}"
@@ -159,6 +174,13 @@ def linearize(
 def appendix_b_jacobian(p: Parameters, op: OperatingPoint) -> np.ndarray:
     """The App. B partial derivatives exactly as printed (x_{4o} where the opening belongs,
     K_SVA added by hand to ∂f5/∂x1 and ∂f5/∂x2, Ch. 4.2). For comparison only (R6).
+
+    Parameters
+    ----------
+    p : Parameters
+        A motor-mode set.
+    op : OperatingPoint
+        The equilibrium the partials are evaluated at.
     """
     p, _ = as_params(p, "appendix_b_jacobian: p")
     if p.load_model != "motor":
@@ -215,7 +237,15 @@ _REASONS = {
 
 def jacobian_comparison(p: Parameters, op: OperatingPoint | None = None):
     """Side-by-side table of every nonzero partial: printed (App. B), exact, relative
-    difference and the reason for each difference. Returns a pandas DataFrame."""
+    difference and the reason for each difference. Returns a pandas DataFrame.
+
+    Parameters
+    ----------
+    p : Parameters
+        A motor-mode set.
+    op : OperatingPoint, optional
+        The equilibrium; default :func:`~lspump.solve.operating_point.trim` of ``p``.
+    """
     import pandas as pd
 
     p, _ = as_params(p, "jacobian_comparison: p")

@@ -107,7 +107,13 @@ CV_NAMES = {
 
 
 def explain(message: str) -> str:
-    """A CVODES error message with the flag name replaced by what it means."""
+    """A CVODES error message with the flag name replaced by what it means.
+
+    Parameters
+    ----------
+    message : str
+        A CVODES error message.
+    """
     for name, flag in CV_NAMES.items():
         if name in message:
             return f"{name}: {CV_FLAGS[flag]}"
@@ -195,7 +201,19 @@ def generate_c(
     functions, driver: str, defines: str = "", shared: tuple[str, ...] = ("dense_lu.c",)
 ) -> str:
     """C source of CasADi ``functions`` (one translation unit) followed by ``defines``, the
-    shared C files ``shared`` and the driver file ``driver`` of this package."""
+    shared C files ``shared`` and the driver file ``driver`` of this package.
+
+    Parameters
+    ----------
+    functions : sequence of casadi.Function
+        The functions generated as C.
+    driver : str
+        The driver's C file in this package (``"cvodes_driver.c"``, ``"cvodes_flow.c"``).
+    defines : str
+        C preprocessor lines placed before the driver.
+    shared : tuple of str
+        Shared C files of this package placed before the driver.
+    """
     from importlib import resources
 
     import casadi as ca
@@ -277,7 +295,15 @@ def load_compiled(tag: str, src: str):
     """The shared library of C source ``src``, from the cache folder (:func:`cache_dir`) after
     checking its SHA-256, or compiled there first. The file name carries ``tag`` and a hash of
     the source, the CasADi version, the compiler and its flags. Raises RuntimeError when it
-    cannot be built or loaded (callers fall back or report)."""
+    cannot be built or loaded (callers fall back or report).
+
+    Parameters
+    ----------
+    tag : str
+        Name of the library (part of its file name).
+    src : str
+        The C source.
+    """
     import casadi as ca
 
     libs = _casadi_libs()
@@ -306,7 +332,13 @@ def load_compiled(tag: str, src: str):
 
 def library(load_model: str):
     """The compiled simulation driver for ``load_model`` (``"motor"``/``"testbed"``), see
-    :func:`load_compiled` (~0.6 s the first time on a machine)."""
+    :func:`load_compiled` (~0.6 s the first time on a machine).
+
+    Parameters
+    ----------
+    load_model : {"motor", "testbed"}
+        The load variant.
+    """
     with _LOCK:
         if load_model in _LIBS:
             return _LIBS[load_model]
@@ -352,7 +384,31 @@ def run(
 
     ``table``: inputs (A_o, omega_p, p_load), one row (constant) or ``n_out + 1`` rows on the
     output grid (linear in between). Returns the scaled states at ``dt .. n_out·dt`` and the
-    solver statistics. Raises :class:`SolverError` with the CVODES reason on failure."""
+    solver statistics. Raises :class:`SolverError` with the CVODES reason on failure.
+
+    Parameters
+    ----------
+    load_model : {"motor", "testbed"}
+        The load variant.
+    z0 : ndarray
+        Scaled initial state [-] (state / state scale).
+    c : ndarray
+        The constants vector [SI].
+    table : ndarray
+        Inputs (A_o [m²], omega_p [rad/s], p_load [Pa]): one row, or ``n_out + 1`` rows.
+    n_out : int
+        Output steps, >= 1.
+    dt : float
+        Output step [s], > 0.
+    rtol, atol : float
+        Tolerances on the scaled states [-].
+    max_steps : int
+        Step budget of CVODES, >= 1.
+    stald : bool
+        CVODES stability limit detection.
+    max_order : int
+        Highest BDF order, 1 .. 5.
+    """
     lib, n_x = library(load_model)
     z0 = np.ascontiguousarray(z0, dtype=float)
     c = np.ascontiguousarray(c, dtype=float)

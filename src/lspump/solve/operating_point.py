@@ -19,13 +19,14 @@ from typing import Any
 
 import numpy as np
 
+from .._check import boolean, choice
 from .._numerics import damped_newton
 from ..errors import LspumpError, LspumpTypeError, NoEquilibriumError, SolverError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..model.statics import guess_full_stroke, guess_lower, guess_upper
-from ..results import Result
+from ..results import Result, saved_fields
 
 __all__ = ["OperatingPoint", "trim", "BRANCH_UPPER", "BRANCH_LOWER", "check_inputs"]
 
@@ -101,6 +102,7 @@ class OperatingPoint(Result):
             "swash_angle": self.swash_angle,
             "residual": self.residual,
             "notes": list(self.notes),
+            **saved_fields(self),
         }
 
     def plot(self):
@@ -172,30 +174,42 @@ def _newton(
 
 def check_inputs(p: Parameters, u) -> np.ndarray:
     """Constant inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])`` as an array, or the set's
-    own; a clear error for a wrong shape or a value outside the inputs' physical limits."""
+    own; a clear error for a wrong shape or a value outside the inputs' physical limits.
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    u : array_like or None
+        ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; ``None`` for the set's own.
+    """
     from ..model.inputs import INPUT_LIMITS
 
     if u is None:
         return model.default_inputs(p)
+    valid = "3 finite numbers (A_o [m^2], omega_p [rad/s], p_load [Pa])"
+    where = {"argument": "u", "value": u, "valid": valid}
     try:
         arr = np.asarray(u, dtype=float)
     except (TypeError, ValueError):
         raise LspumpTypeError(
-            f"inputs u must be 3 numbers (A_o [m^2], omega_p [rad/s], p_load [Pa]), got {u!r}"
+            f"inputs u must be 3 numbers (A_o [m^2], omega_p [rad/s], p_load [Pa]), got {u!r}",
+            **where,
         ) from None
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise LspumpError(
-            f"inputs u must be 3 finite numbers (A_o [m^2], omega_p [rad/s], "
-            f"p_load [Pa]), got {u!r}"
-        )
+        raise LspumpError(f"inputs u must be {valid}, got {u!r}", **where)
     for v, (name, (lo, hi)) in zip(arr, INPUT_LIMITS.items()):
         if not lo <= v <= hi:
+            rng = f"{lo:g} .. {hi:g} {model.INPUT_UNITS[name]}"
             raise LspumpError(
-                f"input {name} = {v:g} is outside {lo:g} .. {hi:g} {model.INPUT_UNITS[name]}"
+                f"input {name} = {v:g} is outside {rng}", argument=name, value=float(v), valid=rng
             )
     if arr[1] <= 0:
         raise LspumpError(
-            "input omega_p must be > 0 rad/s for an equilibrium (a stopped pump delivers no flow)"
+            "input omega_p must be > 0 rad/s for an equilibrium (a stopped pump delivers no flow)",
+            argument="omega_p",
+            value=float(arr[1]),
+            valid="> 0 rad/s",
         )
     return arr
 
@@ -251,10 +265,9 @@ def trim(
     """
     p, set_name = as_params(p, "trim: p")
     u = check_inputs(p, u)
-    if branch not in (None, BRANCH_UPPER, BRANCH_LOWER):
-        raise LspumpError(f"trim: branch must be 'upper', 'lower' or None, got {branch!r}")
-    if not isinstance(all_branches, bool):
-        raise LspumpTypeError(f"trim: all_branches must be True or False, got {all_branches!r}")
+    if branch is not None:
+        branch = choice(branch, "branch", (BRANCH_UPPER, BRANCH_LOWER))
+    all_branches = boolean(all_branches, "all_branches")
     candidates: list[tuple[str, np.ndarray | None]] = []  # None: a guess built when needed
     if x0 is not None:
         candidates.append(("given", model.check_state(p, x0, "x0")))

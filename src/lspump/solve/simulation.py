@@ -15,7 +15,6 @@ reproduced exactly); the reference path evaluates them continuously.
 from __future__ import annotations
 
 import math
-import numbers
 import os
 import time
 from dataclasses import dataclass, field
@@ -24,12 +23,13 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .._check import integer, positive
 from ..errors import LspumpError, LspumpTypeError, SolverError
 from ..model import equations as model
 from ..model.inputs import Inputs
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
-from ..results import Result
+from ..results import Result, from_saved_fields, saved_fields
 from ..signals import metrics as _metrics
 from .solver import Solver, as_solver, warn_fallback
 
@@ -45,14 +45,26 @@ def check_time_grid(t_end, dt_save, *, what_t: str = "t_end", what_dt: str = "dt
     """The number of output steps of a run of ``t_end`` s saved every ``dt_save`` s, or an error
     naming the argument: both positive finite numbers, ``t_end`` a whole number of steps (a
     grid that does not divide would silently change the end time), at most
-    :data:`MAX_SAMPLES` samples."""
-    for v, what in ((t_end, what_t), (dt_save, what_dt)):
-        if isinstance(v, bool) or not isinstance(v, numbers.Real):
-            raise LspumpTypeError(f"{what} must be a number of seconds, got {v!r}")
-        if not (math.isfinite(v) and float(v) > 0):
-            raise LspumpError(f"{what} must be a positive number of seconds, got {v!r}")
+    :data:`MAX_SAMPLES` samples.
+
+    Parameters
+    ----------
+    t_end : float
+        End time [s], > 0.
+    dt_save : float
+        Output step [s], > 0, dividing ``t_end``.
+    what_t, what_dt : str
+        The arguments' names in messages (``"--t-end"``).
+    """
+    t_end = positive(t_end, what_t, unit="s")
+    dt_save = positive(dt_save, what_dt, unit="s")
     if dt_save > t_end:
-        raise LspumpError(f"{what_dt} = {dt_save:g} s is longer than {what_t} = {t_end:g} s")
+        raise LspumpError(
+            f"{what_dt} = {dt_save:g} s is longer than {what_t} = {t_end:g} s",
+            argument=what_dt,
+            value=dt_save,
+            valid=f"<= {what_t} = {t_end:g} s",
+        )
     ratio = t_end / dt_save
     if ratio > MAX_SAMPLES:
         raise LspumpError(
@@ -110,7 +122,13 @@ class SimulationResult(Result):
         return self._outputs
 
     def signal(self, name: str) -> np.ndarray:
-        """A state (``"x1"``..) or output (``"swash_angle"``..) or input (``"p_load"``) by name."""
+        """A state (``"x1"``..) or output (``"swash_angle"``..) or input (``"p_load"``) by name.
+
+        Parameters
+        ----------
+        name : str
+            The signal's name; an unknown name is an error listing the valid ones.
+        """
         if name in self.state_names:
             return self.x[:, self.state_names.index(name)]
         if name in model.OUTPUT_NAMES:
@@ -127,7 +145,13 @@ class SimulationResult(Result):
         return {n: float(v) for n, v in zip(self.state_names, self.x[-1])}
 
     def window(self, t0: float | None = None, t1: float | None = None) -> np.ndarray:
-        """Boolean mask of the grid in [t0, t1]; default the second half of the run."""
+        """Boolean mask of the grid in [t0, t1]; default the second half of the run.
+
+        Parameters
+        ----------
+        t0, t1 : float, optional
+            Window limits [s]; default the middle of the run and its end.
+        """
         if t0 is None:
             t0 = self.t[0] + 0.5 * (self.t[-1] - self.t[0])
         if t1 is None:
@@ -141,7 +165,16 @@ class SimulationResult(Result):
         return mask
 
     def metrics(self, signals=None, window: tuple[float | None, float | None] = (None, None)):
-        """Per-signal ``min, max, mean, peak_to_peak, dominant_frequency_hz`` over a window."""
+        """Per-signal ``min, max, mean, peak_to_peak, dominant_frequency_hz`` over a window.
+
+        Parameters
+        ----------
+        signals : sequence of str, optional
+            Names of states, outputs or inputs (:meth:`signal`); default every state, the swash
+            angle and the margin pressure.
+        window : (float or None, float or None)
+            ``(t0, t1)`` of the window [s] (:meth:`window`); default the second half of the run.
+        """
         mask = self.window(*window)
         names = signals or (list(self.state_names) + ["swash_angle", "margin_pressure"])
         return {n: _metrics(self.t[mask], self.signal(n)[mask]) for n in names}
@@ -159,10 +192,20 @@ class SimulationResult(Result):
             cols[f"{n} [{model.INPUT_UNITS[n]}]"] = self.u[:, i]
         return pd.DataFrame(cols)
 
-    def to_dict(self) -> dict[str, Any]:
-        """The ``lspump simulate --json`` document: metrics over the second half of the run."""
+    def to_dict(self, series: bool = True) -> dict[str, Any]:
+        """The ``lspump simulate --json`` document: metrics over the second half of the run,
+        and (``series``) the run itself (``fields``: parameters, ``t``, ``x``, ``u``, solver)
+        from which :meth:`from_dict` rebuilds it. ``series=False``: the report alone (the CLI's
+        ``--json`` and ``--summary``; the time series is the ``--out`` table's), and the
+        parameters and solver (:meth:`from_frame` rebuilds the run from them and the table).
+
+        Parameters
+        ----------
+        series : bool
+            Include the run's time series (what :meth:`from_dict` needs).
+        """
         mask = self.window()
-        return {
+        d = {
             "parameter_set": self.parameter_set,
             "t_end": float(self.t[-1]),
             "wall_seconds": self.solver.get("wall_seconds"),
@@ -171,6 +214,53 @@ class SimulationResult(Result):
             "signals": self.metrics(),
             "solver": dict(self.solver),
         }
+        if series:
+            d.update(saved_fields(self))
+        else:
+            d["table_fields"] = saved_fields(self, skip=("t", "x", "u"))["fields"]
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "SimulationResult":
+        """The run from its :meth:`to_dict` document (one written with ``series=True``)."""
+        if "fields" not in d and "table_fields" in d:
+            raise LspumpError(
+                "a SimulationResult report without its time series (lspump simulate --json or "
+                "--summary): write the run with --out FILE.parquet (or SimulationResult.save) "
+                "to load it back"
+            )
+        return from_saved_fields(cls, d)
+
+    def table_document(self) -> dict[str, Any]:
+        """The Parquet table's document: :meth:`to_dict` without the series (the table
+        holds it)."""
+        return self.to_dict(series=False)
+
+    @classmethod
+    def from_frame(cls, frame, doc: dict[str, Any]) -> "SimulationResult":
+        """The run from its :meth:`to_frame` table (``t [s]``, states and inputs with their
+        units) and the document of :meth:`table_document`."""
+        if "fields" in doc:
+            return from_saved_fields(cls, doc)
+        from ..results import decode_value
+
+        fields = {k: decode_value(v) for k, v in doc["table_fields"].items()}
+        names = model.state_names(fields["params"])
+        missing = [
+            c
+            for c in ["t [s]"]
+            + [f"{n} [{model.STATE_UNITS[n]}]" for n in names]
+            + [f"{n} [{model.INPUT_UNITS[n]}]" for n in model.INPUT_NAMES]
+            if c not in frame.columns
+        ]
+        if missing:
+            raise LspumpError(f"SimulationResult table without the column(s) {', '.join(missing)}")
+        t = frame["t [s]"].to_numpy(dtype=float)
+        x = np.column_stack([frame[f"{n} [{model.STATE_UNITS[n]}]"].to_numpy(float) for n in names])
+        u = np.column_stack(
+            [frame[f"{n} [{model.INPUT_UNITS[n]}]"].to_numpy(float) for n in model.INPUT_NAMES]
+        )
+        return cls(t=t, x=x, u=u, **fields)
 
     def provenance(self) -> dict[str, Any]:
         """The provenance record of this run (:func:`lspump.provenance.provenance`): version,
@@ -185,7 +275,14 @@ class SimulationResult(Result):
     def save(self, path: str | os.PathLike) -> Path:
         """Write CSV or Parquet (by suffix) atomically: no half-written file on failure.
         A Parquet file carries the run's provenance in its schema metadata
-        (:func:`lspump.provenance.read_provenance`)."""
+        (:func:`lspump.provenance.read_provenance`) and its document, so that
+        ``lspump.load(path)`` reads the run back (:meth:`from_frame`).
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file written: ``.csv`` or ``.parquet``.
+        """
         from ..io import atomic_write, check_output_path
 
         path = check_output_path(path, (".csv", ".parquet"), "output file")
@@ -195,19 +292,32 @@ class SimulationResult(Result):
         self, path: str | os.PathLike, provenance: dict[str, Any] | None = None
     ) -> Callable[[str], None]:
         """``writer(tmp)`` writing the trajectory in the format of ``path``'s suffix (Parquet
-        with ``provenance`` in its metadata when given)."""
+        with the run's document, and ``provenance`` when given, in its metadata).
+
+        Parameters
+        ----------
+        path : str or path-like
+            The destination: ``.csv`` or ``.parquet``.
+        provenance : dict, optional
+            Provenance record stored in a Parquet file's metadata.
+        """
         df = self.to_frame()
         if Path(path).suffix.lower() == ".csv":
             return lambda tmp: df.to_csv(tmp, index=False)
-        if provenance is not None:
-            from ..provenance import parquet_writer
+        from ..provenance import parquet_writer
+        from ..results import result_metadata
 
-            return parquet_writer(df, provenance)
-        return lambda tmp: df.to_parquet(tmp, index=False)
+        return parquet_writer(df, provenance, result_metadata(self))
 
     def plot(self, directory: str | os.PathLike | None = None) -> dict:
         """Figures in the layout of Figs. 16-20 (two signals per figure), as
-        ``{name: matplotlib Figure}``; with ``directory`` also written there as PNG."""
+        ``{name: matplotlib Figure}``; with ``directory`` also written there as PNG.
+
+        Parameters
+        ----------
+        directory : str or path-like, optional
+            A folder the figures are also written to (PNG).
+        """
         from ..plotting.simulation import plot_simulation
 
         figs = plot_simulation(self)
@@ -349,8 +459,7 @@ def simulate(
         )
     if progress is not None and not callable(progress):
         raise LspumpTypeError("simulate: progress must be a callable progress(fraction, t)")
-    if isinstance(chunks, bool) or not isinstance(chunks, numbers.Integral) or chunks < 1:
-        raise LspumpError(f"simulate: chunks must be a whole number >= 1, got {chunks!r}")
+    chunks = integer(chunks, "chunks", lo=1)
     x0 = model.initial_state(params) if x0 is None else model.check_state(params, x0, "x0")
     t = np.linspace(0.0, n_steps * dt_save, n_steps + 1)
     S = model.state_scale(params)

@@ -34,13 +34,12 @@ Tolerances act on the *scaled* states (``x / STATE_SCALE``, :mod:`lspump.model.e
 from __future__ import annotations
 
 import dataclasses
-import math
-import numbers
 import warnings
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import LspumpError, LspumpTypeError, SolverFallbackWarning
+from .. import _check
+from ..errors import ArgumentError, LspumpTypeError, SolverFallbackWarning
 
 __all__ = ["Solver", "INTEGRATORS", "as_solver"]
 
@@ -73,36 +72,40 @@ class Solver:
     max_order: int = 5
 
     def __post_init__(self) -> None:
-        if not isinstance(self.integrator, str) or self.integrator not in INTEGRATORS:
-            raise LspumpError(
-                f"solver integrator must be one of {', '.join(INTEGRATORS)}, got "
-                f"{self.integrator!r}"
-            )
-        for name in ("rtol", "atol"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, numbers.Real):
-                raise LspumpTypeError(f"solver {name} must be a number, got {v!r}")
-            fv = float(v)
-            if not (math.isfinite(fv) and 1e-14 <= fv <= 0.1):
-                raise LspumpError(f"solver {name} must be in [1e-14, 0.1], got {v!r}")
-            object.__setattr__(self, name, fv)
-        for name, lo, hi in (("max_steps", 1, 10**12), ("max_order", 1, 5)):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, numbers.Integral):
-                raise LspumpTypeError(f"solver {name} must be a whole number, got {v!r}")
-            iv = int(v)
-            if not lo <= iv <= hi:
-                raise LspumpError(f"solver {name} must be in {lo}..{hi}, got {v}")
-            object.__setattr__(self, name, iv)
-        if not isinstance(self.stald, bool):
-            raise LspumpTypeError(f"solver stald must be True or False, got {self.stald!r}")
+        try:
+            _check.choice(self.integrator, "integrator", INTEGRATORS)
+            for name in ("rtol", "atol"):
+                v = _check.real(getattr(self, name), name, lo=1e-14, hi=0.1)
+                object.__setattr__(self, name, v)
+            for name, lo, hi in (("max_steps", 1, 10**12), ("max_order", 1, 5)):
+                object.__setattr__(
+                    self, name, _check.integer(getattr(self, name), name, lo=lo, hi=hi)
+                )
+            object.__setattr__(self, "stald", _check.boolean(self.stald, "stald"))
+        except ArgumentError as e:  # the same error, said to be a solver setting
+            raise type(e)(
+                f"solver {e}", argument=e.argument, value=e.value, valid=e.valid
+            ) from None
 
     @classmethod
     def reference(cls, rtol: float = 1e-9, atol: float = 1e-9) -> "Solver":
-        """The reference integrator at its default tight tolerance."""
+        """The reference integrator at its default tight tolerance.
+
+        Parameters
+        ----------
+        rtol, atol : float
+            Relative and absolute tolerance on the scaled states [-], in [1e-14, 0.1].
+        """
         return cls("reference", rtol, atol)
 
     def replace(self, **changes: Any) -> "Solver":
+        """A copy with ``changes`` (validated again).
+
+        Parameters
+        ----------
+        **changes
+            Fields of :class:`Solver` (``integrator``, ``rtol``, ``atol``, ...) and their new values.
+        """
         return dataclasses.replace(self, **changes)
 
     def resolve(self) -> tuple[str, str | None]:
@@ -126,7 +129,15 @@ class Solver:
 
 def as_solver(solver: Solver | None, default: Solver | None = None) -> Solver:
     """``solver``, or ``default`` (or ``Solver()``) when it is ``None``; a clear error for
-    anything else."""
+    anything else.
+
+    Parameters
+    ----------
+    solver : Solver or None
+        The solver given.
+    default : Solver, optional
+        The solver used for ``None``; default ``Solver()``.
+    """
     if solver is None:
         return default or Solver()
     if not isinstance(solver, Solver):

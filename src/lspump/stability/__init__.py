@@ -11,6 +11,7 @@ from .describing import (
     saturation_for,
 )
 from .loop import LoopTransfer, loop_transfer
+from .sensitivity import EigenSensitivity, eigen_sensitivity
 from .sweeps import SweepResult, sweep
 from .verification import LinearComparison, Verification, compare_linear_nonlinear, verify
 
@@ -30,4 +31,6 @@ __all__ = [
     "LinearComparison",
     "sweep",
     "SweepResult",
+    "eigen_sensitivity",
+    "EigenSensitivity",
 ]

@@ -28,8 +28,9 @@ from typing import Any, Callable, Protocol
 import numpy as np
 from scipy.optimize import brentq
 
+from .._check import choice, positive, real
 from ..errors import LspumpError, LspumpTypeError
-from ..results import Result
+from ..results import Result, from_saved_fields, saved_fields
 from .loop import LoopTransfer, frequency_grid
 
 __all__ = [
@@ -78,7 +79,17 @@ class Nonlinearity(Protocol):
 
 @dataclass(frozen=True)
 class Saturation:
-    """Saturation of a deviation: output k·clip(x, lo, hi) (lo < 0 < hi) [units of x]."""
+    """Saturation of a deviation: output k·clip(x, lo, hi) (lo < 0 < hi) [units of x].
+
+    Parameters
+    ----------
+    lo, hi : float
+        Lower and upper limit of the deviation [units of x], ``lo < 0 < hi``.
+    k : float
+        Slope between the limits [-], > 0.
+    symmetric : bool
+        Use the symmetric N(A) of Eq. 29 (``lo = -hi``); otherwise the biased form.
+    """
 
     lo: float
     hi: float
@@ -91,12 +102,19 @@ class Saturation:
                 f"saturation limits must satisfy lo < 0 < hi, got ({self.lo}, "
                 f"{self.hi}): the operating point lies outside its stops"
             )
-        if not self.k > 0:
-            raise LspumpError(f"saturation slope k must be > 0, got {self.k}")
+        positive(self.k, "saturation slope k")
 
     @classmethod
     def centered(cls, a: float, k: float = 1.0) -> "Saturation":
-        """The symmetric saturation of Eq. 29 with linear range a."""
+        """The symmetric saturation of Eq. 29 with linear range a.
+
+        Parameters
+        ----------
+        a : float
+            Linear range ``a`` of Eq. 29 [units of x], > 0: the limits are ``-a`` and ``a``.
+        k : float
+            Slope in the linear range [-], > 0.
+        """
         return cls(-a, a, k, True)
 
     @property
@@ -107,12 +125,26 @@ class Saturation:
         return self.k * np.clip(x, self.lo, self.hi)
 
     def N(self, A):
-        """Describing function N(A) (real, 0 < N <= k)."""
+        """Describing function N(A) (real, 0 < N <= k).
+
+        Parameters
+        ----------
+        A : float or array_like
+            Amplitude of the sinusoidal input [units of x], > 0; the biased form averages the
+            symmetric N of both limits.
+        """
         if self.symmetric:
             return _sat_sym(A, self.hi, self.k)
         return 0.5 * (_sat_sym(A, self.hi, self.k) + _sat_sym(A, -self.lo, self.k))
 
     def derivative(self, x):
+        """The slope of the saturation at ``x``: ``k`` inside ``(lo, hi)``, else 0.
+
+        Parameters
+        ----------
+        x : float or array_like
+            Input deviation [units of x].
+        """
         return np.where((x > self.lo) & (x < self.hi), self.k, 0.0)
 
     @property
@@ -123,14 +155,22 @@ class Saturation:
 
 @dataclass(frozen=True)
 class DeadZone:
-    """Dead zone of half-width ``delta`` and slope ``k`` (closed-centre spool, Ch. 8)."""
+    """Dead zone of half-width ``delta`` and slope ``k`` (closed-centre spool, Ch. 8).
+
+    Parameters
+    ----------
+    delta : float
+        Half-width of the dead zone [units of x], > 0.
+    k : float
+        Slope outside the dead zone [-], > 0.
+    """
 
     delta: float
     k: float = 1.0
 
     def __post_init__(self):
-        if not self.delta > 0 or not self.k > 0:
-            raise LspumpError("dead zone needs delta > 0 and k > 0")
+        positive(self.delta, "dead zone delta")
+        positive(self.k, "dead zone slope k")
 
     @property
     def a_min(self) -> float:
@@ -141,10 +181,23 @@ class DeadZone:
         return self.k * np.sign(x) * np.maximum(np.abs(x) - self.delta, 0.0)
 
     def N(self, A):
-        """N(A) = k [1 − (2/π)(asin(δ/A) + (δ/A) sqrt(1 − δ²/A²))] for A > δ, else 0."""
+        """N(A) = k [1 − (2/π)(asin(δ/A) + (δ/A) sqrt(1 − δ²/A²))] for A > δ, else 0.
+
+        Parameters
+        ----------
+        A : float or array_like
+            Amplitude of the sinusoidal input [units of x], > 0.
+        """
         return self.k - _sat_sym(A, self.delta, self.k)
 
     def derivative(self, x):
+        """The slope of the dead zone at ``x``: ``k`` outside ``[-delta, delta]``, else 0.
+
+        Parameters
+        ----------
+        x : float or array_like
+            Input deviation [units of x].
+        """
         return np.where(np.abs(x) > self.delta, self.k, 0.0)
 
     @property
@@ -155,7 +208,22 @@ class DeadZone:
 @dataclass(frozen=True)
 class StaticNonlinearity:
     """Any static nonlinearity ``fn``; N(A) is the first-harmonic sine coefficient over A
-    (App. A), computed by the trapezoidal rule on ``n`` points (spectrally accurate)."""
+    (App. A), computed by the trapezoidal rule on ``n`` points (spectrally accurate).
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(x)`` on arrays: the output for input deviation ``x`` [units of x].
+    n : int
+        Points of the trapezoidal rule over one period (the default resolves a sharp
+        nonlinearity; the rule is spectrally accurate for a smooth one).
+    a_min : float
+        The amplitude scale of ``fn`` (its linear range, where it has one) [units of x],
+        >= 0; the amplitude search of :func:`analyze` spans 1e-3 .. 1e6 times it (times 1
+        when 0).
+    label : str
+        Name shown in summaries and plots.
+    """
 
     fn: Callable
     n: int = 4096
@@ -166,6 +234,13 @@ class StaticNonlinearity:
         return self.fn(np.asarray(x, dtype=float))
 
     def N(self, A):
+        """Describing function N(A) [-]: the first-harmonic sine coefficient of ``fn(A sin θ)`` over A.
+
+        Parameters
+        ----------
+        A : float or array_like
+            Amplitude of the sinusoidal input [units of x], > 0.
+        """
         A = np.atleast_1d(np.asarray(A, dtype=float))
         th = np.linspace(0, 2 * np.pi, self.n, endpoint=False)
         s = np.sin(th)
@@ -175,6 +250,15 @@ class StaticNonlinearity:
         return out if out.size > 1 else out[0]
 
     def derivative(self, x, h=1e-7):
+        """Slope of ``fn`` at ``x`` by a central difference.
+
+        Parameters
+        ----------
+        x : float or array_like
+            Input deviation [units of x].
+        h : float
+            Half-width of the central difference [units of x], > 0.
+        """
         x = np.asarray(x, dtype=float)
         return (self.fn(x + h) - self.fn(x - h)) / (2 * h)
 
@@ -182,7 +266,23 @@ class StaticNonlinearity:
 # ---------------------------------------------------------------------- analysis results
 @dataclass(frozen=True)
 class Intersection:
-    """One solution of G(jω) N(A) = 1."""
+    """One solution of G(jω) N(A) = 1.
+
+    Attributes
+    ----------
+    omega : float
+        Frequency of the predicted limit cycle [rad/s].
+    amplitude : float
+        Its amplitude [units of the saturated quantity: m].
+    N : float
+        Describing-function gain at that amplitude [-].
+    stable : bool
+        Loeb criterion: the mode crossing near jω* makes the cycle stable.
+    stable_nyquist : bool
+        The encirclement rule generalised to open-loop right-half-plane poles (all modes).
+    encirclements : int
+        Counter-clockwise encirclements of 1/N(1.02 A) by G(jω).
+    """
 
     omega: float  # rad/s
     amplitude: float  # units of the saturated quantity (m)
@@ -232,14 +332,29 @@ class DescribingFunctionAnalysis(Result):
             "saturated_state": self.G.state,
             "routed_entries": [f"df{r[1:]}/d{self.G.state}" for r in self.G.routed],
             "nonlinearity": self.nonlinearity.label,
-            "G": self.G.to_dict(),
+            "G": {k: v for k, v in self.G.to_dict().items() if k in ("gain", "zeros", "poles")},
             "G_zpk": self.G.zpk_string(),
             "open_loop_rhp_poles": self.open_loop_rhp_poles,
             "closed_loop_stable": self.closed_loop_stable,
             "closed_loop_stable_eigenvalues": self.closed_loop_stable_eig,
             "intersections": [i.to_dict() for i in self.intersections],
             "filtering": self.filtering,
+            # the frequency grid is rebuilt from G and its range (from_dict)
+            "frequency_range": [float(self.omega_grid[0]), float(self.omega_grid[-1])],
+            **saved_fields(self, skip=("omega_grid", "G_grid")),
         }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "DescribingFunctionAnalysis":
+        """The analysis from its :meth:`to_dict` document: the saved fields, and the frequency
+        grid rebuilt from G over ``frequency_range`` (as :func:`analyze` made it)."""
+        from .loop import frequency_grid
+
+        probe = from_saved_fields(cls, d, omega_grid=np.empty(0), G_grid=np.empty(0))
+        w_min, w_max = (float(v) for v in d["frequency_range"])
+        w = frequency_grid(probe.G, w_min, w_max)
+        probe.omega_grid, probe.G_grid = w, probe.G.freqresp(w)
+        return probe
 
     def summary(self) -> str:
         lines = [
@@ -290,7 +405,13 @@ class DescribingFunctionAnalysis(Result):
         }
 
     def plot_nyquist(self, ax=None):
-        """The thesis's picture (Figs. 42-44, 47, 50): −G(jω) and −1/N(A)."""
+        """The thesis's picture (Figs. 42-44, 47, 50): −G(jω) and −1/N(A).
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            The axes to draw on; default a new figure.
+        """
         from ..plotting.stability import plot_nyquist
 
         return plot_nyquist(self, ax)
@@ -311,7 +432,15 @@ class DescribingFunctionAnalysis(Result):
 # ---------------------------------------------------------------------- numerics
 def winding_number(point: complex, Gw: np.ndarray) -> int:
     """Counter-clockwise encirclements of ``point`` by G(jω), ω from −∞ to ∞, from the values
-    ``Gw`` of G on an increasing grid of ω > 0 that resolves every resonance."""
+    ``Gw`` of G on an increasing grid of ω > 0 that resolves every resonance.
+
+    Parameters
+    ----------
+    point : complex
+        The point encircled.
+    Gw : ndarray
+        G(jω) on an increasing grid of ω > 0 that resolves every resonance.
+    """
     d = Gw - point
     ph = np.unwrap(np.angle(d))
     total = 2 * (ph[-1] - ph[0])  # conjugate symmetry: (−∞, 0) mirrors (0, ∞)
@@ -320,7 +449,17 @@ def winding_number(point: complex, Gw: np.ndarray) -> int:
 
 
 def nyquist_closed_loop_stable(G: LoopTransfer, gain: float, Gw: np.ndarray) -> bool:
-    """Positive loop with gain: closed-loop poles solve 1 − gain·G = 0; Z = P − N_ccw(1/gain)."""
+    """Positive loop with gain: closed-loop poles solve 1 − gain·G = 0; Z = P − N_ccw(1/gain).
+
+    Parameters
+    ----------
+    G : LoopTransfer
+        The loop.
+    gain : float
+        The loop gain [-], > 0.
+    Gw : ndarray
+        G(jω) on an increasing grid of ω > 0 that resolves every resonance.
+    """
     P = G.open_loop_rhp_poles
     Nccw = winding_number(1.0 / gain, Gw)
     return (P - Nccw) == 0
@@ -345,6 +484,17 @@ def filtering_metrics(
     thesis's own Eqs. 30-31 this gives peak_to_dc = 0.29 for the PDFCV case, violated, and
     1.2e-4 for the actuator case, as Ch. 6.2 concludes.) ``G`` needs only ``poles`` and
     ``freqresp``.
+
+    Parameters
+    ----------
+    G : LoopTransfer
+        The loop (anything with ``poles`` and ``freqresp``).
+    omega_star : float or None
+        The predicted frequency [rad/s]; ``None`` without a prediction.
+    harmonic_limit : float
+        Largest |G(j k ω*)| / |G(j ω*)| of the 3rd and 5th harmonics for the hypothesis [-].
+    peak_limit : float
+        Largest resonance peak relative to the reference gain for the hypothesis [-].
     """
     g0 = abs(G.freqresp(np.array([0.0]))[0])
     res = [abs(p.imag) for p in G.poles if p.imag > 0 and -p.real / abs(p) < 0.3]
@@ -392,6 +542,16 @@ def analyze(
 
     Returns every intersection of G(jω) with 1/N(A) (possibly none), the predicted amplitude
     [units of the saturated quantity] and frequency, and the limit cycle's stability.
+
+    Parameters
+    ----------
+    G : LoopTransfer
+        The positive loop broken at the saturated quantity (:func:`~lspump.stability.loop.loop_transfer`).
+    nonlinearity : Saturation, DeadZone or StaticNonlinearity
+        The static nonlinearity in the loop, in the units of the saturated quantity
+        (:func:`saturation_for` gives the physical one of ``G``).
+    w_min, w_max : float
+        Frequency range searched for intersections [rad/s], 0 < ``w_min`` < ``w_max``.
     """
     if not all(hasattr(G, a) for a in ("freqresp", "poles", "zeros", "closed_loop_poles")):
         raise LspumpTypeError(
@@ -403,8 +563,8 @@ def analyze(
             f"analyze: nonlinearity must be a Saturation, DeadZone or "
             f"StaticNonlinearity, got {type(nonlinearity).__name__}"
         )
-    if not (0 < w_min < w_max):
-        raise LspumpError(f"analyze: need 0 < w_min < w_max, got {w_min!r}, {w_max!r}")
+    w_min = positive(w_min, "w_min", unit="rad/s")
+    w_max = real(w_max, "w_max", lo=w_min, lo_open=True, unit="rad/s")
     w = frequency_grid(G, w_min, w_max)
     Gw = G.freqresp(w)
     im = Gw.imag
@@ -454,6 +614,14 @@ def saturation_for(G: LoopTransfer, *, form: str = "biased") -> Saturation:
 
     Actuator: stops at 0 and y_max around x6o. Spool: travel x_null ± spool_travel around x4o.
     ``form="symmetric"`` uses Eq. 29 with the range to the nearer limit.
+
+    Parameters
+    ----------
+    G : LoopTransfer
+        The loop whose saturated quantity (``G.case``: actuator x6 or spool x4) is limited.
+    form : {"biased", "symmetric"}
+        ``"biased"``: the true limits around the operating point (asymmetric);
+        ``"symmetric"``: Eq. 29 with the linear range to the nearer limit.
     """
     if not isinstance(G, LoopTransfer) or G.op is None:
         raise LspumpTypeError(
@@ -475,6 +643,5 @@ def saturation_for(G: LoopTransfer, *, form: str = "biased") -> Saturation:
         )
     if form == "symmetric":
         return Saturation.centered(min(hi, -lo)) if lo < 0 < hi else Saturation(lo, hi)
-    if form != "biased":
-        raise LspumpError(f"form must be 'biased' or 'symmetric', got {form!r}")
+    choice(form, "form", ("biased", "symmetric"))
     return Saturation(lo, hi)

@@ -23,9 +23,10 @@ from functools import cached_property
 
 import numpy as np
 
+from .._check import array, choice, did_you_mean
 from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
-from ..results import Result
+from ..results import Result, saved_fields
 from ..solve.operating_point import OperatingPoint
 
 __all__ = ["CASES", "LoopTransfer", "loop_transfer", "frequency_grid"]
@@ -135,7 +136,15 @@ class LoopTransfer(Result):
     def freqresp(self, w: np.ndarray, s: bool = False) -> np.ndarray:
         """G(jω) for an array of ω [rad/s] (or G(s) for complex s with ``s=True``), evaluated
         by a modal decomposition of A' (fast for 10⁵ frequencies), or by direct solves when
-        A' is (nearly) defective."""
+        A' is (nearly) defective.
+
+        Parameters
+        ----------
+        w : ndarray
+            Angular frequencies [rad/s] (or complex values of s [rad/s] with ``s=True``).
+        s : bool
+            Treat ``w`` as values of the Laplace variable s instead of ω.
+        """
         sv = np.asarray(w, dtype=complex) if s else 1j * np.asarray(w, dtype=float)
         modal = self._modal
         if modal is not None:
@@ -171,7 +180,14 @@ class LoopTransfer(Result):
         return int(np.sum(self.poles.real > 0))
 
     def closed_loop_poles(self, gain: float = 1.0) -> np.ndarray:
-        """Poles of the positive loop u = gain·y: eigenvalues of A' + gain·B C."""
+        """Poles of the positive loop u = gain·y: eigenvalues of A' + gain·B C.
+
+        Parameters
+        ----------
+        gain : float
+            Loop gain closing the positive loop [-] (1 = the linear model; N(A) for a
+            describing-function gain).
+        """
         return _sort(np.linalg.eigvals(self.A + gain * self.B @ self.C))
 
     def zpk_string(self) -> str:
@@ -184,6 +200,7 @@ class LoopTransfer(Result):
             "gain": self.gain,
             "zeros": [[float(z.real), float(z.imag)] for z in self.zeros],
             "poles": [[float(p.real), float(p.imag)] for p in self.poles],
+            **saved_fields(self),
         }
 
     def summary(self) -> str:
@@ -289,6 +306,8 @@ def loop_transfer(
 
     Parameters
     ----------
+    op : OperatingPoint
+        The equilibrium to linearize at (:func:`~lspump.solve.operating_point.trim`).
     case : {"actuator", "spool"}
         Saturated quantity: actuator position x6 (Eq. 31) or PDFCV position x4 (Eq. 30).
     routing : {"thesis", "column"} or list of state names
@@ -301,19 +320,20 @@ def loop_transfer(
         raise LspumpTypeError(
             f"loop_transfer: op must be an OperatingPoint (lspump.trim(p)), got {type(op).__name__}"
         )
-    if case not in CASES:
-        raise LspumpError(f"case must be one of {sorted(CASES)}, got {case!r}")
+    case = choice(case, "case", sorted(CASES))
     if isinstance(routing, str) and routing not in ("thesis", "column"):
         raise LspumpError(
             f"routing must be 'thesis', 'column' or a list of state names, got {routing!r}"
+            + did_you_mean(routing, ("thesis", "column")),
+            argument="routing",
+            value=routing,
+            valid="'thesis', 'column' or a list of state names",
         )
     p = op.params
     names = model.state_names(p)
     state, default_rows = CASES[case]
     k = names.index(state)
-    J = op.jacobian() if A is None else np.array(A, dtype=float)
-    if J.shape != (len(names), len(names)) or not np.all(np.isfinite(J)):
-        raise LspumpError(f"loop_transfer: A must be a finite {len(names)}x{len(names)} matrix")
+    J = op.jacobian() if A is None else array(A, "A", shape=(len(names), len(names)))
     if routing == "thesis":
         rows = default_rows[p.load_model]
     elif routing == "column":
@@ -336,7 +356,17 @@ def loop_transfer(
 
 def frequency_grid(G, w_min: float = 1e-2, w_max: float = 1e6, n: int = 6000) -> np.ndarray:
     """Log grid [rad/s] refined around every lightly damped pole and zero of ``G`` (so no
-    resonance is missed)."""
+    resonance is missed).
+
+    Parameters
+    ----------
+    G : LoopTransfer
+        The loop (its poles and zeros refine the grid).
+    w_min, w_max : float
+        Grid range [rad/s], 0 < ``w_min`` < ``w_max``.
+    n : int
+        Points of the base logarithmic grid, >= 2.
+    """
     w = [np.geomspace(w_min, w_max, n)]
     for r in np.concatenate([G.poles, G.zeros]):
         wi, si = abs(r.imag), abs(r.real)

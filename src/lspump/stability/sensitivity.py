@@ -37,11 +37,12 @@ from typing import Sequence
 
 import numpy as np
 
+from .._check import choice, real
 from ..errors import LspumpError, LspumpTypeError, NoEquilibriumError, SolverError
 from ..model import equations as model
 from ..model.parameters import Parameters, check_key
 from ..model.sets import ParameterSet, as_params
-from ..results import Result
+from ..results import Result, saved_fields
 from ..solve.operating_point import OperatingPoint, trim
 
 __all__ = ["EigenSensitivity", "eigen_sensitivity", "PARAMETER_KEYS", "symbolic_constants"]
@@ -54,7 +55,13 @@ PARAMETER_KEYS = tuple(
 
 def symbolic_constants(P: dict):
     """The constants of :func:`~lspump.model.equations.constants` as functions of the
-    parameters ``P`` (``{key: symbol}``), in :data:`CONSTANT_NAMES` order."""
+    parameters ``P`` (``{key: symbol}``), in :data:`CONSTANT_NAMES` order.
+
+    Parameters
+    ----------
+    P : dict
+        ``{key: CasADi symbol}`` of the parameters.
+    """
     import casadi as ca
 
     pi = math.pi
@@ -227,11 +234,16 @@ class EigenSensitivity(Result):
 
     def matrix(self, kind: str = "real"):
         """``d Re λ_i / d ln p_k`` (``kind="real"``) or ``d Im λ_i / d ln p_k`` (``"imag"``) for
-        every eigenvalue (rows) and parameter (columns) as a DataFrame [rad/s]."""
+        every eigenvalue (rows) and parameter (columns) as a DataFrame [rad/s].
+
+        Parameters
+        ----------
+        kind : {"real", "imag"}
+            The part of the eigenvalues differentiated.
+        """
         import pandas as pd
 
-        if kind not in ("real", "imag"):
-            raise LspumpError(f"matrix: kind must be 'real' or 'imag', got {kind!r}")
+        kind = choice(kind, "kind", ("real", "imag"))
         D = self.d_eig * self.values[None, :]
         M = D.real if kind == "real" else D.imag
         idx = [f"{e.real:.4g}{e.imag:+.4g}j" for e in self.op.eigenvalues]
@@ -252,6 +264,7 @@ class EigenSensitivity(Result):
                 "damping": -lam.real / abs(lam) if abs(lam) else None,
             },
             "ranking": self.ranking(),
+            **saved_fields(self),
         }
 
     def to_frame(self):
@@ -275,6 +288,13 @@ class EigenSensitivity(Result):
         return "\n".join(lines)
 
     def plot(self, top: int = 15):
+        """The ranking of the parameters by their effect on the critical eigenvalue, as a Figure.
+
+        Parameters
+        ----------
+        top : int
+            Parameters shown (the largest sensitivities), >= 1.
+        """
         from ..plotting.campaign import plot_sensitivity_ranking
 
         return plot_sensitivity_ranking(
@@ -305,7 +325,22 @@ def eigen_sensitivity(
 
     ``check=True`` also differentiates the critical eigenvalue by central finite differences
     (relative step ``rel_step``; the designs re-trimmed from ``op``), stored in ``.fd`` and in
-    the ranking's ``fd_*`` columns."""
+    the ranking's ``fd_*`` columns.
+
+    Parameters
+    ----------
+    p : Parameters or ParameterSet
+        The design.
+    op : OperatingPoint, optional
+        Its equilibrium; default :func:`~lspump.solve.operating_point.trim` of ``p``.
+    keys : sequence of str, optional
+        Parameter keys to differentiate by (:class:`~lspump.model.parameters.Parameters`
+        fields); default all of :data:`PARAMETER_KEYS`.
+    check : bool
+        Also differentiate the critical eigenvalue by central finite differences.
+    rel_step : float
+        Relative step of those finite differences [-], in (0, 0.1].
+    """
     p, set_name = as_params(p, "eigen_sensitivity: p")
     if op is None:
         op = trim(p)
@@ -321,8 +356,10 @@ def eigen_sensitivity(
         for k in keys:
             if check_key(k).metadata["check"] != "number":
                 raise LspumpError(f"eigen_sensitivity: {k} is not a numeric parameter")
-    if not (isinstance(rel_step, float) and 1e-9 <= rel_step <= 1e-2):
-        raise LspumpError(f"eigen_sensitivity: rel_step must be in [1e-9, 1e-2], got {rel_step!r}")
+    rel_step = real(rel_step, "rel_step", lo=1e-9, hi=1e-2)
+    from .._check import boolean
+
+    check = boolean(check, "check")  # H6: 'yes' was taken as True
     F, Cf = _functions(p.load_model)
     theta = np.array([getattr(p, k) for k in PARAMETER_KEYS], dtype=float)
     c_sym = np.asarray(Cf(theta)).ravel()

@@ -20,11 +20,12 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 from scipy.optimize import brentq
 
+from .._check import choice, integer, real
 from ..errors import LspumpError, LspumpTypeError, NoEquilibriumError, SolverError
 from ..model import equations as model
 from ..model.parameters import Parameters, check_key
 from ..model.sets import ParameterSet, as_params
-from ..results import Result
+from ..results import Result, saved_fields
 from ..solve.operating_point import OperatingPoint, trim
 from ..solve.simulation import simulate
 from ..solve.solver import Solver, as_solver
@@ -48,7 +49,13 @@ __all__ = [
 
 def parse_range(spec: str) -> tuple[str, np.ndarray]:
     """``KEY=START:STOP:N`` (linear) or ``KEY=START:STOP:N:log``; values may carry units
-    (``margin=18bar:26bar:9``)."""
+    (``margin=18bar:26bar:9``).
+
+    Parameters
+    ----------
+    spec : str
+        ``KEY=START:STOP:N`` or ``KEY=START:STOP:N:log``.
+    """
     if "=" not in spec:
         raise LspumpError(f"--vary {spec!r}: expected KEY=START:STOP:N")
     key, rng = spec.split("=", 1)
@@ -64,8 +71,7 @@ def parse_range(spec: str) -> tuple[str, np.ndarray]:
         n = int(parts[2])
     except ValueError:
         raise LspumpError(f"--vary {spec!r}: N must be an integer, got {parts[2]!r}") from None
-    if not 1 <= n <= 10000:
-        raise LspumpError(f"--vary {spec!r}: N must be in 1..10000")
+    n = integer(n, f"--vary {key}: N", lo=1, hi=10000)
     if n > 1 and a == b:
         raise LspumpError(f"--vary {spec!r}: START equals STOP; use N = 1 or a range")
     if len(parts) == 4:
@@ -78,7 +84,15 @@ def parse_range(spec: str) -> tuple[str, np.ndarray]:
 
 
 def parse_ranges(specs: Sequence[str], max_keys: int | None = None) -> dict[str, np.ndarray]:
-    """Several ``--vary`` specs as ``{key: values}``; a key given twice is an error."""
+    """Several ``--vary`` specs as ``{key: values}``; a key given twice is an error.
+
+    Parameters
+    ----------
+    specs : sequence of str
+        ``--vary`` specs (:func:`parse_range`).
+    max_keys : int, optional
+        Most keys allowed, >= 1.
+    """
     grid: dict[str, np.ndarray] = {}
     for spec in specs:
         k, v = parse_range(spec)
@@ -109,7 +123,7 @@ class SweepResult(Result):
 
     def to_dict(self) -> dict:
         """The ``lspump sweep --json`` contract."""
-        return {"keys": list(self.keys), "rows": self.rows}
+        return {"keys": list(self.keys), "rows": self.rows, **saved_fields(self)}
 
     def summary(self) -> str:
         n = len(self.rows)
@@ -121,11 +135,25 @@ class SweepResult(Result):
         )
 
     def plot(self, color: str = "max_real_eig"):
-        """A stability map (two keys) or a root locus (one key)."""
+        """A stability map (two keys) or a root locus (one key).
+
+        Parameters
+        ----------
+        color : str
+            The column coloured (a stability map) [unit of the column]; default the largest real
+            part of the eigenvalues [1/s].
+        """
         return self.plot_map(color) if len(self.keys) == 2 else self.plot_root_locus()
 
     def plot_map(self, color: str = "max_real_eig"):
-        """2-D stability map: ``color`` over the two swept keys, the boundary in black."""
+        """2-D stability map: ``color`` over the two swept keys, the boundary in black.
+
+        Parameters
+        ----------
+        color : str
+            The column coloured [unit of the column]; default the largest real part of the
+            eigenvalues [1/s].
+        """
         from ..plotting.stability import plot_stability_map
 
         if len(self.keys) != 2:
@@ -239,7 +267,17 @@ def df_verdict(op: OperatingPoint, case: str, J: np.ndarray | None = None) -> Ca
     the same frequency grid with G in modal form evaluated in real arithmetic, and the
     encirclement counts (``stable_nyquist``, not part of the verdict) are skipped. Where
     G's modal form is ill-conditioned it calls :func:`analyze` itself. ``J``: the exact
-    Jacobian at ``op`` (computed when not given)."""
+    Jacobian at ``op`` (computed when not given).
+
+    Parameters
+    ----------
+    op : OperatingPoint
+        The equilibrium.
+    case : {"actuator", "spool"}
+        The saturation case.
+    J : ndarray, optional
+        The exact Jacobian at ``op``; computed when not given.
+    """
     J = op.jacobian() if J is None else J
     G = loop_transfer(op, case, A=J)
     try:
@@ -340,7 +378,13 @@ def _verdict_from(a) -> CaseVerdict:
 
 def perturbed_start(op: OperatingPoint) -> np.ndarray:
     """The operating point perturbed by 1/1000 of each state (of its scale where a state is
-    zero): the start of the verification simulations (Ch. 4.2)."""
+    zero): the start of the verification simulations (Ch. 4.2).
+
+    Parameters
+    ----------
+    op : OperatingPoint
+        The equilibrium.
+    """
     return op.state + 1e-3 * np.where(op.state != 0, op.state, model.state_scale(op.params))
 
 
@@ -398,7 +442,23 @@ def sweep_chunk(
     solver: Solver | None,
 ) -> list[tuple[dict, np.ndarray | None]]:
     """Rows (and eigenvalues) of a block of designs: the unit of work a runner distributes
-    (a module-level function, so it pickles to worker processes)."""
+    (a module-level function, so it pickles to worker processes).
+
+    Parameters
+    ----------
+    base : Parameters
+        The design the values are applied to.
+    keys : sequence of str
+        The swept keys.
+    combos : sequence of sequence of float
+        One value per key for each design of the block [SI units of each key].
+    cases : sequence of str
+        The saturation cases analysed.
+    sim_seconds : float or None
+        Length of each verification simulation [s]; ``None`` for none.
+    solver : Solver or None
+        Integrator of those simulations.
+    """
     out = []
     for values in combos:
         ch = dict(zip(keys, (float(v) for v in values)))
@@ -409,7 +469,17 @@ def sweep_chunk(
 
 def serial_runner(fn: Callable, tasks: Sequence[tuple], progress=None) -> list:
     """The default runner: ``fn(*task)`` for every task in this process, in order;
-    ``progress(done_tasks, total_tasks)`` after each."""
+    ``progress(done_tasks, total_tasks)`` after each.
+
+    Parameters
+    ----------
+    fn : callable
+        The task function.
+    tasks : sequence of tuple
+        The arguments of each call.
+    progress : callable, optional
+        ``progress(done_tasks, total_tasks)``.
+    """
     out = []
     for i, t in enumerate(tasks):
         out.append(fn(*t))
@@ -441,22 +511,37 @@ def sweep(
     The designs are cut into blocks of ``chunk_size``, the unit of work of ``runner``:
     ``runner(fn, tasks, progress)`` returns ``[fn(*task) for task in tasks]`` in order,
     calling ``progress(done, total)`` as blocks finish. The default runs in this process;
-    :func:`lspump.campaign.engine_runner` runs the blocks on Dask or a process pool (what
-    ``lspump sweep --workers N`` does). Rows are the same however the blocks ran."""
+    :func:`lspump.campaign.engine.engine_runner` runs the blocks on Dask or a process pool (what
+    ``lspump sweep --workers N`` does). Rows are the same however the blocks ran.
+
+    Parameters
+    ----------
+    base : Parameters or ParameterSet
+        The design the grid is applied on top of.
+    grid : mapping of str to sequence of float
+        ``{key: values}``: every combination of the values is a design (SI values of
+        :class:`~lspump.model.parameters.Parameters` fields) [SI].
+    cases : sequence of {"actuator", "spool"}
+        The saturation cases whose describing-function verdict is computed.
+    progress : callable, optional
+        ``progress(done, total)`` as blocks finish.
+    sim_seconds : float, optional
+        Length of the verification simulation of each design [s], > 0; default none.
+    solver : Solver, optional
+        Integrator of those simulations; default ``Solver()``.
+    runner : callable, optional
+        ``runner(fn, tasks, progress)`` running the blocks (see above); default in this process.
+    chunk_size : int
+        Designs per block, >= 1.
+    """
     base, _ = as_params(base, "sweep: base")
     if not isinstance(grid, Mapping) or not grid:
         raise LspumpError("a sweep needs at least one parameter to vary ({key: values})")
     for c in cases:
-        if c not in ("actuator", "spool"):
-            raise LspumpError(f"sweep: case {c!r} is not 'actuator' or 'spool'")
-    if sim_seconds is not None and (
-        isinstance(sim_seconds, bool)
-        or not isinstance(sim_seconds, (int, float))
-        or not 0 < sim_seconds <= 60
-    ):
-        raise LspumpError(f"sweep: sim_seconds must be in (0, 60] s, got {sim_seconds!r}")
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise LspumpError(f"sweep: chunk_size must be a whole number >= 1, got {chunk_size!r}")
+        choice(c, "cases", ("actuator", "spool"))
+    if sim_seconds is not None:
+        sim_seconds = real(sim_seconds, "sim_seconds", lo=0.0, hi=60.0, lo_open=True, unit="s")
+    chunk_size = integer(chunk_size, "chunk_size", lo=1)
     if runner is not None and not callable(runner):
         raise LspumpTypeError("sweep: runner must be callable runner(fn, tasks, progress)")
     solver = as_solver(solver)

@@ -23,9 +23,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import LspumpError, LspumpTypeError, SolverError
+from .._check import positive, real
+from ..errors import LspumpTypeError, SolverError
 from ..model import equations as model
-from ..results import Result
+from ..results import Result, saved_fields
 from ..signals import dominant_frequency
 from ..solve.operating_point import OperatingPoint
 from ..solve.simulation import simulate
@@ -80,6 +81,13 @@ class Verification(Result):
         return max(stable, key=lambda i: i.amplitude) if stable else None
 
     def verdict(self, m: Measured) -> str:
+        """The verdict on the prediction from a measured response: "confirmed", "refuted", ...
+
+        Parameters
+        ----------
+        m : Measured
+            What one simulation showed (sustained or not, frequency [Hz], diverged).
+        """
         pred = self.prediction
         if pred is None:
             if m.diverged:
@@ -129,6 +137,7 @@ class Verification(Result):
             "rows": self.rows(),
             "loop": self.loop.to_dict(),
             "nonlinear": self.nonlinear.to_dict(),
+            **saved_fields(self),
         }
 
     def summary(self) -> str:
@@ -155,6 +164,17 @@ def measure(t: np.ndarray, y: np.ndarray, scale: float, *, tail: float = 0.3) ->
     above 1e-9 of ``scale`` (a decaying transient shrinks by far more between windows);
     diverged when it still grows (x1.5) beyond 10 ``scale`` (an unstable mode outside the
     nonlinearity's reach, as in the thesis's Fig. 52).
+
+    Parameters
+    ----------
+    t : ndarray
+        Time [s].
+    y : ndarray
+        The signal [SI].
+    scale : float
+        Its typical magnitude [SI], > 0.
+    tail : float
+        Fraction of the run measured [-], in (0, 1).
     """
     n = y.size
     k = max(8, int(n * tail))
@@ -172,7 +192,19 @@ def simulate_loop(
     analysis: DescribingFunctionAnalysis, x0: np.ndarray, t_end: float, dt: float = 2e-4
 ):
     """ẋ = A' x + B N(C x) from ``x0`` (deviations) with CVODES (saturation, dead zone) or
-    SciPy BDF (any other static nonlinearity), both with the exact piecewise Jacobian."""
+    SciPy BDF (any other static nonlinearity), both with the exact piecewise Jacobian.
+
+    Parameters
+    ----------
+    analysis : DescribingFunctionAnalysis
+        The loop and its nonlinearity.
+    x0 : ndarray
+        Initial deviation of the loop's states [SI].
+    t_end : float
+        End time [s], > 0.
+    dt : float
+        Output step [s], > 0.
+    """
     from .describing import DeadZone, Saturation
 
     G, nl = analysis.G, analysis.nonlinearity
@@ -241,6 +273,20 @@ def verify(
     or 4 s without a prediction; it is rounded up to the 0.5 ms output grid. ``solver`` is used
     for the nonlinear run (the loop simulation is linear plus the saturation and runs on
     CasADi's CVODES at 1e-8).
+
+    Parameters
+    ----------
+    analysis : DescribingFunctionAnalysis
+        The prediction to check (:func:`~lspump.stability.describing.analyze`).
+    t_end : float, optional
+        Simulated time [s], > 0; default 40 predicted periods (2 s .. 8 s), 4 s without a
+        prediction.
+    perturbation : float
+        Relative initial perturbation of the states from the operating point [-], in (0, 1).
+    freq_tol : float
+        Relative tolerance on the frequency for "agrees" [-], > 0 (0.15 = 15 %).
+    solver : Solver, optional
+        Integrator of the nonlinear run; default ``Solver()``.
     """
     if not isinstance(analysis, DescribingFunctionAnalysis):
         raise LspumpTypeError(
@@ -248,16 +294,15 @@ def verify(
             f"(lspump.analyze(G, sat)), got {type(analysis).__name__}"
         )
     solver = as_solver(solver)
-    for v, what in ((perturbation, "perturbation"), (freq_tol, "freq_tol")):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < 1:
-            raise LspumpError(f"verify: {what} must be a number in (0, 1), got {v!r}")
+    perturbation = real(perturbation, "perturbation", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
+    freq_tol = real(freq_tol, "freq_tol", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
     G = analysis.G
     op = G.op
     stable = [i for i in analysis.intersections if i.stable]
     if t_end is None:
         t_end = min(8.0, max(2.0, 40 / stable[0].frequency_hz)) if stable else 4.0
-    elif isinstance(t_end, bool) or not isinstance(t_end, (int, float)) or not t_end > 0:
-        raise LspumpError(f"verify: t_end must be a positive number of seconds, got {t_end!r}")
+    else:
+        t_end = positive(t_end, "t_end", unit="s")
     t_end = math.ceil(t_end / _DT_NL - 1e-9) * _DT_NL
     dx0 = perturbation * op.state
     k = model.state_names(op.params).index(G.state)
@@ -323,7 +368,7 @@ class LinearComparison(Result):
         return pd.DataFrame(self.rows())
 
     def to_dict(self) -> dict:
-        return {"t_transient": self.t_transient, "rows": self.rows()}
+        return {"t_transient": self.t_transient, "rows": self.rows(), **saved_fields(self)}
 
     def summary(self) -> str:
         rows = self.rows()
@@ -352,7 +397,23 @@ def compare_linear_nonlinear(
 ) -> LinearComparison:
     """Perturb ``op`` by ``perturbation`` of each state (zero states by that fraction of their
     typical scale) and simulate the linear and the nonlinear model (Ch. 4.2). The nonlinear run
-    uses ``solver`` (default ``Solver(rtol=1e-8, atol=1e-8)``)."""
+    uses ``solver`` (default ``Solver(rtol=1e-8, atol=1e-8)``).
+
+    Parameters
+    ----------
+    op : OperatingPoint
+        The equilibrium both models start from (:func:`~lspump.solve.operating_point.trim`).
+    perturbation : float
+        Relative initial perturbation of every state [-], in (0, 1) (a zero state is
+        perturbed by this fraction of its typical scale).
+    t_end : float
+        Duration of both responses [s], > 0.
+    dt : float
+        Output step of both responses [s], > 0 (the linear one is propagated exactly by
+        expm(J dt)).
+    solver : Solver, optional
+        Integrator of the nonlinear run; default ``Solver(rtol=1e-8, atol=1e-8)``.
+    """
     from scipy.linalg import expm
 
     if not isinstance(op, OperatingPoint):

@@ -16,19 +16,21 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
-from ..errors import LspumpError, NoEquilibriumError, SolverError
+from .._check import integer, real
+from ..errors import LspumpError, LspumpTypeError, NoEquilibriumError, SolverError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..orbits.continuation import ContinuationResult, continuation
 from ..orbits.system import pump_family
-from ..results import Result
+from ..results import Result, saved_fields
 from ..solve.operating_point import trim
 from ..solve.simulation import simulate
 from ..solve.solver import Solver
@@ -36,14 +38,89 @@ from ..stability.describing import analyze, saturation_for
 from ..stability.loop import loop_transfer
 from .scoreboard import df_mode
 
-__all__ = ["BifurcationStudy", "bifurcation_study", "df_points", "simulation_point"]
+__all__ = [
+    "BifurcationStudy",
+    "DfPoint",
+    "SimulationPoint",
+    "bifurcation_study",
+    "df_points",
+    "simulation_point",
+]
 
 _SIM = Solver(rtol=1e-7, atol=1e-7)
 
 
-def df_points(p: Parameters) -> list[dict]:
-    """Every stable DF intersection of both cases at ``p``: ``case, frequency_hz, amplitude``
-    (of the saturated state, SI), ``x6_amplitude`` [m], ``x6_min``, ``x6_max`` [m]."""
+@dataclass(frozen=True)
+class DfPoint:
+    """One stable describing-function intersection at a value of the continued parameter.
+
+    Attributes
+    ----------
+    value : float
+        The continued parameter's value [SI] (NaN when not given).
+    case : str
+        ``"actuator"`` or ``"spool"``.
+    frequency_hz : float
+        Predicted frequency [Hz].
+    amplitude : float
+        Predicted amplitude of the saturated state [m].
+    x6_amplitude, x6_min, x6_max : float
+        The predicted actuator swing about the equilibrium, and its ends [m].
+    """
+
+    value: float
+    case: str
+    frequency_hz: float
+    amplitude: float
+    x6_amplitude: float
+    x6_min: float
+    x6_max: float
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class SimulationPoint:
+    """A long simulation at a value of the continued parameter (:func:`simulation_point`).
+
+    Attributes
+    ----------
+    value : float
+        The continued parameter's value [SI] (NaN when not given).
+    x6_min, x6_max, peak_to_peak : float
+        Actuator position over the last quarter of the run [m].
+    frequency_hz : float or None
+        Its dominant frequency [Hz]; ``None`` when the run settled.
+    t_end : float
+        Length of the run [s].
+    state : str
+        ``"settled"``, ``"cycle"`` or ``"transient"`` (still changing in the last half).
+    """
+
+    value: float
+    x6_min: float
+    x6_max: float
+    peak_to_peak: float
+    frequency_hz: float | None
+    t_end: float
+    state: str
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def df_points(p: Parameters, value: float = math.nan) -> list[DfPoint]:
+    """Every stable DF intersection of both cases at ``p`` (:class:`DfPoint`, tagged with
+    ``value`` [SI], the continued parameter's value).
+
+    Parameters
+    ----------
+    p : Parameters
+        The design.
+    value : float
+        The continued parameter's value the points are tagged with [SI units of the parameter].
+    """
     op = trim(p)
     i6 = model.state_names(p).index("x6")
     out = []
@@ -58,21 +135,33 @@ def df_points(p: Parameters) -> list[dict]:
                 continue
             a6 = float(abs(df_mode(a, i)[i6]))
             out.append(
-                {
-                    "case": case,
-                    "frequency_hz": i.frequency_hz,
-                    "amplitude": i.amplitude,
-                    "x6_amplitude": a6,
-                    "x6_min": op.state[i6] - a6,
-                    "x6_max": op.state[i6] + a6,
-                }
+                DfPoint(
+                    value=float(value),
+                    case=case,
+                    frequency_hz=float(i.frequency_hz),
+                    amplitude=float(i.amplitude),
+                    x6_amplitude=a6,
+                    x6_min=float(op.state[i6] - a6),
+                    x6_max=float(op.state[i6] + a6),
+                )
             )
     return out
 
 
-def simulation_point(p: Parameters, t_end: float = 8.0) -> dict:
-    """The brute-force answer at ``p``: simulate ``t_end`` s from the equilibrium perturbed along
-    its least stable mode; x6 min, max and the dominant frequency over the last quarter."""
+def simulation_point(p: Parameters, t_end: float = 8.0, value: float = math.nan) -> SimulationPoint:
+    """The brute-force answer at ``p``: simulate ``t_end`` [s] from the equilibrium perturbed
+    along its least stable mode; x6 min, max and the dominant frequency over the last quarter
+    (a :class:`SimulationPoint` tagged with ``value`` [SI], the continued parameter's value).
+
+    Parameters
+    ----------
+    p : Parameters
+        The design.
+    t_end : float
+        Simulated time [s], > 0.
+    value : float
+        The continued parameter's value the point is tagged with [SI units of the parameter].
+    """
     S = model.state_scale(p)
     op = trim(p)
     ev, V = np.linalg.eig(model.jacobian(p, op.state, op.inputs) * S[None, :] / S[:, None])
@@ -84,14 +173,16 @@ def simulation_point(p: Parameters, t_end: float = 8.0) -> dict:
     settled = m["peak_to_peak"] < 1e-4 * S[model.state_names(p).index("x6")]
     change = abs(m["peak_to_peak"] - m3["peak_to_peak"]) / max(m["peak_to_peak"], 1e-300)
     state = "settled" if settled else "cycle" if change < 0.02 else "transient"
-    return {
-        "x6_min": m["min"],
-        "x6_max": m["max"],
-        "peak_to_peak": m["peak_to_peak"],
-        "frequency_hz": None if settled else m["dominant_frequency_hz"],
-        "t_end": t_end,
-        "state": state,
-    }
+    f = m["dominant_frequency_hz"]
+    return SimulationPoint(
+        value=float(value),
+        x6_min=float(m["min"]),
+        x6_max=float(m["max"]),
+        peak_to_peak=float(m["peak_to_peak"]),
+        frequency_hz=None if settled or f is None else float(f),
+        t_end=float(t_end),
+        state=state,
+    )
 
 
 @dataclass
@@ -100,42 +191,51 @@ class BifurcationStudy(Result):
     simulations at sampled parameter values."""
 
     continuation: ContinuationResult
-    df: list[dict] = field(default_factory=list)
-    simulations: list[dict] = field(default_factory=list)
+    df: list[DfPoint] = field(default_factory=list)
+    simulations: list[SimulationPoint] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return {
-            **self.continuation.to_dict(),
-            "df_predictions": self.df,
-            "simulations": self.simulations,
+            **{k: v for k, v in self.continuation.to_dict().items() if k != "fields"},
+            "df_predictions": [d.to_dict() for d in self.df],
+            "simulations": [s.to_dict() for s in self.simulations],
+            **saved_fields(self),
         }
 
     def summary(self) -> str:
         lines = [self.continuation.summary()]
         key = self.continuation.key
         for s in self.simulations:
-            f = s["frequency_hz"]
+            f = s.frequency_hz
             lines.append(
-                f"  simulation at {key} = {s['value']:.5g}: x6 {s['x6_min']:.4g} .. "
-                f"{s['x6_max']:.4g} m, "
+                f"  simulation at {key} = {s.value:.5g}: x6 {s.x6_min:.4g} .. "
+                f"{s.x6_max:.4g} m, "
                 + ("settles" if f is None else f"{f:.4g} Hz")
-                + (" (still in transient)" if s.get("state") == "transient" else "")
+                + (" (still in transient)" if s.state == "transient" else "")
             )
         for d in self.df:
             lines.append(
-                f"  DF {d['case']} at {key} = {d['value']:.5g}: {d['frequency_hz']:.4g} "
-                f"Hz, x6 ± {d['x6_amplitude']:.3g} m"
+                f"  DF {d.case} at {key} = {d.value:.5g}: {d.frequency_hz:.4g} "
+                f"Hz, x6 ± {d.x6_amplitude:.3g} m"
             )
         return "\n".join(lines)
 
     def to_frame(self):
         import pandas as pd
 
-        rows = [{"kind": "simulation", **s} for s in self.simulations]
-        rows += [{"kind": f"DF {d['case']}", **d} for d in self.df]
+        rows = [{"kind": "simulation", **s.to_dict()} for s in self.simulations]
+        rows += [{"kind": f"DF {d.case}", **d.to_dict()} for d in self.df]
         return pd.concat([self.continuation.to_frame(), pd.DataFrame(rows)], ignore_index=True)
 
     def plot(self, state: str = "x6"):
+        """The bifurcation diagram of ``state`` with the DF predictions and the simulated swings.
+
+        Parameters
+        ----------
+        state : str
+            The state on the vertical axis (``"x1"`` .. ``"x8"``); the DF and simulation overlays
+            are drawn for ``"x6"`` only (they are actuator swings).
+        """
         from ..plotting.orbits import plot_bifurcation_diagram
 
         if state != "x6":  # the overlays are x6 swings
@@ -144,21 +244,22 @@ class BifurcationStudy(Result):
         # the DF's x6 swing often leaves the physical range (0 .. y_max) by orders of
         # magnitude: those points are drawn clipped to the axis the model can reach
         c = self.continuation
+        cyc = c.cycles
         ys = (
-            [e["state"][state] for e in c.equilibria]
-            + [c_[k][state] for c_ in c.cycles for k in ("min", "max")]
-            + [s[f"x6_{k}"] for s in self.simulations for k in ("min", "max")]
+            list(c.equilibria[state])
+            + [y for k in ("min", "max") for y in (cyc[f"{k}_{state}"] if len(cyc) else [])]
+            + [y for s in self.simulations for y in (s.x6_min, s.x6_max)]
         )
         lo, hi = (min(ys), max(ys)) if ys else (-np.inf, np.inf)
         pad = 0.15 * (hi - lo) if np.isfinite(hi - lo) and hi > lo else 0.0
         lo, hi = lo - pad, hi + pad
         for case in ("actuator", "spool"):
-            pts = [d for d in self.df if d["case"] == case]
+            pts = [d for d in self.df if d.case == case]
             if pts:
-                v = [d["value"] for d in pts for _ in (0, 1)]
-                y = [min(max(d[k], lo), hi) for d in pts for k in ("x6_min", "x6_max")]
-                f = [d["frequency_hz"] for d in pts for _ in (0, 1)]
-                n_out = sum(1 for d in pts for k in ("x6_min", "x6_max") if not lo <= d[k] <= hi)
+                v = [d.value for d in pts for _ in (0, 1)]
+                y = [min(max(e, lo), hi) for d in pts for e in (d.x6_min, d.x6_max)]
+                f = [d.frequency_hz for d in pts for _ in (0, 1)]
+                n_out = sum(1 for d in pts for e in (d.x6_min, d.x6_max) if not lo <= e <= hi)
                 label = f"DF {case} case (stable intersection)"
                 if n_out:
                     label += f", {n_out} clipped to the axis"
@@ -168,19 +269,17 @@ class BifurcationStudy(Result):
             ("transient", "simulation still in transient ({t:g} s)"),
         ):
             sims = [
-                s
-                for s in self.simulations
-                if (s.get("state") == "transient") == (which == "transient")
+                s for s in self.simulations if (s.state == "transient") == (which == "transient")
             ]
             if sims:
-                v = [s["value"] for s in sims for _ in (0, 1)]
-                y = [s[k] for s in sims for k in ("x6_min", "x6_max")]
+                v = [s.value for s in sims for _ in (0, 1)]
+                y = [e for s in sims for e in (s.x6_min, s.x6_max)]
                 f = [
-                    np.nan if s["frequency_hz"] is None else s["frequency_hz"]
+                    np.nan if s.frequency_hz is None else s.frequency_hz
                     for s in sims
                     for _ in (0, 1)
                 ]
-                overlays[label.format(t=sims[0]["t_end"])] = (v, y, f)
+                overlays[label.format(t=sims[0].t_end)] = (v, y, f)
         return plot_bifurcation_diagram(self.continuation, state=state, overlays=overlays)
 
 
@@ -197,14 +296,44 @@ def bifurcation_study(
 ) -> BifurcationStudy:
     """:func:`lspump.orbits.continuation` from ``start`` to ``stop`` [SI] plus the DF and
     ``t_sim``-second simulations at ``n_overlay`` evenly spaced values (module docstring).
-    ``continuation_options`` go to :func:`~lspump.orbits.continuation`."""
-    if not (isinstance(n_overlay, int) and 0 <= n_overlay <= 200):
-        raise LspumpError(
-            f"bifurcation_study: n_overlay must be a whole number in 0..200, got {n_overlay!r}"
-        )
-    if not (isinstance(t_sim, (int, float)) and math.isfinite(t_sim) and 0.1 <= t_sim <= 100):
-        raise LspumpError(f"bifurcation_study: t_sim must be in 0.1..100 s, got {t_sim!r}")
+    ``continuation_options`` go to :func:`~lspump.orbits.continuation`.
+
+    Parameters
+    ----------
+    params : Parameters or ParameterSet
+        The design continued.
+    key : str
+        The continuation parameter (a :class:`~lspump.model.parameters.Parameters` field).
+    start, stop : float
+        Range of ``key`` [SI units of ``key``].
+    n_overlay : int
+        Values of ``key`` with a DF analysis and a simulation overlaid, >= 0.
+    t_sim : float
+        Length of each overlay simulation [s], > 0.
+    progress : callable, optional
+        ``progress(fraction, stage)``.
+    **continuation_options
+        Keywords of :func:`~lspump.orbits.continuation.continuation`.
+    """
+    n_overlay = integer(n_overlay, "n_overlay", lo=0, hi=200)
+    t_sim = real(t_sim, "t_sim", lo=0.1, hi=100.0, unit="s")
     p, _ = as_params(params, "bifurcation_study: params")
+    import inspect
+
+    from .._check import did_you_mean
+
+    allowed = [
+        n
+        for n, a in inspect.signature(continuation).parameters.items()
+        if a.kind == a.KEYWORD_ONLY and n != "progress"
+    ]
+    for opt in continuation_options:  # H6: Python's TypeError from deep inside before
+        if opt not in allowed:
+            raise LspumpTypeError(
+                f"bifurcation_study: unknown continuation option {opt!r}"
+                f"{did_you_mean(opt, allowed)}; options: {', '.join(allowed)}",
+                argument=opt,
+            )
 
     def sub(lo, hi):
         return (lambda f, what: progress(lo + (hi - lo) * f, what)) if progress else None
@@ -221,8 +350,8 @@ def bifurcation_study(
             )
         pv = fam.parameters(float(v))
         try:
-            df += [{"value": float(v), **d} for d in df_points(pv)]
-            sims.append({"value": float(v), **simulation_point(pv, t_sim)})
+            df += df_points(pv, float(v))
+            sims.append(simulation_point(pv, t_sim, float(v)))
         except (NoEquilibriumError, SolverError) as e:
             res.notes.append(f"no overlay at {key} = {v:g}: {str(e)[:120]}")
     if progress:

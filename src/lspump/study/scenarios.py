@@ -9,10 +9,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable
 
+from .._check import choice
 from ..errors import LspumpError, NoCycleError, SolverError
 from ..model.sets import ParameterSet, load_set
 from ..orbits.shooting import PeriodicOrbit, find_orbit
-from ..results import Result
+from ..results import FIELDS_KEY, Result, saved_fields
 from ..solve.linearization import appendix_b_jacobian
 from ..solve.operating_point import OperatingPoint, trim
 from ..solve.simulation import SimulationResult, simulate
@@ -56,6 +57,11 @@ THESIS = {
 }
 
 
+def _report(r: Result) -> dict:
+    """``r.to_dict()`` without its saved fields (the study's own fields hold ``r``)."""
+    return {k: v for k, v in r.to_dict().items() if k != FIELDS_KEY}
+
+
 @dataclass
 class CaseResult:
     """One saturation case of a study: the analysis and its verification, or why not."""
@@ -68,8 +74,8 @@ class CaseResult:
     def to_dict(self) -> dict:
         d = {
             "case": self.case,
-            "analysis": self.analysis.to_dict() if self.analysis else None,
-            "verification": self.verification.to_dict() if self.verification else None,
+            "analysis": _report(self.analysis) if self.analysis else None,
+            "verification": _report(self.verification) if self.verification else None,
         }
         if self.reason:
             d["reason"] = self.reason
@@ -119,7 +125,11 @@ class Study(Result):
                 )
                 row["saturation_engaged"] = dominant_saturation(o)
             else:
-                row["exact"] = f"no cycle: {self.orbit_reason}"
+                row["exact"] = (
+                    f"not converged: {self.orbit_reason}"
+                    if self.orbit_kind == "not converged"
+                    else self.orbit_reason
+                )
                 row["saturation_engaged"] = None
             row["existence"] = (
                 None
@@ -139,17 +149,18 @@ class Study(Result):
         return {
             "scenario": self.scenario,
             "parameter_set": self.parameter_set,
-            "operating_point": self.op.to_dict(),
+            "operating_point": _report(self.op),
             "cases": [c.to_dict() for c in self.cases],
             "simulation_from_rest": {"t_end": float(self.simulation.t[-1]), "signals": sim},
             "linear_vs_nonlinear": self.linear_check.rows() if self.linear_check else None,
             "exact_orbit": (
-                self.orbit.to_dict()
+                _report(self.orbit)
                 if self.orbit is not None
                 else {"converged": False, "kind": self.orbit_kind, "reason": self.orbit_reason}
             ),
             "exact_comparison": self.exact_rows(),
             "thesis": self.thesis,
+            **saved_fields(self),
         }
 
     def summary(self) -> str:
@@ -251,13 +262,30 @@ def run_study(
     exact Jacobian (to compare with the thesis's Eq. 30; the verification still simulates the
     exact model). ``solver`` integrates every simulation of the study. ``orbit`` computes the
     exact periodic orbit (:func:`lspump.orbits.find_orbit`, its own tolerances) and sets it
-    beside each DF case (:meth:`Study.exact_rows`)."""
+    beside each DF case (:meth:`Study.exact_rows`).
+
+    Parameters
+    ----------
+    scenario : str
+        ``"scenario1"`` .. ``"scenario3"`` or any parameter set name or TOML path.
+    overrides : mapping of str to number or str, optional
+        Parameter overrides (:func:`~lspump.model.sets.load_set`), numbers in SI.
+    t_end : float
+        Length of each verification simulation [s], > 0.
+    jacobian : {"exact", "appendix-b"}
+        The Jacobian whose loops are broken (see above).
+    solver : Solver, optional
+        Integrator of every simulation of the study; default ``Solver()``.
+    orbit : bool
+        Also compute the exact periodic orbit.
+    progress : callable, optional
+        ``progress(fraction, stage)`` as the chain advances.
+    """
     if not isinstance(scenario, str):
         raise LspumpError(
             f"scenario must be scenario1..3 or a parameter set name, got {scenario!r}"
         )
-    if jacobian not in ("exact", "appendix-b"):
-        raise LspumpError(f"jacobian must be 'exact' or 'appendix-b', got {jacobian!r}")
+    jacobian = choice(jacobian, "jacobian", ("exact", "appendix-b"))
     solver = as_solver(solver)
     name = SCENARIOS.get(scenario, scenario)
     ps = load_set(name, overrides)
@@ -298,7 +326,7 @@ def run_study(
         try:
             cycle = find_orbit(ps)
         except NoCycleError as e:
-            why, kind = str(e).removeprefix("no cycle: "), e.kind
+            why, kind = str(e), e.kind  # the message says "no cycle: ..." itself
         except SolverError as e:
             why, kind = str(e), "not converged"
     step(1.0, "done")

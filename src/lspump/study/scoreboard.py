@@ -30,13 +30,13 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ..errors import LspumpError, NoCycleError, NoEquilibriumError, SolverError
+from ..errors import LspumpError, LspumpTypeError, NoCycleError, NoEquilibriumError, SolverError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params, load_set
 from ..orbits.shooting import OrbitGuess, PeriodicOrbit, find_orbit, guess_from_simulation, shoot
 from ..orbits.system import pump_system
-from ..results import Result
+from ..results import Result, saved_fields
 from ..solve.operating_point import OperatingPoint, trim
 from ..solve.solver import Solver
 from ..stability.describing import DescribingFunctionAnalysis, analyze, saturation_for
@@ -58,7 +58,13 @@ _STATE = {"actuator": "x6", "spool": "x4"}
 
 def dominant_saturation(orbit: PeriodicOrbit) -> str:
     """Which saturation the exact orbit engages: ``actuator`` (time on an actuator stop),
-    ``spool`` (on a spool stop), ``both`` or ``none``."""
+    ``spool`` (on a spool stop), ``both`` or ``none``.
+
+    Parameters
+    ----------
+    orbit : PeriodicOrbit
+        The exact orbit.
+    """
     cf = orbit.contact_fraction
     act = cf.get("actuator_full_stroke", 0) + cf.get("actuator_zero_stroke", 0)
     spool = cf.get("spool_low", 0) + cf.get("spool_high", 0)
@@ -70,7 +76,15 @@ def dominant_saturation(orbit: PeriodicOrbit) -> str:
 def df_mode(a: DescribingFunctionAnalysis, i) -> np.ndarray:
     """The DF's cycle in every state: the complex mode of the quasi-linear loop
     A + N(A) B C at ω* (the eigenvector nearest j ω*), scaled so that the saturated state
-    swings ± A [SI per state]."""
+    swings ± A [SI per state].
+
+    Parameters
+    ----------
+    a : DescribingFunctionAnalysis
+        The analysis.
+    i : int
+        Index of its intersection.
+    """
     G = a.G
     p = G.op.params
     M = G.A + float(a.nonlinearity.N(i.amplitude)) * G.B @ G.C
@@ -111,7 +125,17 @@ def _df_guess(a: DescribingFunctionAnalysis, i) -> OrbitGuess:
 def score_case(
     a: DescribingFunctionAnalysis | None, orbit: PeriodicOrbit | None, *, reason: str | None = None
 ) -> dict:
-    """One case's DF prediction against the exact orbit (``None``: the simulation settles)."""
+    """One case's DF prediction against the exact orbit (``None``: the simulation settles).
+
+    Parameters
+    ----------
+    a : DescribingFunctionAnalysis or None
+        The case's analysis; ``None`` when it could not run.
+    orbit : PeriodicOrbit or None
+        The exact orbit; ``None`` when the simulation settles.
+    reason : str, optional
+        Why there is no analysis or orbit.
+    """
     row: dict = {"case": a.case if a is not None else None}
     if a is None:
         row.update(df="n/a", reason=reason, df_cycle=None)
@@ -244,7 +268,15 @@ def _check_claim(params, system, a: DescribingFunctionAnalysis, i, reference) ->
 
 
 def score_design(label: str, p: Parameters | ParameterSet) -> dict:
-    """Everything the scoreboard knows about one design (a JSON-safe dict)."""
+    """Everything the scoreboard knows about one design (a JSON-safe dict).
+
+    Parameters
+    ----------
+    label : str
+        The design's label.
+    p : Parameters or ParameterSet
+        The design.
+    """
     params, _ = as_params(p, "score_design: p")
     t0, c0 = time.perf_counter(), time.process_time()
     row: dict = {"design": label}
@@ -306,7 +338,18 @@ def score_design(label: str, p: Parameters | ParameterSet) -> dict:
 def default_designs(n_random: int = 80, seed: int = 1) -> list[tuple[str, dict]]:
     """The named sets, K_AG on scenario 2 (1-20 N s/m), the control-piston area on ``thesis``
     (0.3-1.0), and random designs around ``thesis`` (seeded): ``[(label, {"base", overrides})]``.
+
+    Parameters
+    ----------
+    n_random : int
+        Random designs around ``thesis``, >= 0.
+    seed : int
+        Seed of the random designs, >= 0.
     """
+    from .._check import integer
+
+    n_random = integer(n_random, "n_random", lo=0, hi=100_000)
+    seed = integer(seed, "seed", lo=0)  # NumPy's seeds are >= 0 (H6)
     out: list[tuple[str, dict]] = [
         (n, {"base": n}) for n in ("thesis", "thesis-scenario2", "thesis-scenario3", "appendix-c")
     ]
@@ -429,6 +472,7 @@ class Scoreboard(Result):
             "errors": self.errors(),
             "claims": self.claims(),
             "rows": self.rows,
+            **saved_fields(self),
         }
 
     def summary(self) -> str:
@@ -505,10 +549,43 @@ def scoreboard(
     progress: Callable[[float], None] | None = None,
 ) -> Scoreboard:
     """Score the DF over ``designs`` (default :func:`default_designs`) on ``workers`` local
-    processes (default: one per core)."""
+    processes (default: one per core).
+
+    Parameters
+    ----------
+    designs : sequence of (str, dict), optional
+        ``(name, overrides)`` pairs, overrides ``{key: SI value}`` on a parameter set; default
+        :func:`default_designs`.
+    workers : int, optional
+        Local processes, >= 1; default one per core.
+    progress : callable, optional
+        ``progress(fraction)`` as designs finish.
+    """
+    from .._check import integer
+
+    if designs is not None and (
+        isinstance(designs, (str, bytes, dict)) or not hasattr(designs, "__iter__")
+    ):
+        raise LspumpTypeError(
+            f"scoreboard: designs must be a list of (label, {{'base': set, key: value}}) pairs, "
+            f"got {type(designs).__name__}"
+        )
     designs = list(designs if designs is not None else default_designs())
     if not designs:
         raise LspumpError("scoreboard: no designs")
+    for i, d in enumerate(designs):  # H6: a ValueError deep in a worker before
+        if not (
+            isinstance(d, (tuple, list))
+            and len(d) == 2
+            and isinstance(d[0], str)
+            and isinstance(d[1], dict)
+        ):
+            raise LspumpTypeError(
+                f"scoreboard: designs[{i}] must be a (label, {{'base': set, key: value}}) pair, "
+                f"got {d!r}"
+            )
+    if workers is not None:
+        workers = integer(workers, "workers", lo=1, hi=256)
     workers = workers or os.cpu_count() or 1
     t0 = time.perf_counter()
     rows: list[dict] = []

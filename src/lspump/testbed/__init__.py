@@ -5,7 +5,7 @@ benchmark run, and least-squares calibration."""
 from .calibration import CalibrationResult, calibrate
 from .data import TestData, load_test_data, save_test_data
 from .metrics import ValidationResult, table3, validate
-from .profiles import fcv_area_for_flow, make_test_inputs
+from .profiles import make_test_inputs
 from .simulation import TestSimulation, simulate_test
 from .synthetic import make_synthetic, synthetic_path
 
@@ -18,7 +18,6 @@ __all__ = [
     "ValidationResult",
     "validate",
     "table3",
-    "fcv_area_for_flow",
     "make_test_inputs",
     "make_synthetic",
     "synthetic_path",

@@ -29,14 +29,15 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from .._check import integer, real
 from ..errors import LspumpError, LspumpTypeError, LspumpWarning
 from ..io import atomic_write, check_output_path, dumps_toml, text_writer
 from ..model.parameters import Parameters, check_key
 from ..model.sets import ParameterSet
-from ..results import Result
+from ..results import Result, from_saved_fields, saved_fields
 from ..solve.solver import Solver, as_solver
 from ..units import from_si
-from .data import TestData, resample
+from .data import TestData, check_against, resample
 from .simulation import simulate_test
 
 __all__ = ["CalibrationResult", "calibrate", "CALIBRATION_SOLVER"]
@@ -112,7 +113,13 @@ class CalibrationResult(Result):
             "base": self.base_name,
             "overrides": dict(self.overrides),
             "notes": list(self.notes),
+            **saved_fields(self),
         }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "CalibrationResult":
+        """The calibration from its :meth:`to_dict` document (the saved ``fields``)."""
+        return from_saved_fields(cls, d)
 
     def to_frame(self):
         import pandas as pd
@@ -152,7 +159,15 @@ class CalibrationResult(Result):
     def toml_text(self, name: str, provenance: Mapping[str, Any] | None = None) -> str:
         """The calibrated set as TOML: ``[meta] base = <original>``, the ``--set`` overrides it
         was calibrated with and the fitted values, with units and sources; ``provenance``
-        (:func:`lspump.provenance.provenance`) as comment lines at the top."""
+        (:func:`lspump.provenance.provenance`) as comment lines at the top.
+
+        Parameters
+        ----------
+        name : str
+            The ``[meta] name`` of the calibrated set.
+        provenance : mapping, optional
+            Provenance record written as comment lines (:func:`lspump.provenance.provenance`).
+        """
         fields = {f.name: f for f in dataclasses.fields(Parameters)}
         params: dict[str, Any] = {}
         for k, v in self.overrides.items():
@@ -193,7 +208,15 @@ class CalibrationResult(Result):
     def write_toml(
         self, path: str | os.PathLike, provenance: Mapping[str, Any] | None = None
     ) -> Path:
-        """Write :meth:`toml_text` atomically; :func:`lspump.model.sets.load_set` reads it."""
+        """Write :meth:`toml_text` atomically; :func:`lspump.model.sets.load_set` reads it.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The TOML file written; its stem is the set's name.
+        provenance : mapping, optional
+            Provenance record written as comment lines (:func:`lspump.provenance.provenance`).
+        """
         path = check_output_path(path, (".toml",), "calibrated set")
         text = self.toml_text(path.stem, provenance)
         return atomic_write(path, text_writer(text))
@@ -264,6 +287,30 @@ def calibrate(
     evaluations; ``solver`` runs the fit's simulations (default :data:`CALIBRATION_SOLVER`);
     ``progress(nfev, rmse)`` after each model evaluation. Given a :class:`ParameterSet`, its
     overrides are kept in the result (and in :meth:`CalibrationResult.write_toml`).
+
+    Parameters
+    ----------
+    params : Parameters or ParameterSet
+        The starting set (a test-bed set, ``load_model = "testbed"``).
+    data : TestData or sequence of TestData
+        The measured run(s) fitted together.
+    fit : sequence of str
+        The parameter keys to estimate (at least one).
+    bounds : mapping of str to (float, float), optional
+        ``{key: (low, high)}`` bounds of the fitted values [SI]; default each key's physical
+        range.
+    thin : int
+        Keep every ``thin``-th residual sample, >= 1.
+    max_nfev : int
+        Budget of model evaluations of the optimizer, >= 1.
+    diff_step : float
+        Relative finite-difference step of the optimizer's Jacobian [-], > 0.
+    base_name : str, optional
+        Name of the starting set recorded in the result (``[meta] base``); default the set's name.
+    solver : Solver, optional
+        Integrator of the fit's simulations; default :data:`CALIBRATION_SOLVER`.
+    progress : callable, optional
+        ``progress(nfev, rmse)`` after each model evaluation (rmse [Pa]).
     """
     from scipy.optimize import least_squares
 
@@ -289,17 +336,13 @@ def calibrate(
         raise LspumpTypeError("calibrate: data must be TestData or a list of TestData")
     if not runs:
         raise LspumpError("calibrate: no data runs given")
+    for r in runs:  # set/mode mismatch, margin (H6)
+        check_against(params, r, what="calibration")
     if isinstance(fit, str) or not all(isinstance(k, str) for k in fit):
         raise LspumpTypeError(f"calibrate: fit must be a list of parameter keys, got {fit!r}")
-    for v, what, lo in ((thin, "thin", 1), (max_nfev, "max_nfev (--max-evals)", 1)):
-        if isinstance(v, bool) or not isinstance(v, int) or v < lo:
-            raise LspumpError(f"calibrate: {what} must be a whole number >= {lo}, got {v!r}")
-    if (
-        isinstance(diff_step, bool)
-        or not isinstance(diff_step, float)
-        or not 1e-6 <= diff_step <= 0.5
-    ):
-        raise LspumpError(f"calibrate: diff_step must be in [1e-6, 0.5], got {diff_step!r}")
+    thin = integer(thin, "thin", lo=1)
+    max_nfev = integer(max_nfev, "max_nfev", lo=1)
+    diff_step = real(diff_step, "diff_step", lo=1e-6, hi=0.5)
     keys = list(dict.fromkeys(fit))
     if not keys:
         raise LspumpError("calibrate: --fit needs at least one parameter")

@@ -10,7 +10,16 @@ Every problem is an :class:`~lspump.errors.LspumpError` naming the file and the 
 missing or misnamed column (closest name suggested), a column given twice, a header without a
 unit, an unknown unit or one of the wrong dimension, values whose magnitude contradicts their
 unit (MPa labelled ``[Pa]``, milliseconds labelled ``[s]``), non-numeric or missing values,
-time that does not increase, pressures below -1 bar gauge, a bad sidecar value.
+time that does not increase, pressures below -1 bar gauge, a bad sidecar value, a discharge
+pressure below the load pressure over most of the run (columns swapped).
+
+Data that can be read but look wrong get a :class:`~lspump.errors.DataSanityWarning`
+(:func:`sanity_warnings`): a time axis that does not start at 0 (the Eq. 25 sets and the I/D
+phases are counted from the first sample), a pressure margin (discharge minus load pressure,
+the quantity an LS pump controls) outside the typical range of LS pumps for the declared unit
+(MPa labelled ``[bar]`` gives a margin ten times too small), and, against a parameter set
+(:func:`check_against`), a motor-load set used for a test-bed run or a margin far from the
+set's.
 """
 
 from __future__ import annotations
@@ -22,16 +31,18 @@ import math
 import os
 import re
 import tomllib
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import LspumpError, LspumpTypeError
+from .._check import is_real, positive
+from ..errors import DataSanityWarning, LspumpError, LspumpTypeError
 from ..io import Outputs, dumps_toml, text_writer
 from ..model.inputs import INPUT_LIMITS
-from ..results import Result
+from ..results import Result, decode_value, from_saved_fields, saved_fields
 from ..units import canonical_unit, from_si, parse_quantity, to_si
 
 __all__ = [
@@ -45,6 +56,8 @@ __all__ = [
     "resample",
     "parse_speed",
     "parse_area",
+    "sanity_warnings",
+    "check_against",
 ]
 
 SAMPLE_RATE = 1000.0  # Hz, the thesis's data rate (2001 points per 2 s set)
@@ -61,6 +74,11 @@ MAGNITUDE = {
 }
 #: Plausible sample spacing [s] of a test-bed recording (100 kHz .. 10 Hz)
 SAMPLE_SPACING = (1e-5, 0.1)
+#: The median pressure margin p_d - p_L [Pa] of an LS pump's run: the typical range of the
+#: model's ``margin`` parameter (0.5 .. 5 MPa); outside it, a unit label is likely wrong
+MARGIN_TYPICAL = (5e5, 5e6)
+#: a run's median margin more than this factor away from the parameter set's is flagged
+MARGIN_FACTOR = 2.0
 _HEADER = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_ ]*?)\s*(?:\[\s*([^\]]*)\s*\])?\s*$")
 
 
@@ -93,7 +111,13 @@ class TestData(Result):
         return bool(self.meta.get("synthetic", False))
 
     def slice(self, t0: float, t1: float) -> "TestData":
-        """The samples with t0 <= t <= t1 (time kept as recorded)."""
+        """The samples with t0 <= t <= t1 (time kept as recorded).
+
+        Parameters
+        ----------
+        t0, t1 : float
+            Window [s] on the recorded time axis, ``t0 < t1``.
+        """
         m = (self.t >= t0 - 1e-9) & (self.t <= t1 + 1e-9)
         if m.sum() < 2:
             raise LspumpError(f"{self.source}: window [{t0}, {t1}] s holds fewer than 2 samples")
@@ -117,8 +141,18 @@ class TestData(Result):
             cols["flow [m^3/s]"] = self.flow
         return pd.DataFrame(cols)
 
-    def to_dict(self) -> dict:
-        return {
+    def to_dict(self, series: bool = True) -> dict:
+        """The run's description (source, samples, duration [s], speed [rad/s], FCV area
+        [m²], synthetic, has_flow) and, with ``series`` (default), the saved ``fields`` (the
+        time series too) that :meth:`from_dict` rebuilds the run from; without, the fields but
+        the series (``table_fields``: :meth:`from_frame` takes the series from the table).
+
+        Parameters
+        ----------
+        series : bool
+            Include the time series; ``False`` when a table beside the document holds them.
+        """
+        d = {
             "source": self.source,
             "samples": self.n,
             "duration_s": self.duration,
@@ -127,6 +161,56 @@ class TestData(Result):
             "synthetic": self.synthetic,
             "has_flow": self.flow is not None,
         }
+        if series:
+            d.update(saved_fields(self))
+        else:
+            d["table_fields"] = saved_fields(self, skip=_SERIES)["fields"]
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "TestData":
+        """The run from its :meth:`to_dict` document (one written with ``series``)."""
+        if "fields" not in d and "table_fields" in d:
+            raise LspumpError(
+                "TestData document without its time series: load the run's table "
+                "(a Parquet file written with it, or the CSV/Parquet run with load_test_data)"
+            )
+        return from_saved_fields(cls, d)._checked()
+
+    def _checked(self) -> "TestData":
+        """The run, its series checked after loading (a damaged document is an error)."""
+        check_series(
+            "TestData",
+            self.t,
+            load_pressure=self.load_pressure,
+            discharge_pressure=self.discharge_pressure,
+            flow=self.flow,
+        )
+        return self
+
+    def table_document(self) -> dict:
+        """The Parquet table's document: :meth:`to_dict` without the series."""
+        return self.to_dict(series=False)
+
+    @classmethod
+    def from_frame(cls, frame, doc: dict) -> "TestData":
+        """The run from its :meth:`to_frame` table and :meth:`table_document`."""
+        if "fields" in doc:
+            return from_saved_fields(cls, doc)
+        fields = {k: decode_value(v) for k, v in doc["table_fields"].items()}
+        cols = series_columns(
+            frame,
+            ["time [s]", "load_pressure [Pa]", "discharge_pressure [Pa]"]
+            + (["flow [m^3/s]"] if doc.get("has_flow") else []),
+            "TestData",
+        )
+        return cls(
+            t=cols["time [s]"],
+            load_pressure=cols["load_pressure [Pa]"],
+            discharge_pressure=cols["discharge_pressure [Pa]"],
+            flow=cols.get("flow [m^3/s]"),
+            **fields,
+        )._checked()
 
     def summary(self) -> str:
         kind = "SYNTHETIC run" if self.synthetic else "run"
@@ -141,6 +225,40 @@ class TestData(Result):
         from ..plotting.testbed import plot_test_data
 
         return plot_test_data(self)
+
+
+#: the fields of a run held by its table
+_SERIES = ("t", "load_pressure", "discharge_pressure", "flow")
+
+
+def check_series(what: str, t, **series) -> None:
+    """A loaded time series holds together: ``t`` a 1-D array of >= 2 increasing finite
+    times [s] and every other series (``None`` allowed) a float array with as many rows;
+    otherwise an :class:`~lspump.errors.LspumpError` naming ``what`` and the series."""
+    if not isinstance(t, np.ndarray) or t.ndim != 1 or t.size < 2 or t.dtype.kind != "f":
+        raise LspumpError(f"damaged {what} document: t must be >= 2 times [s], got {t!r:.80}")
+    if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0)):
+        raise LspumpError(f"damaged {what} document: t [s] must be finite and increasing")
+    for name, y in series.items():
+        if y is None:
+            continue
+        if not isinstance(y, np.ndarray) or y.dtype.kind != "f" or y.shape[:1] != t.shape:
+            raise LspumpError(
+                f"damaged {what} document: {name} must be a float array of {t.size} rows, "
+                f"got {getattr(y, 'shape', type(y).__name__)}"
+            )
+
+
+def series_columns(frame, columns: list[str], what: str) -> dict[str, np.ndarray]:
+    """The named columns of a saved table as float arrays; a missing column is an
+    :class:`~lspump.errors.LspumpError` naming ``what`` and the columns."""
+    missing = [c for c in columns if c not in frame.columns]
+    if missing:
+        raise LspumpError(
+            f"{what} table without the column(s) {', '.join(missing)} (has "
+            f"{', '.join(map(str, frame.columns)) or 'none'})"
+        )
+    return {c: frame[c].to_numpy(dtype=float) for c in columns}
 
 
 def _parse_header(col: str) -> tuple[str, str | None]:
@@ -206,7 +324,13 @@ def _read_frame(path: Path):
 
 
 def read_sidecar(path: str | os.PathLike) -> dict:
-    """The sidecar TOML next to a data file (same stem, ``.toml``), or ``{}``."""
+    """The sidecar TOML next to a data file (same stem, ``.toml``), or ``{}``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The data file.
+    """
     side = Path(path).with_suffix(".toml")
     if not side.is_file():
         return {}
@@ -221,8 +345,13 @@ def read_sidecar(path: str | os.PathLike) -> dict:
 def _setting(value, unit_si: str, what: str, default_unit: str, limit: str) -> float:
     """A positive test setting in SI from a number (in ``default_unit``) or a text with a
     unit, at most the model input ``limit``'s physical maximum."""
-    if isinstance(value, bool) or not isinstance(value, (str, int, float)):
-        raise LspumpError(f"{what}: {value!r} is not a number or a text with a unit")
+    if not (isinstance(value, str) or is_real(value)):
+        raise LspumpError(
+            f"{what}: {value!r} is not a number or a text with a unit",
+            argument=what,
+            value=value,
+            valid=f"a number of {default_unit} or a text with a unit",
+        )
     if isinstance(value, str):
         text = value.strip()
         try:
@@ -244,12 +373,24 @@ def _setting(value, unit_si: str, what: str, default_unit: str, limit: str) -> f
 
 
 def parse_speed(value) -> float:
-    """Pump speed from ``"500rpm"``, ``"52.4 rad/s"`` or a bare number (rpm) -> rad/s."""
+    """Pump speed from ``"500rpm"``, ``"52.4 rad/s"`` or a bare number (rpm) -> rad/s.
+
+    Parameters
+    ----------
+    value : float or str
+        A number [rpm] or a string with a unit (``"52.4 rad/s"``).
+    """
     return _setting(value, "rad/s", "speed", "rpm", "omega_p")
 
 
 def parse_area(value) -> float:
-    """FCV area from ``"6.5e-6"`` (m²), ``"6.5 mm^2"`` -> m²."""
+    """FCV area from ``"6.5e-6"`` (m²), ``"6.5 mm^2"`` -> m².
+
+    Parameters
+    ----------
+    value : float or str
+        A number [m²] or a string with a unit (``"6.5 mm^2"``).
+    """
     return _setting(value, "m^2", "fcv_area", "m^2", "A_o")
 
 
@@ -272,6 +413,17 @@ def _check_magnitude(name: str, values: np.ndarray, unit: str, what: str) -> Non
 
 def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> TestData:
     """Read a CSV or Parquet run (see the module docstring) into SI.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The CSV or Parquet file.
+    speed : float or str, optional
+        Pump speed: a number [rpm] or a string with a unit (``"52.4 rad/s"``); default the
+        sidecar TOML's ``speed``.
+    fcv_area : float or str, optional
+        FCV orifice area: a number [m²] or a string with a unit (``"6.5 mm^2"``); default
+        the sidecar TOML's ``fcv_area``.
 
     Raises
     ------
@@ -331,10 +483,10 @@ def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> Tes
                 f"{i + 1}; fill or cut the gap"
             )
         try:
-            factor = to_si(1.0, canonical_unit(unit), si, what=what)
+            u = canonical_unit(unit)
         except LspumpError as e:
-            msg = str(e)
-            raise LspumpError(msg if msg.startswith(where) else f"{what}: {msg}") from None
+            raise LspumpError(f"{what}: {e}") from None
+        factor = to_si(1.0, u, si, what=what)  # its errors name `what` themselves
         values[name] = arr * factor
         _check_magnitude(name, values[name], unit, what)
     t = values["time"]
@@ -364,6 +516,14 @@ def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> Tes
                 "pressures are gauge and cannot be below -1 bar (-1e5 Pa): check the unit or the "
                 "offset"
             )
+    margin = float(np.median(values["discharge_pressure"] - values["load_pressure"]))
+    if margin < 0:
+        raise LspumpError(
+            f"{where}: the discharge pressure lies below the load pressure over most of the run "
+            f"(median margin {margin / 1e5:.4g} bar); an LS pump's discharge pressure is above "
+            f"its load pressure: are the columns {cols['load_pressure'][0]!r} and "
+            f"{cols['discharge_pressure'][0]!r} swapped?"
+        )
     side = read_sidecar(path)
     if speed is None and "speed" in side:
         speed = side["speed"]
@@ -374,7 +534,7 @@ def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> Tes
         ar = None if fcv_area is None else parse_area(fcv_area)
     except LspumpError as e:
         raise LspumpError(f"{where}: {e}") from None
-    return TestData(
+    run = TestData(
         t=t,
         load_pressure=values["load_pressure"],
         discharge_pressure=values["discharge_pressure"],
@@ -384,6 +544,8 @@ def load_test_data(path: str | os.PathLike, *, speed=None, fcv_area=None) -> Tes
         source=str(path),
         meta={k: v for k, v in side.items()},
     )
+    sanity_warnings(run, stacklevel=2)
+    return run
 
 
 def _is_number(v) -> bool:
@@ -403,7 +565,19 @@ def save_test_data(
 ) -> Path:
     """Write ``data`` as CSV or Parquet (by suffix) and a sidecar TOML with the speed and FCV
     area (and ``sidecar`` entries), both or neither. ``digits`` rounds CSV values to that many
-    significant digits (small files)."""
+    significant digits (small files).
+
+    Parameters
+    ----------
+    data : TestData
+        The run.
+    path : str or path-like
+        The file written: ``.csv`` or ``.parquet``; the sidecar is ``path`` with ``.toml``.
+    sidecar : dict, optional
+        Extra entries of the sidecar TOML.
+    digits : int, optional
+        Significant digits of the CSV values, >= 1; default full precision.
+    """
     from ..io import check_output_path
 
     path = check_output_path(path, (".csv", ".parquet"), "output file")
@@ -429,13 +603,103 @@ def save_test_data(
     return path
 
 
+def sanity_warnings(data: TestData, *, stacklevel: int = 2) -> list[str]:
+    """Warn (:class:`~lspump.errors.DataSanityWarning`) about a run that can be read but looks
+    wrong; returns the messages. Called by :func:`load_test_data`.
+
+    * the time axis does not start at 0 (more than 1.5 sample spacings away): the model
+      starts at the first sample, and the Eq. 25 sets and I/D phases are counted from there;
+    * the median margin (discharge minus load pressure) lies outside :data:`MARGIN_TYPICAL`,
+      the typical range of LS pump margins: the pressure unit label is likely wrong.
+
+    Parameters
+    ----------
+    data : TestData
+        The run.
+    stacklevel : int
+        Passed to :func:`warnings.warn`.
+    """
+    if not isinstance(data, TestData):
+        raise LspumpTypeError(f"sanity_warnings: data must be TestData, got {type(data).__name__}")
+    where = f"data file {data.source}" if data.source else "the run"
+    out = []
+    t0 = float(data.t[0])
+    spacing = float(np.median(np.diff(data.t))) if data.n > 1 else 0.0
+    if abs(t0) > 1.5 * spacing:
+        out.append(
+            f"{where}: the time axis starts at {t0:g} s, not 0 (time origin); the model starts "
+            "at the first sample, and the sets and increase/decrease phases are counted from "
+            "there: shift the time column if the origin matters"
+        )
+    margin = float(np.median(data.discharge_pressure - data.load_pressure))
+    lo, hi = MARGIN_TYPICAL
+    if not lo <= margin <= hi:
+        out.append(
+            f"{where}: the median pressure margin (discharge minus load pressure) is "
+            f"{margin / 1e5:.4g} bar, {'below' if margin < lo else 'above'} the "
+            f"{lo / 1e5:g} .. {hi / 1e5:g} bar an LS pump holds: is the pressure unit label "
+            "right (MPa written as [bar], [kPa] or [psi])?"
+        )
+    for m in out:
+        warnings.warn(m, DataSanityWarning, stacklevel=stacklevel + 1)
+    return out
+
+
+def check_against(
+    params, data: TestData, *, what: str = "validation", stacklevel: int = 2
+) -> list[str]:
+    """Warn (:class:`~lspump.errors.DataSanityWarning`) when ``params`` does not fit the run
+    ``data``: a motor-load set (``load_model = "motor"``) for a test-bed run (it is run in
+    test-bed mode, its motor-load values unused and its test-bed values those of another rig),
+    or a set whose ``margin`` is more than :data:`MARGIN_FACTOR` away from the run's median
+    margin. Returns the messages.
+
+    Parameters
+    ----------
+    params : Parameters
+        The parameter set to be run against the data.
+    data : TestData
+        The run.
+    what : str
+        What is being done, for the messages (``"validation"``, ``"calibration"``).
+    stacklevel : int
+        Passed to :func:`warnings.warn`.
+    """
+    where = f"data file {data.source}" if data.source else "the run"
+    out = []
+    if getattr(params, "load_model", "testbed") != "testbed":
+        out.append(
+            f"{what} of {where} with a motor-load parameter set (load_model = "
+            f"{params.load_model!r}): a test-bed run needs a test-bed set (load_model = "
+            "'testbed', e.g. table2); the set is run in test-bed mode, its motor-load values "
+            "are not used"
+        )
+    margin = float(np.median(data.discharge_pressure - data.load_pressure))
+    m = float(getattr(params, "margin", 0.0) or 0.0)
+    if m > 0 and margin > 0 and not 1 / MARGIN_FACTOR <= margin / m <= MARGIN_FACTOR:
+        out.append(
+            f"{what} of {where}: the run's median margin {margin / 1e5:.4g} bar is "
+            f"{margin / m:.3g} x the parameter set's margin {m / 1e5:.4g} bar: a wrong pressure "
+            "unit label, or a parameter set of another pump?"
+        )
+    for msg in out:
+        warnings.warn(msg, DataSanityWarning, stacklevel=stacklevel + 1)
+    return out
+
+
 def resample(data: TestData, rate: float = SAMPLE_RATE) -> TestData:
     """The run on a uniform grid at ``rate`` Hz (linear interpolation), starting at t = 0.
 
     Data already uniform at that rate are only shifted to start at 0.
+
+    Parameters
+    ----------
+    data : TestData
+        The run.
+    rate : float
+        Sampling rate [Hz], > 0.
     """
-    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not rate > 0:
-        raise LspumpError(f"resample rate must be a positive number of Hz, got {rate!r}")
+    rate = positive(rate, "resample rate", unit="Hz")
     t = data.t - data.t[0]
     dt = 1.0 / rate
     n = int(math.floor(t[-1] / dt + 1e-6)) + 1

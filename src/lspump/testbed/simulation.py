@@ -9,18 +9,19 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .._check import real
 from ..errors import LspumpError, LspumpTypeError, NoEquilibriumError, SolverError
 from ..model import equations as model
 from ..model.inputs import Inputs
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
-from ..results import Result
+from ..results import Result, decode_value, from_saved_fields, saved_fields
 from ..signals import zero_phase_lowpass
 from ..solve.operating_point import trim
 from ..solve.simulation import simulate
 from ..solve.solver import Solver, as_solver
 from ..units import from_si
-from .data import SAMPLE_RATE, TestData, resample
+from .data import SAMPLE_RATE, TestData, check_series, resample, series_columns
 
 __all__ = ["TestSimulation", "simulate_test", "settings", "TESTBED_SOLVER"]
 
@@ -72,13 +73,90 @@ class TestSimulation(Result):
             cols[f"{n} [{model.STATE_UNITS[n]}]"] = self.states[:, i]
         return pd.DataFrame(cols)
 
-    def to_dict(self) -> dict:
-        return {
+    def to_dict(self, series: bool = True) -> dict:
+        """End time [s], samples, mean margin [Pa] and the solver record; with ``series``
+        (default) the saved ``fields`` (the time series too) that :meth:`from_dict` rebuilds
+        the prediction from; without, ``table_fields`` (:meth:`from_frame` reads the series
+        from the table).
+
+        Parameters
+        ----------
+        series : bool
+            Include the time series; ``False`` when a table beside the document holds them.
+        """
+        d = {
             "t_end": float(self.t[-1]),
             "samples": int(self.t.size),
             "mean_margin_pa": float(self.margin.mean()),
             "solver": dict(self.info),
         }
+        if series:
+            d.update(saved_fields(self))
+        else:
+            d["table_fields"] = saved_fields(self, skip=_SERIES)["fields"]
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "TestSimulation":
+        """The prediction from its :meth:`to_dict` document (one written with ``series``)."""
+        if "fields" not in d and "table_fields" in d:
+            raise LspumpError(
+                "TestSimulation document without its time series: load it from its Parquet "
+                "table (written with lspump.results.result_metadata)"
+            )
+        return from_saved_fields(cls, d)._checked()
+
+    def _checked(self) -> "TestSimulation":
+        """The prediction, its series checked after loading."""
+        check_series(
+            "TestSimulation",
+            self.t,
+            discharge_pressure=self.discharge_pressure,
+            flow=self.flow,
+            pump_flow=self.pump_flow,
+            load_input=self.load_input,
+            states=self.states,
+        )
+        n_x = len(model.STATE_NAMES_TESTBED)
+        if self.states.ndim != 2 or self.states.shape[1] != n_x:
+            raise LspumpError(
+                f"damaged TestSimulation document: states must have {n_x} columns "
+                f"({', '.join(model.STATE_NAMES_TESTBED)}), got shape {self.states.shape}"
+            )
+        return self
+
+    def table_document(self) -> dict:
+        """The Parquet table's document: :meth:`to_dict` without the series."""
+        return self.to_dict(series=False)
+
+    @classmethod
+    def from_frame(cls, frame, doc: dict) -> "TestSimulation":
+        """The prediction from its :meth:`to_frame` table and :meth:`table_document`."""
+        if "fields" in doc:
+            return from_saved_fields(cls, doc)
+        fields = {k: decode_value(v) for k, v in doc["table_fields"].items()}
+        states = [f"{n} [{model.STATE_UNITS[n]}]" for n in model.STATE_NAMES_TESTBED]
+        cols = series_columns(
+            frame,
+            [
+                "t [s]",
+                "p_load [Pa]",
+                "discharge_pressure [Pa]",
+                "fcv_flow [m^3/s]",
+                "pump_flow [m^3/s]",
+                *states,
+            ],
+            "TestSimulation",
+        )
+        return cls(
+            t=cols["t [s]"],
+            discharge_pressure=cols["discharge_pressure [Pa]"],
+            flow=cols["fcv_flow [m^3/s]"],
+            pump_flow=cols["pump_flow [m^3/s]"],
+            load_input=cols["p_load [Pa]"],
+            states=np.column_stack([cols[c] for c in states]),
+            **fields,
+        )._checked()
 
     def summary(self) -> str:
         return (
@@ -93,8 +171,20 @@ class TestSimulation(Result):
         return plot_test_simulation(self)
 
 
+#: the fields of a prediction held by its table
+_SERIES = ("t", "discharge_pressure", "flow", "pump_flow", "load_input", "states")
+
+
 def settings(params: Parameters, data: TestData) -> Parameters:
-    """``params`` in test-bed mode with the run's pump speed and FCV area (when given)."""
+    """``params`` in test-bed mode with the run's pump speed and FCV area (when given).
+
+    Parameters
+    ----------
+    params : Parameters
+        The set.
+    data : TestData
+        The run (its speed [rad/s] and FCV area [m²], when given).
+    """
     ch: dict[str, Any] = {"load_model": "testbed"}
     if data.speed is not None:
         ch["omega_p"] = data.speed
@@ -125,6 +215,24 @@ def simulate_test(
     :data:`TESTBED_SOLVER`; one automatic retry at 100x tighter tolerance if CVODES gives up.
     ``progress(fraction)`` is called after each of ``chunks`` pieces (default one per 2 s).
     A margin droop is part of the model (``Parameters.ls_droop``), not of this layer.
+
+    Parameters
+    ----------
+    params : Parameters or ParameterSet
+        A test-bed set (``load_model = "testbed"``).
+    data : TestData
+        The measured run (:func:`~lspump.testbed.data.load_test_data`).
+    input_filter_hz : float or None
+        Cut-off of the zero-phase low-pass on the measured load pressure [Hz], > 0; ``None``
+        for the raw signal.
+    solver : Solver, optional
+        Integrator; default :data:`TESTBED_SOLVER`.
+    chunks : int, optional
+        Pieces of the run for ``progress``, >= 1; default one per 2 s.
+    progress : callable, optional
+        ``progress(fraction)`` after each piece.
+    resample_rate : float
+        Rate of the uniform time base the data are resampled to [Hz], > 0.
     """
     params, _ = as_params(params, "simulate_test: params")
     if not isinstance(data, TestData):
@@ -133,12 +241,8 @@ def simulate_test(
             f"{type(data).__name__}"
         )
     solver = as_solver(solver, TESTBED_SOLVER)
-    if input_filter_hz is not None and (
-        isinstance(input_filter_hz, bool) or not isinstance(input_filter_hz, (int, float))
-    ):
-        raise LspumpTypeError(
-            f"input_filter_hz must be a number of Hz or None, got {input_filter_hz!r}"
-        )
+    if input_filter_hz is not None:  # <= 0: unfiltered
+        input_filter_hz = real(input_filter_hz, "input_filter_hz", unit="Hz")
     p = settings(params, data)
     d = resample(data, resample_rate)
     p_in = _lowpass(d.load_pressure, input_filter_hz, resample_rate)

@@ -51,7 +51,13 @@ SYNTHETIC_FLOW_NOISE = 0.2 * M3S_PER_LPM  # m^3/s rms (0.2 L/min)
 
 
 def synthetic_true_params(base: Parameters | None = None) -> Parameters:
-    """The documented "true" variant of ``table2`` used to generate the synthetic data."""
+    """The documented "true" variant of ``table2`` used to generate the synthetic data.
+
+    Parameters
+    ----------
+    base : Parameters, optional
+        The set the variant is made from; default ``table2``.
+    """
     base = base or load("table2")
     return base.replace(**SYNTHETIC_TRUE)
 
@@ -74,18 +80,38 @@ def make_synthetic(
     ``digits`` significant digits (as stored).
 
     Reproducible: same arguments -> same arrays (fixed seed).
+
+    Parameters
+    ----------
+    kind : {"dynamic", "quasi-steady"}
+        The Ch. 4.1 load profile: steps of load pressure, or a slow ramp up and down.
+    speed : float or str
+        Pump speed: a number [rpm] or a string with a unit.
+    flow : float or str
+        Flow the FCV area is set for: a number [m³/s] or a string with a unit
+        (``"20 L/min"``).
+    duration : float
+        Length of the run [s], > 0.
+    noise : float
+        Standard deviation of the Gaussian noise on both pressures [Pa], >= 0.
+    flow_noise : float
+        Standard deviation of the Gaussian noise on the flow [m³/s], >= 0.
+    seed : int
+        Seed of the noise, >= 0.
+    digits : int
+        Significant digits the values are rounded to, >= 1 (0: not rounded).
+    params : Parameters, optional
+        The "true" model; default :data:`SYNTHETIC_TRUE`.
     """
     p_true = params or synthetic_true_params()
     inp = make_test_inputs(
         p_true.replace(margin=2.9e6), kind=kind, speed=speed, flow=flow, duration=duration
     )
-    clean = TestData(
-        inp["t"], inp["p_load"], inp["p_load"], None, inp["speed"], inp["fcv_area"], "synthetic"
-    )
+    clean = TestData(inp.t, inp.p_load, inp.p_load, None, inp.speed, inp.fcv_area, "synthetic")
     sim = simulate_test(p_true, clean, input_filter_hz=None, solver=Solver(rtol=1e-7, atol=1e-7))
     rng = np.random.default_rng(seed)
-    n = inp["t"].size
-    pl = inp["p_load"] + rng.normal(0, noise, n)
+    n = inp.t.size
+    pl = inp.p_load + rng.normal(0, noise, n)
     pd_ = sim.discharge_pressure + rng.normal(0, noise, n)
     q = sim.flow + rng.normal(0, flow_noise, n)
 
@@ -94,8 +120,8 @@ def make_synthetic(
 
     q_lpm = rnd(from_si(q, "L/min"))
     true = {k: float(getattr(p_true, k)) for k in _TRUE_KEYS}
-    true["A_o"] = float(inp["fcv_area"])
-    true["omega_p"] = float(inp["speed"])
+    true["A_o"] = float(inp.fcv_area)
+    true["omega_p"] = float(inp.speed)
     meta = {
         "synthetic": True,
         "kind": kind,
@@ -106,19 +132,26 @@ def make_synthetic(
         "true": true,
     }
     return TestData(
-        np.round(inp["t"], 6),
+        np.round(inp.t, 6),
         rnd(pl),
         rnd(pd_),
         q_lpm * M3S_PER_LPM,
-        inp["speed"],
-        inp["fcv_area"],
+        inp.speed,
+        inp.fcv_area,
         "synthetic",
         meta,
     )
 
 
 def synthetic_path(name: str = "synthetic_dynamic_500rpm_20lpm") -> Path:
-    """Path of a shipped synthetic benchmark file (CSV)."""
+    """Path of a shipped synthetic benchmark file (CSV).
+
+    Parameters
+    ----------
+    name : str
+        The file's stem (``"synthetic_dynamic_500rpm_20lpm"``, ...; an unknown name is an
+        error listing the shipped ones).
+    """
     from importlib import resources
 
     p = Path(str(resources.files("lspump.testbed") / "data" / f"{name}.csv"))
@@ -128,7 +161,15 @@ def synthetic_path(name: str = "synthetic_dynamic_500rpm_20lpm") -> Path:
 
 
 def round_sig(x, digits: int) -> np.ndarray:
-    """``x`` rounded to ``digits`` significant digits (vectorised)."""
+    """``x`` rounded to ``digits`` significant digits (vectorised).
+
+    Parameters
+    ----------
+    x : array_like
+        Values.
+    digits : int
+        Significant digits, >= 1.
+    """
     x = np.asarray(x, float)
     with np.errstate(divide="ignore"):
         e = np.floor(np.log10(np.abs(np.where(x == 0, 1.0, x))))
@@ -140,7 +181,19 @@ def write_synthetic(
     path: str | os.PathLike, data: TestData, *, digits: int = 4, description: str = ""
 ) -> Path:
     """Write a synthetic run as a compact CSV (MPa, L/min, ``digits`` significant digits) and
-    its sidecar TOML (``synthetic = true``, the true values, the noise levels)."""
+    its sidecar TOML (``synthetic = true``, the true values, the noise levels).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The CSV file (the sidecar is ``path`` with ``.toml``).
+    data : TestData
+        The synthetic run.
+    digits : int
+        Significant digits of the values, >= 1.
+    description : str
+        Text of the sidecar's ``description``.
+    """
     path = check_output_path(path, (".csv",), "synthetic data file")
     m = dict(data.meta)
     import pandas as pd
