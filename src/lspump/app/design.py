@@ -205,7 +205,7 @@ def evaluate(name: str, values: dict[str, float] | None = None) -> DesignPoint:
 
     t0 = time.perf_counter()
     knobs = {k.key: k for k in KNOBS}
-    if values is not None and not isinstance(values, dict):  # H6: a ValueError from dict()
+    if values is not None and not isinstance(values, dict):  # a ValueError from dict()
         raise LspumpTypeError(
             f"evaluate: values must be a dict {{knob: value}}, got {type(values).__name__}"
         )

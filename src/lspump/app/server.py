@@ -32,7 +32,7 @@ def make_server(name: str = "thesis", port: int = 5006, address: str = "127.0.0.
     from .page import build_document
 
     port = integer(port, "port", lo=1, hi=65535)
-    if not isinstance(address, str) or not address.strip():  # H6: Bokeh's ValueError before
+    if not isinstance(address, str) or not address.strip():  # Bokeh's ValueError before
         raise LspumpError(
             f"address must be a host name or IP address text, got {address!r}",
             argument="address",

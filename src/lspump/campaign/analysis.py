@@ -268,7 +268,7 @@ def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float] | Non
     from .._check import integer, real
 
     n = integer(n, "n", lo=0)
-    k = integer(k, "k", lo=0, hi=max(n, 0))  # 0 <= k <= n (H6: math domain error)
+    k = integer(k, "k", lo=0, hi=max(n, 0))  # 0 <= k <= n (math domain error)
     z = real(z, "z", lo=0.0, lo_open=True)
     if n <= 0:
         return None

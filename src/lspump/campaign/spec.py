@@ -550,7 +550,7 @@ def parse_spec(
     """
     import warnings
 
-    if not isinstance(text, str):  # H6: an AttributeError deep in the TOML reader
+    if not isinstance(text, str):  # an AttributeError deep in the TOML reader
         raise LspumpTypeError(
             f"parse_spec: text must be the TOML text (str), got {type(text).__name__}; "
             "read a file with load_spec(path)"
@@ -659,7 +659,7 @@ def parse_spec(
 
     vary = _parse_vary(doc.get("vary", {}), base, sampler, where)
     both = [v.key for v in vary if v.key in overrides]
-    if both:  # H6: the override was silently ignored
+    if both:  # the override was silently ignored
         raise where.error(
             f"{both[0]} is also set in [overrides]; a varied key takes its values from [vary] "
             "(remove one of them)",
@@ -1001,7 +1001,7 @@ def _parse_tolerance(body: dict, base: Parameters, where: _Where) -> tuple[Toler
                 f"a relative half-width of {width:g} reaches zero or below", "tolerance", key, fld
             )
         outside = _outside_physical(f.metadata["physical"], nominal, dist, width, relative)
-        if outside > _WARN_OUTSIDE:  # H6 (issue 16 item 5): rel_sd = 1e6 ran silently
+        if outside > _WARN_OUTSIDE:  # rel_sd = 1e6 ran silently
             rng = f.metadata["physical"].text(f.metadata["unit"])
             text = (
                 f"{fld} = {width:g}: {100 * outside:.3g} % of the samples would fall outside "

@@ -191,7 +191,7 @@ class CampaignStore:
         if self._spec is None:
             try:
                 s = CampaignSpec.from_dict(self.manifest["spec"])
-            except LspumpError as e:  # name the store (H6)
+            except LspumpError as e:  # name the store
                 raise LspumpError(f"campaign store {self.path}: {MANIFEST}: {e}") from None
             self._spec = dataclasses.replace(s, text=self.manifest.get("spec_text", ""))
         return self._spec

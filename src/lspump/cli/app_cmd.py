@@ -28,7 +28,7 @@ def app_cmd(
     with user_errors():
         from .._check import integer
 
-        integer(port, "--port", lo=1, hi=65535)  # named as the option (H6)
+        integer(port, "--port", lo=1, hi=65535)  # named as the option
         serve(
             params,
             port,

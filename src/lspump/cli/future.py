@@ -227,7 +227,7 @@ def routh_cmd(
             raise LspumpError(
                 f"--symbols: give 1 to 3 parameter keys separated by commas, got {symbols!r}"
             )
-        if len(set(keys)) != len(keys):  # before any work (H6)
+        if len(set(keys)) != len(keys):  # before any work
             raise LspumpError(f"--symbols: each key once, got {symbols!r}")
         for k in keys:
             try:

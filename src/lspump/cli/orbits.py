@@ -407,7 +407,7 @@ def scoreboard_cmd(
             check_output_path(out, (".csv", ".parquet"), "--out")
         check_figure_file(plot)
         _check.integer(random, "--random", lo=0, hi=100_000)
-        _check.integer(seed, "--seed", lo=0)  # NumPy's seeds are >= 0 (H6)
+        _check.integer(seed, "--seed", lo=0)  # NumPy's seeds are >= 0
         if workers is not None:
             _check.integer(workers, "--workers", lo=1, hi=256)
         designs = default_designs(n_random=random, seed=seed)

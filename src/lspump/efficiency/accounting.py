@@ -281,7 +281,7 @@ def power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, Any]:
     from .._check import array
 
     nx = len(model.state_names(p))
-    X = array(X, "X", shape=(None, nx))  # H6: an IndexError deep in the model before
+    X = array(X, "X", shape=(None, nx))  # an IndexError deep in the model before
     U = array(U, "U", shape=(X.shape[0], 3))
     b = breakdown_series(p, X, U)
     c = _const(p)

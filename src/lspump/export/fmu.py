@@ -299,7 +299,7 @@ def build_fmu(
     cc = compiler()
     if cc is None:
         raise LspumpError("FMU export needs a C compiler: install gcc (or set CC)")
-    if model_identifier is not None and not isinstance(model_identifier, str):  # H6
+    if model_identifier is not None and not isinstance(model_identifier, str):
         raise LspumpTypeError(
             f"model_identifier must be a C identifier text, got {type(model_identifier).__name__}",
             argument="model_identifier",

@@ -1412,8 +1412,8 @@ def continue_system(
     segments = opts.segments
     start, stop = _check_span(start, stop)
     solver = as_solver(solver, ORBIT_SOLVER)
-    cycles = _check.boolean(cycles, "cycles")  # H6: 'yes' was taken as True
-    if progress is not None and not callable(progress):  # H6: a TypeError after the first step
+    cycles = _check.boolean(cycles, "cycles")  # 'yes' was taken as True
+    if progress is not None and not callable(progress):  # a TypeError after the first step
         raise LspumpTypeError(
             f"continuation: progress must be callable progress(fraction, what), got "
             f"{type(progress).__name__}",

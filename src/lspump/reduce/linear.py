@@ -108,7 +108,7 @@ def hankel_singular_values(G) -> np.ndarray:
     G : LoopTransfer or control.StateSpace
         The system.
     """
-    if not isinstance(G, LoopTransfer) and not all(hasattr(G, k) for k in "ABC"):  # H6
+    if not isinstance(G, LoopTransfer) and not all(hasattr(G, k) for k in "ABC"):
         raise LspumpTypeError(
             "hankel_singular_values: G must be a LoopTransfer (lspump.loop_transfer(op, case)) "
             f"or a control.StateSpace, got {type(G).__name__}"

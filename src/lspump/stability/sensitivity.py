@@ -359,7 +359,7 @@ def eigen_sensitivity(
     rel_step = real(rel_step, "rel_step", lo=1e-9, hi=1e-2)
     from .._check import boolean
 
-    check = boolean(check, "check")  # H6: 'yes' was taken as True
+    check = boolean(check, "check")  # 'yes' was taken as True
     F, Cf = _functions(p.load_model)
     theta = np.array([getattr(p, k) for k in PARAMETER_KEYS], dtype=float)
     c_sym = np.asarray(Cf(theta)).ravel()

@@ -327,7 +327,7 @@ def bifurcation_study(
         for n, a in inspect.signature(continuation).parameters.items()
         if a.kind == a.KEYWORD_ONLY and n != "progress"
     ]
-    for opt in continuation_options:  # H6: Python's TypeError from deep inside before
+    for opt in continuation_options:  # Python's TypeError from deep inside before
         if opt not in allowed:
             raise LspumpTypeError(
                 f"bifurcation_study: unknown continuation option {opt!r}"

@@ -349,7 +349,7 @@ def default_designs(n_random: int = 80, seed: int = 1) -> list[tuple[str, dict]]
     from .._check import integer
 
     n_random = integer(n_random, "n_random", lo=0, hi=100_000)
-    seed = integer(seed, "seed", lo=0)  # NumPy's seeds are >= 0 (H6)
+    seed = integer(seed, "seed", lo=0)  # NumPy's seeds are >= 0
     out: list[tuple[str, dict]] = [
         (n, {"base": n}) for n in ("thesis", "thesis-scenario2", "thesis-scenario3", "appendix-c")
     ]
@@ -573,7 +573,7 @@ def scoreboard(
     designs = list(designs if designs is not None else default_designs())
     if not designs:
         raise LspumpError("scoreboard: no designs")
-    for i, d in enumerate(designs):  # H6: a ValueError deep in a worker before
+    for i, d in enumerate(designs):  # a ValueError deep in a worker before
         if not (
             isinstance(d, (tuple, list))
             and len(d) == 2

@@ -336,7 +336,7 @@ def calibrate(
         raise LspumpTypeError("calibrate: data must be TestData or a list of TestData")
     if not runs:
         raise LspumpError("calibrate: no data runs given")
-    for r in runs:  # set/mode mismatch, margin (H6)
+    for r in runs:  # set/mode mismatch, margin
         check_against(params, r, what="calibration")
     if isinstance(fit, str) or not all(isinstance(k, str) for k in fit):
         raise LspumpTypeError(f"calibrate: fit must be a list of parameter keys, got {fit!r}")

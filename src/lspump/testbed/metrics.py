@@ -338,7 +338,7 @@ def validate(
             f"validate: data must be TestData (load_test_data(path)), got {type(data).__name__}"
         )
     set_points = integer(set_points, "set_points", lo=2)
-    check_against(params, data, what="validation")  # set/mode mismatch, margin (H6)
+    check_against(params, data, what="validation")  # set/mode mismatch, margin
     d = resample(data, resample_rate)
     bounds = segment_bounds(d.n, set_points)
     sim = simulate_test(
