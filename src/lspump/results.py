@@ -52,6 +52,10 @@ __all__ = [
     "result_types",
     "result_metadata",
     "FIELDS_KEY",
+    "TABLE_FIELDS_KEY",
+    "series_fields",
+    "table_fields",
+    "require_series",
     "saved_fields",
     "from_saved_fields",
     "encode_value",
@@ -65,6 +69,8 @@ PARQUET_RESULT_KEY = b"lspump.result"
 #: the key of a document's saved fields (:func:`saved_fields`), from which ``from_dict``
 #: rebuilds the object exactly
 FIELDS_KEY = "fields"
+#: the key of the fields a report document holds without its series (the table holds them)
+TABLE_FIELDS_KEY = "table_fields"
 
 _TYPES: dict[str, type["Result"]] = {}
 
@@ -563,3 +569,51 @@ def from_saved_fields(cls: type, d: dict[str, Any], **extra: Any) -> Any:
             "not a result that loads back"
         )
     return cls(**{k: decode_value(x) for k, x in saved.items()}, **extra)
+
+
+def series_fields(obj: Any, series: bool, skip: tuple[str, ...]) -> dict[str, Any]:
+    """The fields to merge into a ``to_dict`` document of a result with time series: with
+    ``series`` all of them (``{"fields": ...}``, the document loads back alone); without,
+    those but ``skip`` (``{"table_fields": ...}``: a report, or the document beside the
+    Parquet table that holds the series, read by :func:`table_fields`).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        The result.
+    series : bool
+        Include the series.
+    skip : tuple of str
+        The series fields (left out without ``series``).
+    """
+    if series:
+        return saved_fields(obj)
+    return {TABLE_FIELDS_KEY: saved_fields(obj, skip=skip)[FIELDS_KEY]}
+
+
+def table_fields(doc: dict[str, Any]) -> dict[str, Any]:
+    """The decoded ``table_fields`` of a document written by :func:`series_fields` without
+    the series.
+
+    Parameters
+    ----------
+    doc : dict
+        The document (JSON-decoded).
+    """
+    return {k: decode_value(v) for k, v in doc[TABLE_FIELDS_KEY].items()}
+
+
+def require_series(d: dict[str, Any], what: str, hint: str) -> None:
+    """Refuse to rebuild a result from a report document that lacks its series.
+
+    Parameters
+    ----------
+    d : dict
+        The document (JSON-decoded).
+    what : str
+        The result, as the message names it.
+    hint : str
+        Where the series can be had instead.
+    """
+    if FIELDS_KEY not in d and TABLE_FIELDS_KEY in d:
+        raise LspumpError(f"{what} without its time series: {hint}")

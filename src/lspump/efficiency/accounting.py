@@ -72,7 +72,16 @@ from .._check import boolean, choice
 from ..errors import LspumpError, LspumpTypeError, LspumpWarning
 from ..model import equations as model
 from ..model.parameters import Parameters
-from ..results import Result, decode_value, encode_value, from_saved_fields, saved_fields
+from ..results import (
+    TABLE_FIELDS_KEY,
+    Result,
+    decode_value,
+    encode_value,
+    from_saved_fields,
+    require_series,
+    saved_fields,
+    table_fields,
+)
 from ..solve.simulation import SimulationResult
 
 __all__ = [
@@ -758,11 +767,11 @@ class EnergyAccount(Result):
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "EnergyAccount":
         """The account from its :meth:`to_dict` document (one written with ``series=True``)."""
-        if "fields" not in d and "table_fields" in d:
-            raise LspumpError(
-                f"a {cls.__name__} report without its power series (lspump efficiency --json "
-                "or --summary): write the series with --out FILE.parquet to load it back"
-            )
+        require_series(
+            d,
+            f"a {cls.__name__} report (lspump efficiency --json or --summary)",
+            "write the series with --out FILE.parquet to load it back",
+        )
         acc = from_saved_fields(cls, d)
         acc._restore_refined(d)
         return acc
@@ -781,7 +790,7 @@ class EnergyAccount(Result):
         d = self.to_dict(series=False)
         rest = {k: v for k, v in self.powers.items() if k not in _FRAME_POWERS}
         fields = saved_fields(self, skip=("t", "powers", "steps", "sim"))["fields"]
-        d["table_fields"] = {**fields, "powers_rest": encode_value(rest)}
+        d[TABLE_FIELDS_KEY] = {**fields, "powers_rest": encode_value(rest)}
         d["powers_order"] = list(self.powers)
         d["refined_step_integrals"] = self._refined_integrals()
         return d
@@ -791,7 +800,7 @@ class EnergyAccount(Result):
         """The account from its :meth:`to_frame` table and :meth:`table_document`."""
         if "fields" in doc:
             return cls.from_dict(doc)
-        fields = {k: decode_value(v) for k, v in doc["table_fields"].items()}
+        fields = table_fields(doc)
         powers: dict[str, Any] = {}
         cols = list(frame.columns)
         for group, prefix, unit in cls._FRAME_GROUPS:

@@ -29,7 +29,7 @@ from ..model import equations as model
 from ..model.inputs import Inputs
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
-from ..results import Result, from_saved_fields, saved_fields
+from ..results import Result, from_saved_fields, require_series, series_fields, table_fields
 from ..signals import metrics as _metrics
 from .solver import Solver, as_solver, warn_fallback
 
@@ -214,21 +214,17 @@ class SimulationResult(Result):
             "signals": self.metrics(),
             "solver": dict(self.solver),
         }
-        if series:
-            d.update(saved_fields(self))
-        else:
-            d["table_fields"] = saved_fields(self, skip=("t", "x", "u"))["fields"]
+        d.update(series_fields(self, series, ("t", "x", "u")))
         return d
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "SimulationResult":
         """The run from its :meth:`to_dict` document (one written with ``series=True``)."""
-        if "fields" not in d and "table_fields" in d:
-            raise LspumpError(
-                "a SimulationResult report without its time series (lspump simulate --json or "
-                "--summary): write the run with --out FILE.parquet (or SimulationResult.save) "
-                "to load it back"
-            )
+        require_series(
+            d,
+            "a SimulationResult report (lspump simulate --json or --summary)",
+            "write the run with --out FILE.parquet (or SimulationResult.save) to load it back",
+        )
         return from_saved_fields(cls, d)
 
     def table_document(self) -> dict[str, Any]:
@@ -242,9 +238,7 @@ class SimulationResult(Result):
         units) and the document of :meth:`table_document`."""
         if "fields" in doc:
             return from_saved_fields(cls, doc)
-        from ..results import decode_value
-
-        fields = {k: decode_value(v) for k, v in doc["table_fields"].items()}
+        fields = table_fields(doc)
         names = model.state_names(fields["params"])
         missing = [
             c

@@ -42,7 +42,13 @@ from .._check import is_real, positive
 from ..errors import DataSanityWarning, LspumpError, LspumpTypeError
 from ..io import Outputs, dumps_toml, text_writer
 from ..model.inputs import INPUT_LIMITS
-from ..results import Result, decode_value, from_saved_fields, saved_fields
+from ..results import (
+    Result,
+    from_saved_fields,
+    require_series,
+    series_fields,
+    table_fields,
+)
 from ..units import canonical_unit, from_si, parse_quantity, to_si
 
 __all__ = [
@@ -161,20 +167,18 @@ class TestData(Result):
             "synthetic": self.synthetic,
             "has_flow": self.flow is not None,
         }
-        if series:
-            d.update(saved_fields(self))
-        else:
-            d["table_fields"] = saved_fields(self, skip=_SERIES)["fields"]
+        d.update(series_fields(self, series, _SERIES))
         return d
 
     @classmethod
     def from_dict(cls, d: dict) -> "TestData":
         """The run from its :meth:`to_dict` document (one written with ``series``)."""
-        if "fields" not in d and "table_fields" in d:
-            raise LspumpError(
-                "TestData document without its time series: load the run's table "
-                "(a Parquet file written with it, or the CSV/Parquet run with load_test_data)"
-            )
+        require_series(
+            d,
+            "TestData document",
+            "load the run's table (a Parquet file written with it, or the CSV/Parquet run with "
+            "load_test_data)",
+        )
         return from_saved_fields(cls, d)._checked()
 
     def _checked(self) -> "TestData":
@@ -197,7 +201,7 @@ class TestData(Result):
         """The run from its :meth:`to_frame` table and :meth:`table_document`."""
         if "fields" in doc:
             return from_saved_fields(cls, doc)
-        fields = {k: decode_value(v) for k, v in doc["table_fields"].items()}
+        fields = table_fields(doc)
         cols = series_columns(
             frame,
             ["time [s]", "load_pressure [Pa]", "discharge_pressure [Pa]"]

@@ -15,7 +15,13 @@ from ..model import equations as model
 from ..model.inputs import Inputs
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
-from ..results import Result, decode_value, from_saved_fields, saved_fields
+from ..results import (
+    Result,
+    from_saved_fields,
+    require_series,
+    series_fields,
+    table_fields,
+)
 from ..signals import zero_phase_lowpass
 from ..solve.operating_point import trim
 from ..solve.simulation import simulate
@@ -90,20 +96,17 @@ class TestSimulation(Result):
             "mean_margin_pa": float(self.margin.mean()),
             "solver": dict(self.info),
         }
-        if series:
-            d.update(saved_fields(self))
-        else:
-            d["table_fields"] = saved_fields(self, skip=_SERIES)["fields"]
+        d.update(series_fields(self, series, _SERIES))
         return d
 
     @classmethod
     def from_dict(cls, d: dict) -> "TestSimulation":
         """The prediction from its :meth:`to_dict` document (one written with ``series``)."""
-        if "fields" not in d and "table_fields" in d:
-            raise LspumpError(
-                "TestSimulation document without its time series: load it from its Parquet "
-                "table (written with lspump.results.result_metadata)"
-            )
+        require_series(
+            d,
+            "TestSimulation document",
+            "load it from its Parquet table (written with lspump.results.result_metadata)",
+        )
         return from_saved_fields(cls, d)._checked()
 
     def _checked(self) -> "TestSimulation":
@@ -134,7 +137,7 @@ class TestSimulation(Result):
         """The prediction from its :meth:`to_frame` table and :meth:`table_document`."""
         if "fields" in doc:
             return from_saved_fields(cls, doc)
-        fields = {k: decode_value(v) for k, v in doc["table_fields"].items()}
+        fields = table_fields(doc)
         states = [f"{n} [{model.STATE_UNITS[n]}]" for n in model.STATE_NAMES_TESTBED]
         cols = series_columns(
             frame,
