@@ -61,7 +61,7 @@ def test_real_refuses_bool(v):
     with pytest.raises(ArgumentTypeError) as e:
         _check.real(v, "x")
     assert e.value.argument == "x" and e.value.value is v
-    assert isinstance(e.value, (LspumpTypeError, TypeError, LspumpError))
+    assert isinstance(e.value, LspumpTypeError) and isinstance(e.value, TypeError)
 
 
 @pytest.mark.parametrize("v", NOT_FINITE)

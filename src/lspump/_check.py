@@ -61,6 +61,13 @@ def did_you_mean(name: str, options: Iterable[str], n: int = 2, cutoff: float = 
     return f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
 
 
+def _is_number(value: Any, kind: type) -> bool:
+    """``value`` (a 0-d array unwrapped) is an instance of ``kind`` and not a bool."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    return isinstance(value, kind) and not isinstance(value, (bool, np.bool_))
+
+
 def is_real(value: Any) -> bool:
     """True for a real number (Python or NumPy, 0-d array included), False for ``bool``.
 
@@ -69,9 +76,7 @@ def is_real(value: Any) -> bool:
     value : object
         Any value.
     """
-    if isinstance(value, np.ndarray) and value.ndim == 0:
-        value = value[()]
-    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    return _is_number(value, numbers.Real)
 
 
 def is_integer(value: Any) -> bool:
@@ -82,9 +87,7 @@ def is_integer(value: Any) -> bool:
     value : object
         Any value.
     """
-    if isinstance(value, np.ndarray) and value.ndim == 0:
-        value = value[()]
-    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+    return _is_number(value, numbers.Integral)
 
 
 def _fmt(v: float) -> str:

@@ -229,16 +229,18 @@ def result_from_dict(d: Any, where: str = "document") -> Result:
 
 
 def _rebuild(cls: type, where: str, make, *args) -> Any:
-    """``make(*args)``, with a damaged document's low-level error replaced by one naming it."""
+    """``make(*args)``, with a damaged document's low-level error replaced by one naming it
+    (``argument`` = ``where``; an error that already names it passes unchanged)."""
     try:
         return make(*args)
     except LspumpError as e:
-        if where in str(e):
+        if e.argument == where:
             raise
-        raise LspumpError(f"{where}: {e}") from None
+        raise LspumpError(f"{where}: {e}", argument=where) from None
     except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
         raise LspumpError(
-            f"{where}: damaged or incomplete {cls.__name__} document ({type(e).__name__}: {e})"
+            f"{where}: damaged or incomplete {cls.__name__} document ({type(e).__name__}: {e})",
+            argument=where,
         ) from None
 
 

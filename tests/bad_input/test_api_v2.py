@@ -759,11 +759,12 @@ def test_bad_argument_named(tmp_path, monkeypatch, case, call, exc, pattern):
 
 
 def test_type_errors_are_type_errors():
-    for _case, call, exc, _ in CASES:
-        if exc is LspumpTypeError:
-            with pytest.raises(TypeError):
-                call()
-            break
+    """Every wrong-type case is also a plain TypeError (callers may catch Python's)."""
+    typed = [call for _case, call, exc, _ in CASES if exc is LspumpTypeError]
+    assert typed, "the suite has no wrong-type case"
+    for call in typed:
+        with pytest.raises(TypeError):
+            call()
 
 
 # ------------------------------------------------------------------ NumPy scalars accepted

@@ -53,7 +53,7 @@ from ..model.sets import ParameterSet, as_params
 from ..results import Result
 from ..solve.solver import Solver, as_solver
 from .hopf import HopfPoint, critical_pair, lyapunov_coefficient
-from .options import ContinuationOptions, ShootingOptions, with_overrides
+from .options import ContinuationOptions, ShootingOptions, as_options, with_overrides
 from .shooting import ORBIT_SOLVER, floquet, guess_from_simulation
 from .system import Family, OdeSystem, pump_family, pump_system
 
@@ -680,7 +680,7 @@ def continue_equilibria(
     progress : callable, optional
         ``progress(fraction)`` along the range.
     """
-    opts = with_overrides(options, ContinuationOptions)
+    opts = as_options(options, ContinuationOptions)
     max_points, h0, h_max, h_min = opts.max_points, opts.h0, opts.h_max, opts.h_min
     ntol, n_iter = opts.newton_tol, opts.newton_max_iter
     vs = stop - start  # signed: nu runs from 0 to 1 whichever way the range goes
@@ -1079,7 +1079,7 @@ def continue_cycles(
     fix_start_value : bool
         Keep the parameter value of the first point fixed (a start at a given value).
     """
-    opts = with_overrides(options, ContinuationOptions)
+    opts = as_options(options, ContinuationOptions)
     max_points, h0, h_max, tol = (
         opts.max_cycle_points,
         opts.cycle_h0,

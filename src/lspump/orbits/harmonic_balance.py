@@ -77,7 +77,7 @@ from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..results import Result
 from ._period import PeriodStats
-from .options import HarmonicBalanceOptions, ShootingOptions, with_overrides
+from .options import MAX_HARMONICS, HarmonicBalanceOptions, ShootingOptions, with_overrides
 from .shooting import OrbitGuess, PeriodicOrbit
 from .system import OdeSystem, SavedSystem, pump_system
 
@@ -97,7 +97,6 @@ HB_H_LIST = (1, 3, 5, 9, 15, 25, 50, 100)
 _SIDE_EPS = 1e-9
 #: (the pseudo-transient continuation's largest step, Newton threshold, growth and boost are
 #: settings: :class:`~lspump.orbits.options.HarmonicBalanceOptions`)
-_MAX_H = 400
 #: ``pseudo_dt`` not given (None is a value: plain Newton)
 _FROM_OPTIONS: Any = object()
 
@@ -1204,7 +1203,7 @@ def harmonic_balance(
     wall0 = time.perf_counter()
     system, params = _as_system(system_or_params)
     if H is not None:
-        H = _check.integer(H, "H", lo=1, hi=_MAX_H)
+        H = _check.integer(H, "H", lo=1, hi=MAX_HARMONICS)
     opts = with_overrides(
         options,
         HarmonicBalanceOptions,
@@ -1558,10 +1557,14 @@ def hb_convergence(
         raise LspumpTypeError(
             f"hb_convergence: H_list must be whole numbers, got {H_list!r}"
         ) from None
-    if not Hs or any(h < 1 or h > _MAX_H for h in Hs) or any(b <= a for a, b in zip(Hs, Hs[1:])):
+    if (
+        not Hs
+        or any(h < 1 or h > MAX_HARMONICS for h in Hs)
+        or any(b <= a for a, b in zip(Hs, Hs[1:]))
+    ):
         raise LspumpError(
             f"hb_convergence: H_list must be strictly increasing whole numbers "
-            f"in 1..{_MAX_H}, got {list(H_list)!r}"
+            f"in 1..{MAX_HARMONICS}, got {list(H_list)!r}"
         )
     if orbit is None:
         orbit = find_orbit(params, options=ShootingOptions(n_dense=4096))

@@ -44,6 +44,10 @@ __all__ = [
 
 _T = TypeVar("_T", bound="_Options")
 
+#: the most harmonics a harmonic-balance solution takes (HarmonicBalanceOptions.harmonics,
+#: the H of harmonic_balance and hb_convergence)
+MAX_HARMONICS = 400
+
 
 class _Options:
     """Shared behaviour: ``replace``, ``to_dict``/``from_dict``, the flag names."""
@@ -100,17 +104,6 @@ class _Options:
             for f in dataclasses.fields(cls)  # type: ignore[arg-type]
             if f.name not in cls._NESTED
         )
-
-    @staticmethod
-    def flag(name: str) -> str:
-        """The CLI flag of a setting: ``h_max`` -> ``--h-max``.
-
-        Parameters
-        ----------
-        name : str
-            A setting (field name).
-        """
-        return "--" + name.replace("_", "-")
 
 
 def as_options(options: Any, cls: type[_T], what: str = "options") -> _T:
@@ -438,7 +431,7 @@ class HarmonicBalanceOptions(_Options):
     events: bool = True
 
     def __post_init__(self) -> None:
-        _set(self, "harmonics", _check.integer(self.harmonics, "harmonics", lo=1, hi=400))
+        _set(self, "harmonics", _check.integer(self.harmonics, "harmonics", lo=1, hi=MAX_HARMONICS))
         if self.n_time is not None:
             _set(self, "n_time", _check.integer(self.n_time, "n_time", lo=1, hi=1 << 20))
         _set(self, "tol", _check.real(self.tol, "tol", lo=0, hi=1, lo_open=True))

@@ -39,7 +39,7 @@ from .._check import choice, integer
 from ..errors import LspumpError, LspumpTypeError
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
-from ..results import Result, from_saved_fields, saved_fields
+from ..results import Result, saved_fields
 from ..solve.operating_point import OperatingPoint, trim
 from ..stability.describing import analyze, saturation_for
 from ..stability.loop import CASES, LoopTransfer, frequency_grid, loop_transfer
@@ -417,11 +417,6 @@ class LinearReduction(Result):
             },
             **saved_fields(self),
         }
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "LinearReduction":
-        """The reduction from its :meth:`to_dict` document."""
-        return from_saved_fields(cls, d)
 
     def summary(self) -> str:
         e = self.df_error

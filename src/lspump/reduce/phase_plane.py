@@ -34,7 +34,7 @@ from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
-from ..results import Result, from_saved_fields, saved_fields
+from ..results import Result, saved_fields
 from ..signals import dominant_frequency
 from ..solve.simulation import simulate
 from ..solve.solver import Solver, as_solver
@@ -145,11 +145,6 @@ class PhasePlane(Result):
             "notes": list(self.notes),
             **saved_fields(self),
         }
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "PhasePlane":
-        """The plane from its :meth:`to_dict` document."""
-        return from_saved_fields(cls, d)
 
     def summary(self) -> str:
         a, b = self.states

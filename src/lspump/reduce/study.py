@@ -35,7 +35,7 @@ from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params, load_set
-from ..results import Result, from_saved_fields, saved_fields
+from ..results import Result, saved_fields
 from ..signals import dominant_frequency
 from ..solve.operating_point import trim
 from ..solve.simulation import simulate
@@ -189,11 +189,6 @@ class NonlinearReduction(Result):
             "reductions": [r.to_dict() for r in self.rows],
             **saved_fields(self, skip=() if series else ("runs",)),
         }
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "NonlinearReduction":
-        """The comparison from its :meth:`to_dict` document."""
-        return from_saved_fields(cls, d)
 
     def error(self, order: int) -> dict:
         """``{"nrms": ..., "frequency_rel": {set: ...}, "p2p_rel": {set: ...}, "hunting":

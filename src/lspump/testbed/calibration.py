@@ -34,7 +34,7 @@ from ..errors import LspumpError, LspumpTypeError, LspumpWarning
 from ..io import atomic_write, check_output_path, dumps_toml, text_writer
 from ..model.parameters import Parameters, check_key
 from ..model.sets import ParameterSet
-from ..results import Result, from_saved_fields, saved_fields
+from ..results import Result, saved_fields
 from ..solve.solver import Solver, as_solver
 from ..units import from_si
 from .data import TestData, check_against, resample
@@ -115,11 +115,6 @@ class CalibrationResult(Result):
             "notes": list(self.notes),
             **saved_fields(self),
         }
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "CalibrationResult":
-        """The calibration from its :meth:`to_dict` document (the saved ``fields``)."""
-        return from_saved_fields(cls, d)
 
     def to_frame(self):
         import pandas as pd
