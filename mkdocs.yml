@@ -75,6 +75,7 @@ nav:
       - python-control objects: python_control.md
   - The model and its analysis:
       - The model: model.md
+      - "Components: your LS system": components.md
       - Reconciliations: reconciliations.md
       - Stability analysis: stability.md
       - Exact limit cycles: orbits.md

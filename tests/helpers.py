@@ -66,8 +66,8 @@ def central_difference_jacobian(p, x, u=None, rel: float = 1e-6):
     for j in range(x.size):
         e = np.zeros(x.size)
         e[j] = rel * scale[j]
-        fp = np.array(model.rhs_float(x + e, u, c, p.load_model))
-        fm = np.array(model.rhs_float(x - e, u, c, p.load_model))
+        fp = np.array(model.rhs_float(x + e, u, c, p.model_key))
+        fm = np.array(model.rhs_float(x - e, u, c, p.model_key))
         J[:, j] = (fp - fm) / (2 * e[j])
     return J
 

@@ -28,7 +28,7 @@ Everything else is imported from its subpackage (``lspump.orbits.shoot``,
 on first use::
 
     import lspump
-    p = lspump.load("thesis-scenario2")
+    p = lspump.load("thesis-scenario2")      # or a system file: lspump.load("my_system.toml")
     res = lspump.simulate(p, t_end=2.0, solver=lspump.Solver(rtol=1e-8))
     op = lspump.trim(p)
     G = lspump.loop_transfer(op)
@@ -48,6 +48,7 @@ _EXPORTS = {
     "ParameterSet": "lspump.model.sets",
     "load": "lspump.model.sets",
     "load_set": "lspump.model.sets",
+    "load_system": "lspump.model.system_file",
     "list_sets": "lspump.model.sets",
     "Inputs": "lspump.model.inputs",
     "Signal": "lspump.model.inputs",

@@ -68,7 +68,11 @@ _UNITS: dict[str, tuple[float, str]] = {
     "L/s": (1e-3, "m^3/s"),
     # laminar (leakage) conductance: flow per pressure
     "m^3/s/Pa": (1.0, "m^3/s/Pa"),
+    "m^3/(s Pa)": (1.0, "m^3/s/Pa"),
     "L/min/bar": (M3S_PER_LPM / PA_PER_BAR, "m^3/s/Pa"),
+    # flow resistance (pressure per flow): a relief valve's gradient
+    "Pa s/m^3": (1.0, "Pa s/m^3"),
+    "bar/(L/min)": (PA_PER_BAR / M3S_PER_LPM, "Pa s/m^3"),
     # kinematic viscosity
     "m^2/s": (1.0, "m^2/s"),
     "cSt": (1e-6, "m^2/s"),
@@ -88,6 +92,7 @@ _UNITS: dict[str, tuple[float, str]] = {
     # mass
     "kg": (1.0, "kg"),
     "g": (1e-3, "kg"),
+    "t": (1e3, "kg"),
     # density
     "kg/m^3": (1.0, "kg/m^3"),
     "g/cm^3": (1e3, "kg/m^3"),
@@ -96,9 +101,11 @@ _UNITS: dict[str, tuple[float, str]] = {
     "N/mm": (1e3, "N/m"),
     "N s/m": (1.0, "N s/m"),
     "N m s": (1.0, "N m s"),
+    "N m s/rad": (1.0, "N m s/rad"),
     "kg m^2": (1.0, "kg m^2"),
     # force, time, frequency
     "N": (1.0, "N"),
+    "kN": (1e3, "N"),
     "s": (1.0, "s"),
     "ms": (1e-3, "s"),
     "Hz": (1.0, "Hz"),

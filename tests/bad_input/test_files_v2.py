@@ -62,7 +62,7 @@ SPECS = [
     (
         "unknown-campaign-key",
         B + "nn = 3\n" + V,
-        r"\[campaign\] nn: unknown key; did you mean 'n'\?; keys: name, params, sampler, n,",
+        r"\[campaign\] nn: unknown key; did you mean 'n'\?; keys: name, params, system, sampler, n,",
     ),
     (
         "no-vary",

@@ -26,6 +26,7 @@ __all__ = [
     "DesignPoint",
     "knob_defaults",
     "evaluate",
+    "check_design_set",
     "exact_orbit",
     "SIM_SECONDS",
 ]
@@ -187,6 +188,32 @@ def _decimate(w: np.ndarray, g: np.ndarray, n: int = 1500) -> np.ndarray:
     return g[idx]
 
 
+def check_design_set(base, name: str) -> None:
+    """The design page runs on the thesis's motor circuit only: its sliders are the thesis's
+    parameters (``V_L`` is the thesis motor's load volume, ``A_o`` the thesis FCV) and its
+    margin readout is x1 - x3. A test-bed set or a system built from components is refused
+    with a :class:`~lspump.errors.LspumpError` saying what works instead.
+
+    Parameters
+    ----------
+    base : Parameters
+        The parameter set of the page.
+    name : str
+        Its name, for the message.
+    """
+    if getattr(base, "circuit", None) is not None and base.load_model == "system":
+        raise LspumpError(
+            f"the design page runs on the thesis's motor circuit only (its sliders V_L, A_o "
+            f"and the margin x1 - x3 are that circuit's); {name!r} is a system built from "
+            "components: use lspump sweep, rlocus or continuation with --system instead"
+        )
+    if base.load_model != "motor":
+        raise LspumpError(
+            f"the design page needs a motor-load parameter set; {name!r} is the "
+            "test-bed mode (its load pressure is measured, not modelled)"
+        )
+
+
 def evaluate(name: str, values: dict[str, float] | None = None) -> DesignPoint:
     """The page's numbers for parameter set ``name`` with slider ``values`` [display units].
 
@@ -214,11 +241,7 @@ def evaluate(name: str, values: dict[str, float] | None = None) -> DesignPoint:
     if bad:
         raise LspumpError(f"unknown design parameter(s) {bad}; sliders: {sorted(knobs)}")
     base = sets.load(name)
-    if base.load_model != "motor":
-        raise LspumpError(
-            f"the design page needs a motor-load parameter set; {name!r} is the "
-            "test-bed mode (its load pressure is measured, not modelled)"
-        )
+    check_design_set(base, name)
     overrides = {k: knobs[k].to_si(v) for k, v in values.items()}
     p = sets.load(name, overrides)
     secs = {"load": time.perf_counter() - t0}

@@ -29,6 +29,7 @@ def make_server(name: str = "thesis", port: int = 5006, address: str = "127.0.0.
     from bokeh.server.server import Server
 
     from ..model import sets
+    from .design import check_design_set
     from .page import build_document
 
     port = integer(port, "port", lo=1, hi=65535)
@@ -39,11 +40,7 @@ def make_server(name: str = "thesis", port: int = 5006, address: str = "127.0.0.
             value=address,
         )
     base = sets.load(name)  # a bad name fails here, before any socket is opened
-    if base.load_model != "motor":
-        raise LspumpError(
-            f"the design page needs a motor-load parameter set; {name!r} is the "
-            "test-bed mode (its load pressure is measured, not modelled)"
-        )
+    check_design_set(base, name)
     app = Application(FunctionHandler(partial(build_document, name=name)))
     origins = [f"{address}:{port}", f"localhost:{port}", f"127.0.0.1:{port}"]
     try:

@@ -10,7 +10,8 @@ does not end at an admissible upper-branch root (no closed-form start, a singula
 no convergence, another branch, a root on the wrong side of tank pressure) is handed to
 :func:`trim` itself, which tries the other branches and writes its notes. Each design's
 iterations depend on its own values only, so the result does not depend on which designs
-share the chunk.
+share the chunk. Designs are grouped by their model key (``p.model_key``); a system built from
+components (issue 17) is trimmed by :func:`trim` itself, design by design.
 """
 
 from __future__ import annotations
@@ -53,10 +54,16 @@ def trim_many(
         The designs (one chunk).
     """
     out: list = [None] * len(params)
-    groups: dict[str, list[int]] = {}
+    groups: dict = {}
     for i, p in enumerate(params):
-        groups.setdefault(p.load_model, []).append(i)
+        groups.setdefault(p.model_key, []).append(i)
     for lm, idx in groups.items():
+        if not isinstance(lm, str):
+            # a system built from components: the lockstep start (guess_upper) and the
+            # branch classification are the thesis circuits'; trim itself asks the system
+            for i in idx:
+                out[i] = _fallback(params[i])
+            continue
         _solve_group(lm, [params[i] for i in idx], idx, out)
     return out
 

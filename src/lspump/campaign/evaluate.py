@@ -8,7 +8,8 @@ Levels (each a set of columns; a design outside a level's subset has nulls there
     the exact Jacobian), the critical mode (the eigenvalue of largest real part):
     ``critical_hz`` [Hz] and ``critical_damping`` [-], ``unstable_hz`` (the most unstable
     oscillatory mode, as ``lspump sweep``), ``margin_pressure`` [Pa], ``swash_angle`` [rad],
-    the state ``op_x1`` .. ``op_x8`` [SI] and all eigenvalues (``eig_re``, ``eig_im``, lists).
+    the state ``op_x1`` .. ``op_x8`` [SI] (a system's states by name, ``op_NAME``) and all
+    eigenvalues (``eig_re``, ``eig_im``, lists).
     ``eig_status``: ``ok``, ``no equilibrium``, ``invalid`` (a value outside its physical range:
     ``valid`` is false and ``note`` says why).
 ``df``
@@ -59,9 +60,33 @@ from .batch import trim_many
 from .sampling import design_values, level_mask
 from .spec import CampaignSpec, _sha, params_hash
 
-__all__ = ["schema", "columns", "evaluate_chunk", "evaluate_design", "STATE_COLUMNS"]
+__all__ = [
+    "schema",
+    "columns",
+    "evaluate_chunk",
+    "evaluate_design",
+    "STATE_COLUMNS",
+    "state_columns",
+]
 
 STATE_COLUMNS = tuple(f"op_{n}" for n in model.STATE_NAMES_MOTOR)
+
+
+def state_columns(p: Parameters) -> tuple[str, ...]:
+    """The operating-point columns of a campaign on ``p``: :data:`STATE_COLUMNS` (``op_x1`` ..
+    ``op_x8``, the test bed's x3, x8 null) for the thesis's circuits, ``op_NAME`` for every
+    state of a system built from components (``op_load.p``, ...).
+
+    Parameters
+    ----------
+    p : Parameters
+        The campaign's base design.
+    """
+    if p.system.is_thesis:
+        return STATE_COLUMNS
+    return tuple(f"op_{n}" for n in p.system.state_names)
+
+
 #: a simulation hunts when it diverges, or sustains an oscillation (measure) whose
 #: peak-to-peak over the last 30 % is at least half the start's displacement of x6 (a
 #: decaying response shrinks by orders of magnitude, to the integrator's tolerance level,
@@ -107,7 +132,7 @@ def columns(spec: CampaignSpec) -> list[tuple[str, str]]:
         ("margin_pressure", "float64"),
         ("swash_angle", "float64"),
     ]
-    cols += [(c, "float64") for c in STATE_COLUMNS]
+    cols += [(c, "float64") for c in state_columns(spec.base)]
     cols += [("eig_re", "list"), ("eig_im", "list")]
     if "df" in spec.levels:
         cols.append(("df_done", "bool"))
@@ -312,6 +337,8 @@ def _design_params(base: Parameters, ch: dict[str, float]) -> Parameters:
     through ``replace`` itself for its error message."""
     import copy
 
+    if any("." in k for k in ch):  # a component's key (COMPONENT.KEY): Parameters checks it
+        return base.replace(**ch)
     for k, v in ch.items():
         md = _FIELDS[k].metadata
         if not (

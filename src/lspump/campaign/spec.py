@@ -5,6 +5,9 @@
     [campaign]
     name = "scenario-2 tolerances"   # optional label
     params = "thesis-scenario2"      # a built-in set or a .toml file (relative to this file)
+    # system = "my_system.toml"      # or a system file (relative to this file) instead of
+                                     # params: its components' keys are COMPONENT.KEY in
+                                     # [overrides], [vary] and [tolerance]
     sampler = "montecarlo"           # grid | lhs | sobol | halton | saltelli | montecarlo
     n = 2000                         # designs (saltelli: base samples, n (d + 2) designs)
     seed = 1
@@ -95,7 +98,7 @@ MAX_DESIGNS = 10_000_000
 
 #: the keys each table may hold (None: parameter keys, checked against Parameters)
 _TABLES: dict[str, tuple[str, ...] | None] = {
-    "campaign": ("name", "params", "sampler", "n", "seed", "levels", "chunk_size"),
+    "campaign": ("name", "params", "system", "sampler", "n", "seed", "levels", "chunk_size"),
     "overrides": None,  # parameter keys
     "vary": None,
     "tolerance": None,
@@ -288,6 +291,9 @@ class CampaignSpec:
         The spec file ("" for a text).
     text : str
         The spec's TOML text, as read.
+    system : str
+        The system file named by ``[campaign] system`` ("" when the spec names a parameter
+        set); its circuit is in ``base`` (and so in the hash).
     """
 
     name: str
@@ -308,6 +314,7 @@ class CampaignSpec:
     chunk_size: int = 100
     source: str = ""
     text: str = ""
+    system: str = ""
 
     # ------------------------------------------------------------------ derived
     @property
@@ -383,7 +390,7 @@ class CampaignSpec:
 
     def to_dict(self) -> dict[str, Any]:
         """The spec as stored in a campaign store's manifest."""
-        return {
+        d = {
             "name": self.name,
             "params": self.params,
             "overrides": dict(self.overrides),
@@ -392,6 +399,9 @@ class CampaignSpec:
             "n_chunks": self.n_chunks,
             **self.identity(),
         }
+        if self.system:  # a label (the circuit itself is in base): only when given
+            d["system"] = self.system
+        return d
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "CampaignSpec":
@@ -436,6 +446,7 @@ class CampaignSpec:
                 orbit_solver=Solver(**d["orbit"]["solver"]) if "orbit" in d else ORBIT_SOLVER,
                 chunk_size=int(d["chunk_size"]),
                 source=d.get("source", ""),
+                system=d.get("system", ""),
             )
         except (KeyError, TypeError, ValueError) as e:
             raise LspumpError(f"campaign spec record is incomplete or damaged ({e})") from None
@@ -593,7 +604,15 @@ def parse_spec(
             raise where.error(str(e), table, k) from None
 
     name = text_of("name", "") or ""
-    params = text_of("params", "thesis")
+    system = text_of("system")
+    if system is not None and "params" in camp:
+        raise where.error(
+            "give either params (a parameter set) or system (a system file, which names its "
+            "pump set itself), not both",
+            "campaign",
+            "system",
+        )
+    params = text_of("params", "thesis") if system is None else system
     sampler = text_of("sampler")
     if sampler is None:
         raise where.error(f"missing; one of {', '.join(SAMPLERS)}", "campaign")
@@ -637,12 +656,23 @@ def parse_spec(
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # atypical values are the user's choice here
-            pset = load_set(ref)
+            if system is not None:
+                from ..model.system_file import load_system
+
+                pset = load_system(ref)
+            else:
+                pset = load_set(ref)
     except LspumpError as e:
-        raise where.error(str(e), "campaign", "params") from None
+        raise where.error(str(e), "campaign", "system" if system else "params") from None
     overrides: dict[str, float] = {}
-    for k, v in doc.get("overrides", {}).items():
+    for k, v in _component_keys(doc.get("overrides", {}), ()).items():
         try:
+            if "." in k:  # a component's parameter COMPONENT.KEY
+                cs = _component_spec(pset.params, k)
+                overrides[k] = _number(
+                    v, k, cs.unit if cs.unit != "-" else None, f"[overrides] {k}"
+                )
+                continue
             f = check_key(k)
             if f.metadata["check"] != "number":
                 raise LspumpError(f"{k} is not a numeric parameter")
@@ -657,7 +687,7 @@ def parse_spec(
             bad = next((k for k in overrides if _fails(pset.params, k, overrides[k])), None)
         raise where.error(str(e), "overrides", bad) from None
 
-    vary = _parse_vary(doc.get("vary", {}), base, sampler, where)
+    vary = _parse_vary(_component_keys(doc.get("vary", {}), _VARY_FIELDS), base, sampler, where)
     both = [v.key for v in vary if v.key in overrides]
     if both:  # the override was silently ignored
         raise where.error(
@@ -666,7 +696,9 @@ def parse_spec(
             "vary",
             both[0],
         )
-    tolerance = _parse_tolerance(doc.get("tolerance", {}), base, where)
+    tolerance = _parse_tolerance(
+        _component_keys(doc.get("tolerance", {}), _TOL_FIELDS), base, where
+    )
     if sampler == "montecarlo":
         if vary:
             raise where.error(
@@ -800,6 +832,7 @@ def parse_spec(
         chunk_size=chunk,
         source=source,
         text=text,
+        system=system or "",
     )
 
 
@@ -812,18 +845,100 @@ def _number(v, key: str, unit: str | None, what: str) -> float:
     return _check.real(v, "")
 
 
+_SET_KEYS = frozenset(f.name for f in dataclasses.fields(Parameters))
+
+
+def _component_keys(body: Mapping[str, Any], fields: tuple[str, ...]) -> dict[str, Any]:
+    """``body`` with TOML's dotted keys flattened back: ``ls_line.volume = { low, high }``
+    (unquoted) reads as ``{"ls_line": {"volume": {...}}}``; a table whose keys are not the
+    entry's ``fields`` is a component's keys, ``"ls_line.volume"`` again."""
+    out: dict[str, Any] = {}
+    for k, v in body.items():
+        if isinstance(v, dict) and v and not set(v) <= set(fields) and k not in _SET_KEYS:
+            for sub, entry in v.items():
+                out[f"{k}.{sub}"] = entry
+        else:
+            out[k] = v
+    return out
+
+
 def _check_physical(base: Parameters, key: str, value: float) -> None:
     base.replace(**{key: value})
+
+
+def _component_spec(base: Parameters, key: str):
+    """The ParamSpec of a system's component key ``COMPONENT.KEY`` (an error naming the
+    component and the key, with the nearest names, when the system has none)."""
+    comp, _, k = key.partition(".")
+    if base.circuit is None:
+        raise LspumpError(
+            f"{key}: the parameter set has no components; name a system file "
+            '([campaign] system = "FILE.toml") to vary a component\'s parameter'
+        )
+    names = base.circuit.names()
+    if comp not in names:
+        raise LspumpError(
+            f"the system has no component {comp!r}{did_you_mean(comp, names)}; its "
+            f"components: {', '.join(names)}"
+        )
+    inst = base.system.component(comp)
+    specs = {p.key: p for p in inst.parameters} if not inst.legacy else {}
+    if k not in specs:
+        raise LspumpError(
+            f"component {comp} ({inst.type}) has no parameter {k!r}{did_you_mean(k, specs)}"
+            f"; its parameters: {', '.join(specs) or 'none (the thesis values are the set keys)'}"
+        )
+    return specs[k]
+
+
+class _Range:
+    """A component parameter's physical range with the interface of the set's ranges."""
+
+    def __init__(self, spec):
+        self.lo, self.hi = spec.physical
+        self.lo_open = spec.lo_open
+        self._spec = spec
+
+    def contains(self, v: float) -> bool:
+        return self._spec.contains(v)
+
+    def text(self, unit: str = "") -> str:
+        return self._spec.range_text()
+
+
+def _key_meta(base: Parameters, key: str) -> dict[str, Any]:
+    """``check``, ``unit``, ``integer``, ``physical`` (a range), ``physical_text`` and
+    ``nominal`` [SI] of a set's key or of a component key ``COMPONENT.KEY``."""
+    if "." in key:
+        cs = _component_spec(base, key)
+        return {
+            "check": "number",
+            "unit": cs.unit if cs.unit != "-" else "",
+            "integer": cs.integer,
+            "physical": _Range(cs),
+            "physical_text": cs.range_text(),
+            "nominal": base.circuit.values()[key],
+        }
+    f = check_key(key)
+    md = f.metadata
+    out = {"check": md["check"], "unit": md.get("unit", ""), "integer": md.get("integer", False)}
+    if md["check"] == "number":
+        out.update(
+            physical=md["physical"],
+            physical_text=md["physical"].text(md["unit"]),
+            nominal=getattr(base, key),
+        )
+    return out
 
 
 def _parse_vary(body: dict, base: Parameters, sampler: str, where: _Where) -> tuple[VaryKey, ...]:
     out = []
     for key, entry in body.items():
         try:
-            f = check_key(key)
+            meta = _key_meta(base, key)
         except LspumpError as e:
             raise where.error(str(e), "vary", key) from None
-        if f.metadata["check"] != "number":
+        if meta["check"] != "number":
             raise where.error("is not a numeric parameter", "vary", key)
         if not isinstance(entry, dict):
             raise where.error(
@@ -842,8 +957,8 @@ def _parse_vary(body: dict, base: Parameters, sampler: str, where: _Where) -> tu
                     key,
                     fld,
                 )
-        unit = f.metadata["unit"] or None
-        integer = f.metadata["integer"]
+        unit = meta["unit"] or None
+        integer = meta["integer"]
         if "values" in entry:
             if sampler != "grid":
                 raise where.error(
@@ -934,12 +1049,12 @@ def _parse_tolerance(body: dict, base: Parameters, where: _Where) -> tuple[Toler
     out = []
     for key, entry in body.items():
         try:
-            f = check_key(key)
+            meta = _key_meta(base, key)
         except LspumpError as e:
             raise where.error(str(e), "tolerance", key) from None
-        if f.metadata["check"] != "number":
+        if meta["check"] != "number":
             raise where.error("is not a numeric parameter", "tolerance", key)
-        if f.metadata["integer"]:
+        if meta["integer"]:
             raise where.error(f"{key} is a whole number; it has no tolerance", "tolerance", key)
         if not isinstance(entry, dict):
             raise where.error(
@@ -980,14 +1095,14 @@ def _parse_tolerance(body: dict, base: Parameters, where: _Where) -> tuple[Toler
             raise where.error(f"give exactly one of {', '.join(allowed)}", "tolerance", key)
         fld = given[0]
         relative = fld.startswith("rel_")
-        unit = None if relative else (f.metadata["unit"] or None)
+        unit = None if relative else (meta["unit"] or None)
         try:
             width = _number(entry[fld], key, unit, f"[tolerance] {key} {fld}")
         except LspumpError as e:
             raise where.error(str(e), "tolerance", key, fld) from None
         if not width > 0:
             raise where.error(f"must be > 0, got {width:g}", "tolerance", key, fld)
-        nominal = float(getattr(base, key))
+        nominal = float(meta["nominal"])
         if relative and nominal == 0:
             raise where.error(
                 f"the nominal {key} is 0: a relative tolerance is 0; give an "
@@ -1000,9 +1115,9 @@ def _parse_tolerance(body: dict, base: Parameters, where: _Where) -> tuple[Toler
             raise where.error(
                 f"a relative half-width of {width:g} reaches zero or below", "tolerance", key, fld
             )
-        outside = _outside_physical(f.metadata["physical"], nominal, dist, width, relative)
+        outside = _outside_physical(meta["physical"], nominal, dist, width, relative)
         if outside > _WARN_OUTSIDE:  # rel_sd = 1e6 ran silently
-            rng = f.metadata["physical"].text(f.metadata["unit"])
+            rng = meta["physical_text"]
             text = (
                 f"{fld} = {width:g}: {100 * outside:.3g} % of the samples would fall outside "
                 f"the physical range {rng} of {key} (nominal {nominal:g}) and be invalid "

@@ -17,6 +17,7 @@ from .common import (
     QuietOpt,
     RtolOpt,
     SetOpt,
+    SystemOpt,
     cli_provenance,
     emit_json,
     load_params,
@@ -36,6 +37,7 @@ JacobianOpt = Annotated[
 def df_cmd(
     params: ParamsOpt = "thesis",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     case: Annotated[str, typer.Option("--case", help="actuator | spool")] = "actuator",
     routing: Annotated[str, typer.Option("--routing", help="thesis | column")] = "thesis",
     form: Annotated[str, typer.Option("--form", help="biased | symmetric (Eq. 29)")] = "biased",
@@ -51,7 +53,7 @@ def df_cmd(
     with user_errors():
         choice(jacobian, "--jacobian", ("exact", "appendix-b"))
         choice(form, "--form", ("biased", "symmetric"))
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
         op = trim(ps)
         A = appendix_b_jacobian(ps.params, op) if jacobian == "appendix-b" else None
         G = loop_transfer(op, case, routing=routing, A=A)

@@ -15,6 +15,7 @@ from ..io import install_signal_cleanup
 from . import analysis, app_cmd, campaign, orbits, params, simulate, testbed
 from . import efficiency as efficiency_cli
 from . import export as export_cli
+from . import system as system_cli
 
 __all__ = ["app", "main"]
 
@@ -98,6 +99,7 @@ def _root(
 
 
 app.add_typer(params.app, name="params")
+app.add_typer(system_cli.app, name="system")
 app.command("simulate")(simulate.simulate_cmd)
 app.command("trim")(simulate.trim_cmd)
 app.command("linearize")(simulate.linearize_cmd)

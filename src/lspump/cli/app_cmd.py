@@ -6,13 +6,14 @@ from typing import Annotated
 
 import typer
 
-from .common import ParamsOpt, user_errors
+from .common import ParamsOpt, SystemOpt, params_name, user_errors
 
 __all__ = ["app_cmd"]
 
 
 def app_cmd(
     params: ParamsOpt = "thesis",
+    system: SystemOpt = None,
     port: Annotated[int, typer.Option("--port", help="TCP port of the page")] = 5006,
     address: Annotated[
         str, typer.Option("--address", help="address to listen on (default: this machine only)")
@@ -29,12 +30,13 @@ def app_cmd(
         from .._check import integer
 
         integer(port, "--port", lo=1, hi=65535)  # named as the option
+        name = params_name(params, system) or params
         serve(
-            params,
+            name,
             port,
             address,
             open_browser=open_browser,
             on_start=lambda url: typer.echo(
-                f"lspump design page of {params} at {url} (Ctrl+C stops it)", err=True
+                f"lspump design page of {name} at {url} (Ctrl+C stops it)", err=True
             ),
         )

@@ -16,6 +16,7 @@ from .common import (
     ParamsOpt,
     QuietOpt,
     SetOpt,
+    SystemOpt,
     check_figure_file,
     cli_provenance,
     emit_json,
@@ -191,6 +192,7 @@ def report_cmd(
 def sensitivity_cmd(
     params: ParamsOpt = "thesis",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     check: Annotated[
         bool, typer.Option("--check", help="also central finite differences of re-trimmed designs")
     ] = False,
@@ -207,7 +209,7 @@ def sensitivity_cmd(
     with user_errors():
         integer(top, "--top", lo=1)
         check_figure_file(plot)
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
         res = eigen_sensitivity(ps, check=check)
         prov = cli_provenance(ps)
         outputs = Outputs()
@@ -241,6 +243,7 @@ def sweep_cmd(
     ],
     params: ParamsOpt = "thesis",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     out: Annotated[
         Optional[Path], typer.Option("--out", help="write the table (.csv or .parquet)")
     ] = None,
@@ -265,17 +268,19 @@ def sweep_cmd(
     import math
 
     from ..campaign.engine import default_workers, engine_runner
-    from ..stability.sweeps import parse_ranges, sweep
+    from ..stability.sweeps import sweep
+    from .common import parse_grid
 
     with user_errors():
         _check_scheduler(scheduler, connect_timeout)
-        grid = parse_ranges(vary, max_keys=2)
+        parse_grid(vary, None, max_keys=2)  # the set's keys checked before anything is read
         if out is not None:
             check_output_path(out, (".csv", ".parquet"), "--out")
         check_figure_file(plot)
         if workers is not None:
             integer(workers, "--workers", lo=1, hi=1024)
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
+        grid = parse_grid(vary, ps.params, max_keys=2)  # COMPONENT.KEY: the system's units
         n = math.prod(len(v) for v in grid.values())
         runner: Callable | None
         if scheduler is not None:

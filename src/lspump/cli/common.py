@@ -7,6 +7,7 @@ import sys
 import time
 import warnings
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Annotated, Any, List, Optional
 
 import typer
@@ -16,10 +17,13 @@ from ..io import check_output_path, json_text
 
 __all__ = [
     "parse_span",
+    "parse_grid",
+    "component_param",
     "check_figure_file",
     "figure_file",
     "ParamsOpt",
     "SetOpt",
+    "SystemOpt",
     "JsonOpt",
     "QuietOpt",
     "RtolOpt",
@@ -32,6 +36,7 @@ __all__ = [
     "progress_bar",
     "emit_json",
     "load_params",
+    "params_name",
     "make_solver",
     "cli_provenance",
     "json_writer",
@@ -42,7 +47,19 @@ __all__ = [
 ParamsOpt = Annotated[str, typer.Option("--params", help="parameter set name or .toml file")]
 SetOpt = Annotated[
     Optional[List[str]],
-    typer.Option("--set", help="KEY=VALUE override (SI, or with a unit: margin=21bar)"),
+    typer.Option(
+        "--set",
+        help="KEY=VALUE override (SI, or with a unit: margin=21bar); a system's component "
+        "parameter as COMPONENT.KEY=VALUE (ls_line.nozzle_diameter=0.6mm)",
+    ),
+]
+SystemOpt = Annotated[
+    Optional[Path],
+    typer.Option(
+        "--system",
+        help="system file (.toml with a [system] table: the pump set and its components); "
+        "instead of --params",
+    ),
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="JSON on stdout")]
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="no progress output")]
@@ -398,20 +415,67 @@ def figure_outputs(
             )
 
 
-def load_params(name: str, sets: Optional[List[str]]):
-    """The :class:`~lspump.model.sets.ParameterSet` of ``--params`` with the ``--set``
-    overrides.
+def _given_on_command_line(name: str) -> bool:
+    """Whether the running command's option ``name`` was given on the command line (not its
+    default)."""
+    ctx = _click_context()
+    if ctx is None:
+        return False
+    try:
+        src = ctx.get_parameter_source(name)
+    except (AttributeError, KeyError):
+        return False
+    return src is not None and getattr(src, "name", "") == "COMMANDLINE"
+
+
+def _check_exclusive(system) -> None:
+    if system is not None and _given_on_command_line("params"):
+        raise LspumpError(
+            f"--system {system} and --params exclude each other: a system file names its "
+            "pump set itself ([system] pump = ...)"
+        )
+
+
+def params_name(name: Optional[str], system) -> Optional[str]:
+    """The set reference a command passes on by name (``lspump app``): the ``--system`` file
+    when given (checked against ``--params``), else ``--params``.
 
     Parameters
     ----------
-    name : str
-        ``--params``: a built-in set or a TOML path.
+    name : str or None
+        ``--params``.
+    system : path or None
+        ``--system``.
+    """
+    _check_exclusive(system)
+    return str(system) if system is not None else name
+
+
+def load_params(name: Optional[str], sets: Optional[List[str]], system=None):
+    """The :class:`~lspump.model.sets.ParameterSet` of ``--params`` (or ``--system``) with the
+    ``--set`` overrides (``COMPONENT.KEY=VALUE`` for a system's components).
+
+    Parameters
+    ----------
+    name : str or None
+        ``--params``: a built-in set or a TOML path (a system file is read as one).
     sets : list of str or None
         ``--set KEY=VALUE`` items.
+    system : path, optional
+        ``--system``: a system file; exclusive with an explicit ``--params``.
     """
     from ..model.sets import load_set, parse_assignments
+    from ..model.system_file import is_system_file, load_system
 
-    return load_set(name, parse_assignments(sets))
+    overrides = parse_assignments(sets)
+    _check_exclusive(system)
+    if system is not None:
+        return load_system(system, overrides)
+    if name is not None and is_system_file(name):
+        return load_system(name, overrides)
+    if name is None:
+        raise LspumpError("give --params NAME or --system FILE.toml")
+    return load_set(name, overrides)
 
 
 def make_solver(
@@ -493,7 +557,13 @@ def table_writer(frame, path, provenance: dict | None = None, result=None):
     return parquet_writer(frame, provenance if provenance is not None else cli_provenance(), extra)
 
 
-def parse_span(spec: str, option: str = "--vary", count: bool = False, ascending: bool = False):
+def parse_span(
+    spec: str,
+    option: str = "--vary",
+    count: bool = False,
+    ascending: bool = False,
+    params=None,
+):
     """``KEY=START:STOP`` (``count``: ``KEY=START:STOP:N``, N in 2..2000) of a numeric
     parameter, START and STOP with optional units as in ``--set`` (``d=5mm:9mm:41``):
     ``(key, start, stop)`` or ``(key, start, stop, n)`` in SI. ``ascending``: START must be
@@ -509,6 +579,9 @@ def parse_span(spec: str, option: str = "--vary", count: bool = False, ascending
         Require the point count ``N``.
     ascending : bool
         Require START < STOP.
+    params : Parameters, optional
+        The loaded set: a component key ``COMPONENT.KEY`` takes its unit from the system
+        (without it the values convert to SI by their own unit, checked when applied).
     """
     from ..model.parameters import check_key
     from ..units import parse_quantity
@@ -518,13 +591,17 @@ def parse_span(spec: str, option: str = "--vary", count: bool = False, ascending
         raise LspumpError(f"{option} {spec!r}: expected {form}")
     key, rng = spec.split("=", 1)
     key = key.strip()
-    f = check_key(key)
-    if f.metadata.get("check") != "number":
-        raise LspumpError(f"{option}: {key} is not a numeric parameter")
+    if "." in key:  # a component's parameter COMPONENT.KEY: its unit from the system
+        ps = component_param(params, key, option) if params is not None else None
+        unit = (ps.unit if ps.unit != "-" else None) if ps is not None else None
+    else:
+        f = check_key(key)
+        if f.metadata.get("check") != "number":
+            raise LspumpError(f"{option}: {key} is not a numeric parameter")
+        unit = f.metadata.get("unit") or None
     parts = rng.split(":")
     if len(parts) != (3 if count else 2):
         raise LspumpError(f"{option} {spec!r}: expected {form}")
-    unit = f.metadata.get("unit") or None
     a = parse_quantity(parts[0], unit, what=f"{option} {key} START")
     b = parse_quantity(parts[1], unit, what=f"{option} {key} STOP")
     if a == b:
@@ -547,3 +624,113 @@ def parse_span(spec: str, option: str = "--vary", count: bool = False, ascending
     if not 2 <= n <= 2000:
         raise LspumpError(f"{option} {key}: N must be in 2..2000, got {n}")
     return key, a, b, n
+
+
+def component_param(params, key: str, option: str = "--set"):
+    """The :class:`~lspump.model.components.base.ParamSpec` of a system's component key
+    ``COMPONENT.KEY``, or an error naming ``option``, the component and the key (with the
+    nearest names).
+
+    Parameters
+    ----------
+    params : Parameters
+        The loaded set (a system: ``params.circuit`` is not ``None``).
+    key : str
+        ``COMPONENT.KEY``.
+    option : str
+        The option named in messages.
+    """
+    import difflib
+
+    comp, _, k = key.partition(".")
+    circuit = getattr(params, "circuit", None)
+    if circuit is None:
+        raise LspumpError(
+            f"{option} {key}: this parameter set has no components (the thesis's circuit); "
+            f"give a system file with --system FILE.toml"
+        )
+    names = circuit.names()
+    if comp not in names:
+        close = difflib.get_close_matches(comp, names, n=1, cutoff=0.5)
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        raise LspumpError(
+            f"{option} {key}: the system has no component {comp!r}{hint}; its components: "
+            f"{', '.join(names)}"
+        )
+    inst = params.system.component(comp)
+    if inst.legacy:
+        raise LspumpError(
+            f"{option} {key}: the thesis's {inst.type} takes its values from the parameter set "
+            f"(give the set's key, e.g. {option} {k}=...)"
+        )
+    specs = {p.key: p for p in inst.parameters}
+    if k not in specs:
+        close = difflib.get_close_matches(k, list(specs), n=1, cutoff=0.5)
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        raise LspumpError(
+            f"{option} {key}: component {comp} ({inst.type}) has no parameter {k!r}{hint}; its "
+            f"parameters: {', '.join(specs) or 'none'}"
+        )
+    return specs[k]
+
+
+def parse_grid(specs, params, max_keys: int | None = None) -> dict:
+    """``lspump sweep --vary`` specs as ``{key: values [SI]}``: the set's keys through
+    :func:`lspump.stability.sweeps.parse_range`, component keys ``COMPONENT.KEY`` in the same
+    form ``KEY=START:STOP:N[:log]`` with the component's unit; a key given twice is an error.
+
+    Parameters
+    ----------
+    specs : sequence of str
+        ``--vary`` specs.
+    params : Parameters or None
+        The loaded set (``None``: component keys are skipped, for an early check of the rest).
+    max_keys : int, optional
+        Most keys allowed.
+    """
+    import numpy as np
+
+    from .._check import integer
+    from ..stability.sweeps import parse_range
+    from ..units import parse_quantity
+
+    grid: dict = {}
+    for spec in specs:
+        key = spec.split("=", 1)[0].strip() if "=" in spec else ""
+        if "." not in key:
+            k, v = parse_range(spec)
+        else:
+            if params is None:
+                continue
+            ps = component_param(params, key, "--vary")
+            unit = ps.unit if ps.unit != "-" else None
+            parts = spec.split("=", 1)[1].split(":")
+            if len(parts) not in (3, 4):
+                raise LspumpError(f"--vary {spec!r}: expected KEY=START:STOP:N[:log]")
+            a = parse_quantity(parts[0], unit, what=f"--vary {key}")
+            b = parse_quantity(parts[1], unit, what=f"--vary {key}")
+            try:
+                n = int(parts[2])
+            except ValueError:
+                raise LspumpError(
+                    f"--vary {spec!r}: N must be an integer, got {parts[2]!r}"
+                ) from None
+            n = integer(n, f"--vary {key}: N", lo=1, hi=10000)
+            if n > 1 and a == b:
+                raise LspumpError(f"--vary {spec!r}: START equals STOP; use N = 1 or a range")
+            for x in (a, b):
+                params.replace(**{key: x})  # the physical range, named by the key
+            if len(parts) == 4:
+                if parts[3] != "log":
+                    raise LspumpError(f"--vary {spec!r}: the 4th field may only be 'log'")
+                if a <= 0 or b <= 0:
+                    raise LspumpError(f"--vary {spec!r}: a log range needs positive ends")
+                k, v = key, np.geomspace(a, b, n)
+            else:
+                k, v = key, np.linspace(a, b, n)
+        if k in grid:
+            raise LspumpError(f"--vary: {k} is given twice; vary each key once")
+        grid[k] = v
+    if max_keys is not None and len(specs) > max_keys:
+        raise LspumpError(f"--vary: at most {max_keys} keys, got {len(specs)}")
+    return grid

@@ -18,6 +18,7 @@ from .common import (
     QuietOpt,
     RtolOpt,
     SetOpt,
+    SystemOpt,
     cli_provenance,
     emit_json,
     figure_outputs,
@@ -49,6 +50,7 @@ def efficiency_cmd(
         ),
     ] = None,
     set_: SetOpt = None,
+    system: SystemOpt = None,
     integrator: IntegratorOpt = "auto",
     rtol: RtolOpt = None,
     atol: AtolOpt = None,
@@ -86,11 +88,11 @@ def efficiency_cmd(
             check_output_dir(plot, "--plot")
         wc = load_cycle(cycle)
         name = params or wc.params
-        if not name:
+        if not name and system is None:
             raise LspumpError(
                 f"{cycle}: the cycle names no parameter set ([cycle] params); give --params NAME"
             )
-        ps = load_params(name, set_)
+        ps = load_params(name, set_, system)
         solver = make_solver(integrator, rtol, atol, default=CYCLE_SOLVER)
         with progress_bar(f"cycle {wc.name} on {ps.name}", enabled=not (json_out or quiet)) as cb:
             prog = None if cb is None else (lambda f, t: cb(0.9 * f))

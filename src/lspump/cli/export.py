@@ -8,7 +8,16 @@ from typing import Annotated
 import typer
 
 from ..io import check_output_path
-from .common import JsonOpt, ParamsOpt, SetOpt, cli_provenance, emit_json, load_params, user_errors
+from .common import (
+    JsonOpt,
+    ParamsOpt,
+    SetOpt,
+    SystemOpt,
+    cli_provenance,
+    emit_json,
+    load_params,
+    user_errors,
+)
 
 __all__ = ["export_fmu_cmd"]
 
@@ -17,6 +26,7 @@ def export_fmu_cmd(
     out: Annotated[Path, typer.Option("--out", help="the FMU file to write (.fmu)")],
     params: ParamsOpt = "thesis",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     fmi_version: Annotated[
         str, typer.Option("--fmi-version", help="FMI standard: 2.0 | 3.0")
     ] = "2.0",
@@ -42,7 +52,7 @@ def export_fmu_cmd(
         choice(fmi_version, "--fmi-version", FMI_VERSIONS)
         choice(start, "--start", ("rest", "equilibrium"))
         positive(stop_time, "--stop-time", unit="s")
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
         res = build_fmu(ps, out, fmi_version=fmi_version, start=start, stop_time=stop_time)
         if json_out:
             emit_json(res.to_dict(), cli_provenance(ps))

@@ -17,6 +17,7 @@ from .common import (
     ParamsOpt,
     QuietOpt,
     SetOpt,
+    SystemOpt,
     check_figure_file,
     cli_provenance,
     emit_json,
@@ -54,6 +55,7 @@ def reduce_cmd(
     order: Annotated[int, typer.Option("--order", help="order of the reduced model")],
     params: ParamsOpt = "thesis",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     method: Annotated[
         str, typer.Option("--method", help="balanced | modal | singular-perturbation")
     ] = "balanced",
@@ -87,7 +89,7 @@ def reduce_cmd(
         if scenarios is None:
             scenarios = "thesis-scenario2,thesis-scenario3"
         check_figure_file(plot)
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
         n = ps.params.n_states
         if method == "singular-perturbation":
             doc, fig, summary = _reduce_nonlinear(ps, order, scenarios, plot, json_out, quiet)
@@ -191,6 +193,7 @@ def routh_cmd(
     ],
     params: ParamsOpt = "thesis-scenario2",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     order: Annotated[
         int,
         typer.Option("--order", help="order of the singular-perturbation reduction (2, 4, 6 or 8)"),
@@ -220,7 +223,7 @@ def routh_cmd(
 
     with user_errors():
         check_figure_file(plot)
-        from ..model.parameters import check_key
+        from ..solve.keys import key_info
 
         keys = [s.strip() for s in symbols.split(",") if s.strip()]
         if not 1 <= len(keys) <= 3:
@@ -229,14 +232,14 @@ def routh_cmd(
             )
         if len(set(keys)) != len(keys):  # before any work
             raise LspumpError(f"--symbols: each key once, got {symbols!r}")
-        for k in keys:
+        integer(grid, "--grid", lo=2, hi=60)
+        ps = load_params(params, set_, system)
+        for k in keys:  # a Parameters field or COMPONENT.KEY of the system
             try:
-                if check_key(k).metadata.get("check") != "number":
+                if key_info(ps.params, k).check != "number":
                     raise LspumpError(f"{k} is not a numeric parameter")
             except LspumpError as e:
                 raise LspumpError(f"--symbols: {e}") from None
-        integer(grid, "--grid", lo=2, hi=60)
-        ps = load_params(params, set_)
         try:
             default_slow_states(ps.params, order)
         except LspumpError as e:
@@ -304,6 +307,7 @@ def rlocus_cmd(
     ],
     params: ParamsOpt = "thesis",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     plot: PlotFileOpt = None,
     json_out: JsonOpt = False,
     quiet: QuietOpt = False,
@@ -318,7 +322,13 @@ def rlocus_cmd(
         keys = [s[0] for s in specs]
         if len(set(keys)) != len(keys):
             raise LspumpError(f"--vary: each key once, got {', '.join(keys)}")
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
+        specs = [
+            parse_span(v, "--vary", count=True, ascending=True, params=ps.params)
+            if "." in s[0]
+            else s
+            for v, s in zip(vary, specs)
+        ]  # component keys: their units from the system
         with progress_bar(f"root loci of {ps.name}", enabled=not (json_out or quiet)) as cb:
             rl = root_locus(
                 ps,
@@ -338,6 +348,7 @@ def rlocus_cmd(
 def phase_plane_cmd(
     params: ParamsOpt = "thesis-scenario2",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     t_full: Annotated[
         float, typer.Option("--t-full", help="length of the full model's trajectory [s]")
     ] = 1.0,
@@ -354,7 +365,7 @@ def phase_plane_cmd(
         check_figure_file(plot)
         integer(grid, "--grid", lo=5, hi=81)
         real(t_full, "--t-full", lo=0.0, hi=20.0, lo_open=True, unit="s")
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
         with progress_bar(f"phase plane of {ps.name}", enabled=not (json_out or quiet)) as cb:
             pp = phase_plane(
                 ps, n_grid=grid, t_full=t_full, progress=None if cb is None else (lambda f: cb(f))

@@ -18,6 +18,7 @@ from .common import (
     QuietOpt,
     RtolOpt,
     SetOpt,
+    SystemOpt,
     check_figure_file,
     cli_provenance,
     emit_json,
@@ -127,6 +128,7 @@ def _options(cls, values: dict, prefix: str = "", **nested):
 def orbit_cmd(
     params: ParamsOpt = "thesis-scenario2",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     segments: SegmentsOpt = None,
     tol: TolOpt = None,
     max_iter: MaxIterOpt = None,
@@ -197,7 +199,7 @@ def orbit_cmd(
             },
             settle=settle,
         )
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
         solver = make_solver("auto", rtol, atol, default=ORBIT_SOLVER)
         with progress_bar(f"orbit of {ps.name}", enabled=not (json_out or quiet), total=None) as cb:
             if cb:
@@ -223,6 +225,7 @@ def continuation_cmd(
     vary: Annotated[str, typer.Option("--vary", help="KEY=START:STOP (units allowed)")],
     params: ParamsOpt = "thesis-scenario2",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     no_cycles: Annotated[
         bool, typer.Option("--no-cycles", help="equilibria and their bifurcations only")
     ] = False,
@@ -353,7 +356,9 @@ def continuation_cmd(
         )
         _check.integer(overlay, "--overlay", lo=0, hi=200)
         _check.real(t_sim, "--t-sim", lo=0.1, hi=100, unit="s")
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
+        if "." in key:  # a component key: its unit from the system
+            key, a, b = parse_span(vary, params=ps.params)
         solver = make_solver("auto", rtol, atol, default=ORBIT_SOLVER)
         with progress_bar(f"continuation in {key}", enabled=not (json_out or quiet)) as cb:
             prog = (lambda f, what: cb(f, description=f"continuation: {what}")) if cb else None

@@ -18,6 +18,7 @@ from .common import (
     QuietOpt,
     RtolOpt,
     SetOpt,
+    SystemOpt,
     cli_provenance,
     emit_json,
     figure_outputs,
@@ -35,6 +36,7 @@ __all__ = ["simulate_cmd", "trim_cmd", "linearize_cmd"]
 def simulate_cmd(
     params: ParamsOpt = "thesis",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     t_end: Annotated[float, typer.Option("--t-end", help="end time [s]")] = 5.0,
     dt_save: Annotated[float, typer.Option("--dt", help="output step [s]; divides --t-end")] = 1e-3,
     integrator: IntegratorOpt = "auto",
@@ -85,7 +87,7 @@ def simulate_cmd(
             check_output_path(summary, (".json",), "--summary", create=in_plot_dir(summary))
         check_time_grid(t_end, dt_save, what_t="--t-end", what_dt="--dt")
         specs = parse_input_specs(input_)
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
         inputs = build_inputs(ps.params, specs, dt=dt_save, t_end=t_end)
         solver = make_solver(integrator, rtol, atol, max_steps)
         with progress_bar(
@@ -113,12 +115,17 @@ def simulate_cmd(
             typer.echo(f"wrote {p}")
 
 
-def trim_cmd(params: ParamsOpt = "thesis", set_: SetOpt = None, json_out: JsonOpt = False):
+def trim_cmd(
+    params: ParamsOpt = "thesis",
+    set_: SetOpt = None,
+    system: SystemOpt = None,
+    json_out: JsonOpt = False,
+):
     """Operating point (Newton, exact Jacobian), its branch, eigenvalues and stability."""
     from ..solve.operating_point import trim
 
     with user_errors():
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
         op = trim(ps)
         if json_out:
             emit_json(op.to_dict(), cli_provenance(ps))
@@ -130,6 +137,7 @@ def trim_cmd(params: ParamsOpt = "thesis", set_: SetOpt = None, json_out: JsonOp
 def linearize_cmd(
     params: ParamsOpt = "thesis",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     compare: Annotated[
         bool, typer.Option("--compare-appendix-b", help="table of exact vs App. B printed partials")
     ] = False,
@@ -139,7 +147,7 @@ def linearize_cmd(
     from ..solve.linearization import jacobian_comparison, linearize
 
     with user_errors():
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
         lin = linearize(ps)
         doc = lin.to_dict()
         table = jacobian_comparison(ps.params, lin.op) if compare else None

@@ -19,6 +19,7 @@ from .common import (
     QuietOpt,
     RtolOpt,
     SetOpt,
+    SystemOpt,
     cli_provenance,
     emit_json,
     load_params,
@@ -39,6 +40,7 @@ def validate_cmd(
     ],
     params: ParamsOpt = "table2",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     speed: Annotated[Optional[str], typer.Option("--speed", help="pump speed, e.g. 500rpm")] = None,
     fcv_area: Annotated[
         Optional[str], typer.Option("--fcv-area", help="FCV area, e.g. 6.5mm^2 (bare number: m^2)")
@@ -59,7 +61,7 @@ def validate_cmd(
     with user_errors():
         if report is not None:
             check_output_path(report, (".html", ".htm"), "--report")
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
         solver = make_solver(integrator, rtol, atol, default=TESTBED_SOLVER)
         d = load_test_data(data, speed=speed, fcv_area=fcv_area)
         with progress_bar(
@@ -90,6 +92,7 @@ def calibrate_cmd(
     ],
     params: ParamsOpt = "table2",
     set_: SetOpt = None,
+    system: SystemOpt = None,
     out: Annotated[
         Optional[Path], typer.Option("--out", help="write the calibrated set (.toml)")
     ] = None,
@@ -113,7 +116,7 @@ def calibrate_cmd(
         keys = [k.strip() for k in fit.split(",") if k.strip()]
         if not keys:
             raise LspumpError("--fit needs at least one parameter key, e.g. --fit beta")
-        ps = load_params(params, set_)
+        ps = load_params(params, set_, system)
         solver = make_solver(integrator, rtol, atol, default=CALIBRATION_SOLVER)
         runs = [load_test_data(p) for p in data]
         with progress_bar("calibrating", enabled=not (json_out or quiet), total=None) as cb:

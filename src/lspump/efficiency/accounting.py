@@ -57,6 +57,13 @@ trajectory (the power identity holds term by term, :func:`power_series` checks i
 model's right-hand side); in practice it measures the integration and quadrature error. The
 steps the output grid does not resolve (end-stop impacts: a ~70 µs penalty contact) are found
 by their own residual and re-integrated on a finer grid (:func:`account`, ``refine``).
+
+Systems built from components (``p.circuit``, issue 17): the pump's part is the same, term by
+term; every other component enters through its power terms (``port_in + supplied = stored +
+loss + useful``, :meth:`lspump.model.system.System.power`): valves, lines and sections inside
+the account (their losses, stored energy and unbalanced terms), loads (:data:`LOAD_TYPES`)
+outside with their ``port_in`` as the output, as the thesis's motor. The thesis's circuits
+keep the account above unchanged (:func:`_system_power_series` for the rest).
 """
 
 from __future__ import annotations
@@ -95,6 +102,8 @@ __all__ = [
     "MODEL_TERMS",
     "STORED_TERMS",
     "integrate",
+    "term_label",
+    "LOAD_TYPES",
 ]
 
 INPUT_TERMS = ("displacement", "control_supply", "swivel")
@@ -157,7 +166,25 @@ TERM_LABELS = {
     "spring_bias": "bias spring",
     "stop_spool": "PDFCV stop penetration",
     "stop_actuator": "actuator stop penetration",
+    "network": "pump delivery less the components' port power (tank reference, defined nodes)",
 }
+
+
+def term_label(key: str) -> str:
+    """What an accounting term is: :data:`TERM_LABELS`, or for a system's component terms
+    (named after the component, ``NAME`` or ``NAME.supplied``) the component's name.
+
+    Parameters
+    ----------
+    key : str
+        A term of :func:`power_series` (``"fcv_metering"``, ``"ls_line"``, ...).
+    """
+    if key in TERM_LABELS:
+        return TERM_LABELS[key]
+    name, _, part = key.partition(".")
+    return f"component {name}" + (f" ({part})" if part else "")
+
+
 #: Self-check limit: the itemised flows and forces must rebuild the model's right-hand side
 #: to this fraction of each equation's scale (else a term is missing: a warning).
 CHECK_TOL = 1e-8
@@ -192,7 +219,7 @@ def breakdown_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, n
     U = np.asarray(U, dtype=float)
     n = X.shape[0]
     cvec = list(model.constants(p))
-    lm = p.load_model
+    lm = p.model_key
     rates, out = model.equations(
         [X[:, i] for i in range(X.shape[1])], [U[:, i] for i in range(3)], cvec, model.NUMPY, lm
     )
@@ -283,15 +310,25 @@ def power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, Any]:
     X : ndarray
         States, shape (n_t, n_x) [SI].
     U : ndarray
-        Inputs, shape (n_t, 3): A_o [m²], omega_p [rad/s], p_load [Pa].
+        Inputs, shape (n_t, n_u): A_o [m²], omega_p [rad/s], p_load [Pa], then a system's
+        component inputs [SI] (``p.system.input_names``).
+
+    Notes
+    -----
+    For a system (``p.circuit`` set, not one of the thesis's two circuits) the pump's part is
+    accounted as above (its two volumes, spool and actuator) and every other component enters
+    through its own power terms (:meth:`lspump.model.system.System.power`, docs/components.md power
+    convention): :func:`_system_power_series`.
     """
     if not isinstance(p, Parameters):
         raise LspumpTypeError(f"power_series: expected lspump Parameters, got {type(p).__name__}")
     from .._check import array
 
-    nx = len(model.state_names(p))
+    nx = len(model.state_names(p.model_key))
     X = array(X, "X", shape=(None, nx))  # an IndexError deep in the model before
-    U = array(U, "U", shape=(X.shape[0], 3))
+    U = array(U, "U", shape=(X.shape[0], p.system.n_u))
+    if not p.system.is_thesis:
+        return _system_power_series(p, X, U)
     b = breakdown_series(p, X, U)
     c = _const(p)
     motor = p.load_model == "motor"
@@ -464,6 +501,231 @@ def power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, Any]:
     }
 
 
+#: Component types that are loads: the thesis's definition of the output (the hydraulic power
+#: into the motor, Eqs. 10, 22, or into the test-bed load, Ch. 4.1) is their ``port_in``; their
+#: own terms (friction, inertia, compressibility of the load volume) are outside the account,
+#: in the ``load`` group, as the thesis's motor is.
+#: The built-in consumer types (each declares ``Component.is_load``; the account asks that).
+LOAD_TYPES = ("motor", "cylinder", "pressure")
+_COMPONENT_TERMS = ("port_in", "supplied", "stored", "loss", "useful")
+
+
+def _system_power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, Any]:
+    """:func:`power_series` of a system built from components (the power convention of docs/components.md).
+
+    The pump (the thesis's A10VO, states ``x1 x2 x4 x5 x6 x7``) is accounted term by term as
+    in the thesis's circuits (inputs, PDFCV and actuator losses, model terms, stored energy
+    of its two volumes, spool and actuator; the PDFCV edges between x1, its working port X
+    and the tank, Eq. 9), and what it delivers through its ports, relative to the tank,
+    ``-p~1 q_ext(P) - p~2 q_ext(C) (+ p~X q_pdfcv when X is not C)``, goes to the other
+    components. Each other component ``NAME`` gives ``port_in + supplied = stored + loss +
+    useful`` (:meth:`lspump.model.system.System.power`):
+
+    * inside the account (valves, lines, hoses, sections): ``supplied`` is an input
+      (``NAME.supplied``), ``loss`` a loss (``NAME``), ``useful`` output, ``stored`` a stored
+      rate (integrated: ``stored_rates``), and ``port_in + supplied - stored - loss - useful``
+      a model term (``NAME.unbalanced``: the pressure floor of its volumes, zero elsewhere);
+    * a load (:data:`LOAD_TYPES`): its ``port_in`` is output (the thesis's ``p~3 q_motor``
+      less nothing: the load volume's compression is the load's), its other terms go to the
+      ``load`` group.
+
+    The model term ``network`` is the pump's delivery less the other components' ``port_in``
+    (zero when the tank is at 0 Pa and every defined node conserves flow).
+
+    Parameters
+    ----------
+    p : Parameters
+        A parameter set with a circuit.
+    X : ndarray
+        States, shape (n_t, n_x) in ``p.system.state_names`` order [SI].
+    U : ndarray
+        Inputs, shape (n_t, n_u) in ``p.system.input_names`` order [SI].
+    """
+    sysm = p.system
+    pumps = sysm.components_of("pump")
+    if len(pumps) != 1:
+        raise LspumpError(
+            f"energy accounting: the system has {len(pumps)} pumps; the account needs exactly "
+            "one (the A10VO pump, type 'pump')"
+        )
+    pump = pumps[0]
+    n = X.shape[0]
+    cvec = list(model.constants(p))
+    xs = [X[:, i] for i in range(X.shape[1])]
+    us = [U[:, i] for i in range(U.shape[1])]
+    rates, out = model.equations(xs, us, cvec, model.NUMPY, p.model_key)
+    pw = sysm.power(xs, us, cvec, model.NUMPY)
+
+    def arr(v):
+        return np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+
+    o = {k: arr(v) for k, v in out.items()}
+    f = np.column_stack([arr(r) for r in rates])
+    rate = {k: f[:, i] for i, k in enumerate(sysm.state_names)}
+    st = {k: X[:, i] for i, k in enumerate(sysm.state_names)}
+    c = dict(zip(sysm.constant_names, cvec))
+    PT = float(c["P_tank"])
+    beta = c["beta"]
+    z = np.zeros(n)
+    x1, x2, x4, x5, x6, x7 = (st[k] for k in ("x1", "x2", "x4", "x5", "x6", "x7"))
+    p1, p2 = x1 - PT, x2 - PT
+    own_x = pump.ports["X"] == pump.ports["C"]
+    if own_x:
+        pX = x2
+    else:
+        sx = sysm.node_state(pump.ports["X"])
+        if sx is None:
+            raise LspumpError(
+                f"energy accounting: the pump's port X (node {pump.ports['X']!r}) is no volume "
+                "of the system; the account needs its pressure as a state"
+            )
+        pX = st[sx]
+    pXt = pX - PT
+    q_pump, q_ms, q_mt, q_ks = o["pump_flow"], o["q_meter_supply"], o["q_meter_tank"], o["q_ksva"]
+    q_pdfcv = o["pdfcv_flow"]
+    q_ld, q_lc = o.get("q_leak_discharge", z), o.get("q_leak_control", z)
+    # the flows the other components put into the pump's volumes (Eqs. 4, 8 solved for them)
+    ext_p = o["net_discharge"] - q_pump + o["q_bias_piston"] + q_ld
+    ext_c = o["net_control"] + o["q_control_piston"] + q_lc - (q_pdfcv if own_x else 0.0)
+    delivered = -p1 * ext_p - p2 * ext_c + (0.0 if own_x else pXt * q_pdfcv)
+
+    inp = {
+        "displacement": p1 * q_pump,
+        "control_supply": p1 * q_ms,
+        "swivel": -o["F_swivel"] * x7,
+    }
+    e_ss, d_ss = _stop_terms(x4, x5, o["F_stop_spool"], c["x4_min"], c["x4_max"], c["k_ss"])
+    e_sa, d_sa = _stop_terms(x6, x7, o["F_stop_actuator"], 0.0, c["y_max"], c["k_sa"])
+    loss = {
+        "pdfcv_supply_edge": (x1 - pX) * q_ms,
+        "pdfcv_tank_edge": pXt * q_mt,
+        "ksva_leakage": pXt * q_ks,
+        "pump_leakage_discharge": p1 * q_ld,
+        "pump_leakage_control": p2 * q_lc,
+        "spool_viscous": o["F_damping_spool"] * x5,
+        "actuator_viscous": o["F_damping_actuator"] * x7,
+        "spool_stops": d_ss,
+        "actuator_stops": d_sa,
+    }
+    q_floor_d = c["V_pd"] / beta * rate["x1"] - o["net_discharge"]
+    q_floor_c = c["V_c"] / beta * rate["x2"] - o["net_control"]
+    mdl = {
+        "piston_ports": (x1 + p1) * o["q_bias_piston"] - PT * o["q_control_piston"],
+        "spool_pilot": -o["F_pressure_spool"] * x5,
+        "flow_force": -o["flow_force"] * x5,
+        "transient_flow_force": -o.get("F_transient_spool", z) * x5,
+        "pressure_floor": -(p1 * q_floor_d + p2 * q_floor_c),
+    }
+    stored = {
+        "oil_discharge": c["V_pd"] * p1**2 / (2 * beta),
+        "oil_control": c["V_c"] * p2**2 / (2 * beta),
+        "kinetic_spool": 0.5 * c["m_spool"] * x5**2,
+        "kinetic_actuator": 0.5 * c["m_act"] * x7**2,
+        "spring_spool": 0.5 * c["k_spool"] * (c["x_p"] + x4) ** 2,
+        "spring_bias": 0.5 * c["k_1"] * (c["y_p"] + x6) ** 2,
+        "stop_spool": e_ss,
+        "stop_actuator": e_sa,
+    }
+    pump_rate = (
+        c["V_pd"] / beta * p1 * rate["x1"]
+        + c["V_c"] / beta * p2 * rate["x2"]
+        + c["m_spool"] * x5 * rate["x5"]
+        + c["m_act"] * x7 * rate["x7"]
+        + o["F_spring_spool"] * x5
+        + o["F_spring_actuator"] * x7
+        + c["k_ss"] * (np.maximum(x4 - c["x4_max"], 0.0) - np.maximum(c["x4_min"] - x4, 0.0)) * x5
+        + c["k_sa"] * (np.maximum(x6 - c["y_max"], 0.0) - np.maximum(-x6, 0.0)) * x7
+    )
+    pump_budget = sum(inp.values()) - sum(loss.values()) - sum(mdl.values()) - delivered
+    peak = max(float(np.max(np.abs(sum(inp.values())))), 1e-300)
+
+    comps: dict[str, np.ndarray] = {}
+    stored_rates: dict[str, np.ndarray] = {}
+    load: dict[str, np.ndarray] = {}
+    output = np.zeros(n)
+    port_total = np.zeros(n)
+    for comp in sysm.components:
+        if comp is pump:
+            continue
+        terms = {k: arr(pw[comp.name].get(k, 0.0)) for k in _COMPONENT_TERMS}
+        for k, v in terms.items():
+            comps[f"{comp.name}.{k}"] = v
+        imbalance = (
+            terms["port_in"] + terms["supplied"] - terms["stored"] - terms["loss"] - terms["useful"]
+        )
+        port_total = port_total + terms["port_in"]
+        if comp.is_load:
+            output = output + terms["port_in"]
+            for k in ("supplied", "stored", "loss", "useful"):
+                load[f"{comp.name}.{k}"] = terms[k]
+            load[f"{comp.name}.unbalanced"] = imbalance
+        else:
+            if np.any(terms["supplied"] != 0):
+                inp[f"{comp.name}.supplied"] = terms["supplied"]
+            loss[comp.name] = terms["loss"]
+            mdl[f"{comp.name}.unbalanced"] = imbalance
+            stored_rates[comp.name] = terms["stored"]
+            output = output + terms["useful"]
+    mdl["network"] = delivered - port_total
+
+    def rel(a, scale):
+        return float(np.max(np.abs(a)) / max(float(np.max(scale)), 1e-300))
+
+    check = {
+        "spool_forces": rel(
+            c["m_spool"] * rate["x5"]
+            - (
+                o["F_pressure_spool"]
+                - o["F_spring_spool"]
+                - o["F_damping_spool"]
+                + o["flow_force"]
+                + o.get("F_transient_spool", z)
+                + o["F_stop_spool"]
+            ),
+            np.abs(o["F_pressure_spool"]) + 1e-9,
+        ),
+        "actuator_forces": rel(
+            c["m_act"] * rate["x7"]
+            - (
+                o["F_control_piston"]
+                - o["F_bias_piston"]
+                - o["F_spring_actuator"]
+                - o["F_damping_actuator"]
+                - o["F_swivel"]
+                + o["F_stop_actuator"]
+            ),
+            np.abs(o["F_bias_piston"]) + np.abs(o["F_control_piston"]) + 1e-9,
+        ),
+        "pdfcv_flows": rel(q_pdfcv - (q_ms - q_mt - q_ks), np.abs(q_ms) + np.abs(q_ks) + 1e-12),
+        "identity": float(np.max(np.abs(pump_rate - pump_budget)) / peak),
+    }
+    flows = {
+        "q_pump": q_pump,
+        "q_meter_supply": q_ms,
+        "q_delivered": -ext_p,
+        "q_to_tank": q_mt + q_ks + q_ld + q_lc,
+    }
+    omega = U[:, sysm.input_names.index("omega_p")]
+    p_pump = inp["displacement"] + inp["control_supply"] + inp["swivel"]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        torque = np.where(omega > 0, p_pump / np.where(omega > 0, omega, 1.0), 0.0)
+    return {
+        "input": inp,
+        "output": output,
+        "losses": loss,
+        "model": mdl,
+        "stored": stored,
+        "stored_rates": stored_rates,
+        "stored_rate": pump_rate,
+        "flows": flows,
+        "load": load,
+        "components": comps,
+        "check": check,
+        "shaft_torque": torque,
+        "pressures": {"x1": x1, "LS": o["p_ls_port"]},
+    }
+
+
 def integrate(t: np.ndarray, y: np.ndarray, method: str = "trapezoid") -> float:
     """∫ y dt over the grid ``t``: ``"trapezoid"`` or ``"simpson"`` (composite, SciPy).
 
@@ -491,6 +753,8 @@ def _integrands(P: dict) -> dict[tuple[str, str], np.ndarray]:
     out.update({("model", k): v for k, v in P["model"].items()})
     out.update({("flows", k): v for k, v in P["flows"].items()})
     out.update({("load", k): v for k, v in P["load"].items() if k != "kinetic"})
+    out.update({("stored_rates", k): v for k, v in P.get("stored_rates", {}).items()})
+    out.update({("components", k): v for k, v in P.get("components", {}).items()})
     out[("stored_rate", "stored_rate")] = P["stored_rate"]
     return out
 
@@ -546,12 +810,11 @@ def _refine(
         if not r[k] > tol * e_in:
             break
         h = float(sim.t[k + 1] - sim.t[k])
-        inputs = Inputs(
-            *[
-                Signal(np.array([0.0, h]), sim.u[k : k + 2, i], n)
-                for i, n in enumerate(model.INPUT_NAMES)
-            ]
-        )
+        sig = [
+            Signal(np.array([0.0, h]), sim.u[k : k + 2, i], n)
+            for i, n in enumerate(sim.params.system.input_names)
+        ]
+        inputs = Inputs(sig[0], sig[1], sig[2], extra=tuple((s.name, s) for s in sig[3:]))
         sub = simulate(
             sim.params, t_end=h, x0=sim.x[k], inputs=inputs, dt_save=h / factor, solver=solver
         )
@@ -626,6 +889,8 @@ class EnergyAccount(Result):
         out = self._energy(("output", "output"), a, e)
         s0, s1 = self._stored_at(a), self._stored_at(e)
         dst = {k: s1[k] - s0[k] for k in s0}
+        # a system's components give their stored energy as a rate: integrated
+        dst.update({k: self._energy(("stored_rates", k), a, e) for k in P.get("stored_rates", {})})
         e_in = sum(inp.values())
         resid = e_in - out - sum(loss.values()) - sum(mdl.values()) - sum(dst.values())
         return {
@@ -867,6 +1132,12 @@ class EnergyAccount(Result):
                 "kinetic_change_j": float(L["kinetic"][-1] - L["kinetic"][0]),
                 "port_return_j": self._energy(("load", "port_return")),
             }
+        if "components" in P:  # a system: every component's energies [J]
+            comps: dict[str, dict[str, float]] = {}
+            for key in P["components"]:
+                name, _, term = key.rpartition(".")
+                comps.setdefault(name, {})[f"{term}_j"] = self._energy(("components", key))
+            d["components"] = comps
         return d
 
     def notes(self) -> list[str]:
@@ -900,12 +1171,12 @@ class EnergyAccount(Result):
             f"({self.parameter_set or 'parameters'}, {self.t[-1] - self.t[0]:g} s)",
             line("energy in", ein),
         ]
-        lines += [line("  " + TERM_LABELS[k], v) for k, v in T["input"].items()]
+        lines += [line("  " + term_label(k), v) for k, v in T["input"].items()]
         lines.append(line("energy out (hydraulic, to the load)", T["output"]))
         lines.append(line("losses", sum(T["losses"].values())))
-        lines += [line("  " + TERM_LABELS[k], v) for k, v in T["losses"].items() if v != 0.0]
+        lines += [line("  " + term_label(k), v) for k, v in T["losses"].items() if v != 0.0]
         lines.append(line("model terms", sum(T["model"].values())))
-        lines += [line("  " + TERM_LABELS[k], v) for k, v in T["model"].items()]
+        lines += [line("  " + term_label(k), v) for k, v in T["model"].items()]
         lines.append(line("change of stored energy", sum(T["stored_change"].values())))
         lines.append(
             f"  efficiency {self.efficiency:.4f}, volumetric efficiency "

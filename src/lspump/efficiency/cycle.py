@@ -40,6 +40,11 @@ Inputs:
              motor-load model computes it (x3, Eqs. 10, 22): there a pressure demand is made by
              the flow (the motor's viscous load sets x3 = b_m Q / V_m² at steady state).
 
+``COMPONENT.NAME``  an input of a system's component (``[inputs.boom.force]`` or
+             ``[inputs."boom.force"]``: a cylinder's external force, a section's area), in
+             its SI unit or with units; checked against the system when the cycle is run
+             (the input must exist, the unit's dimension and the component's limits fit).
+
 Every problem is an :class:`~lspump.errors.LspumpError` naming the file, the line, the table,
 the key and the valid range: ``dig.toml:23: [inputs.p_load] points: value 150 MPa at t = 3 s
 is outside -0.1 .. 100 MPa``.
@@ -59,7 +64,7 @@ from .._toml import Locator, did_you_mean, parse, path_argument, read_text
 from ..errors import LspumpError, LspumpTypeError
 from ..model.inputs import INPUT_LIMITS, Inputs, Signal
 from ..model.parameters import Parameters
-from ..units import canonical_unit, from_si, parse_quantity, si_unit, to_si
+from ..units import _NUM, canonical_unit, from_si, parse_quantity, si_unit, to_si
 
 __all__ = [
     "WorkCycle",
@@ -127,6 +132,9 @@ class WorkCycle:
         Named intervals covering ``[0, duration]``.
     input_lines : dict of str to int
         The TOML line of each input, for error messages.
+    input_units : dict of str to str
+        The SI unit a component input's values were given in (``{"boom.force": "N"}``), for
+        the check against the system in :meth:`inputs`.
     path : str
         The TOML file read ("" for a text).
     input_sources : dict of str to str
@@ -158,6 +166,7 @@ class WorkCycle:
     input_sources: dict[str, str] = field(default_factory=dict)
     path: str = ""
     input_lines: dict[str, int] = field(default_factory=dict)
+    input_units: dict[str, str] = field(default_factory=dict)
 
     def inputs(self, p: Parameters) -> Inputs:
         """The model :class:`~lspump.model.inputs.Inputs` of this cycle for parameter set
@@ -174,7 +183,38 @@ class WorkCycle:
                 f"WorkCycle.inputs: expected lspump Parameters, got {type(p).__name__}"
             )
         where = self.path or f"cycle {self.name!r}"
-        if "p_load" in self.schedules and p.load_model != "testbed":
+        used = p.system.used_inputs
+        for k in ("flow", "A_o"):
+            if k in self.schedules and "A_o" not in used:
+                line = self.input_lines.get(k)
+                raise LspumpError(
+                    f"{where}{f':{line}' if line else ''}: [inputs.{k}]: the system has no "
+                    "thesis FCV (input A_o); its inputs are "
+                    f"{', '.join(used) or 'none'}: schedule those instead"
+                )
+        sysm = p.system
+        for k, s in self.schedules.items():
+            if k in CYCLE_INPUTS:
+                continue
+            line = self.input_lines.get(k)
+            place = f"{where}{f':{line}' if line else ''}: [inputs.{k}]"
+            comp_inputs = [n for n in sysm.input_names if n not in CYCLE_INPUTS]
+            if k not in sysm.input_names:
+                raise LspumpError(
+                    f"{place}: the system has no input {k!r}{did_you_mean(k, comp_inputs)}; "
+                    f"its component inputs: {', '.join(comp_inputs) or 'none'}"
+                )
+            want = sysm.input_units[k]
+            got = self.input_units.get(k)
+            if got is not None and si_unit(got) != si_unit(want):
+                raise LspumpError(f"{place}: given in {got}, but {k} is in {want}")
+            lo, hi = sysm.input_specs[k][1].limits
+            bad = s.values[(s.values < lo) | (s.values > hi)]
+            if bad.size:
+                raise LspumpError(
+                    f"{place}: value {bad[0]:.6g} {want} is outside {lo:g} .. {hi:g} {want}"
+                )
+        if "p_load" in self.schedules and "p_load" not in used:
             line = self.input_lines.get("p_load")
             raise LspumpError(
                 f"{where}{f':{line}' if line else ''}: [inputs.p_load]: the load pressure is an input only in the test-bed "
@@ -207,7 +247,7 @@ class WorkCycle:
             "phases": [{"name": ph.name, "t0_s": ph.t0, "t1_s": ph.t1} for ph in self.phases],
             "inputs": {
                 k: {
-                    "unit": CYCLE_INPUTS[k][0],
+                    "unit": CYCLE_INPUTS[k][0] if k in CYCLE_INPUTS else self.input_units.get(k),
                     "times_s": s.times.tolist(),
                     "values": s.values.tolist(),
                     "source": self.input_sources.get(k, ""),
@@ -376,16 +416,30 @@ def parse_cycle(text: str, *, source: str = "") -> WorkCycle:
         raise where.error(
             f"must be tables [inputs.NAME], got {type(inputs_doc).__name__}", "inputs"
         )
-    schedules, sources = {}, {}
+    schedules, sources, units = {}, {}, {}
+    flat: list[tuple[str, Any]] = []
     for k, body in inputs_doc.items():
-        if k not in CYCLE_INPUTS:
+        nested = (
+            isinstance(body, dict)
+            and body
+            and all(isinstance(v, dict) for v in body.values())
+            and not set(body) & set(_INPUT_FIELDS)
+        )
+        if k in CYCLE_INPUTS or "." in k:
+            flat.append((k, body))
+        elif nested:  # [inputs.COMPONENT.NAME]: a component's input
+            flat += [(f"{k}.{sub}", b) for sub, b in body.items()]
+        else:
             line = where.line(f"inputs.{k}") or where.line("inputs", k)
             place = f"{where.source}:{line}" if line else where.source
             raise LspumpError(
                 f"{place}: [inputs.{k}]: unknown input{did_you_mean(k, CYCLE_INPUTS)}; "
-                f"inputs: {', '.join(CYCLE_INPUTS)}"
+                f"inputs: {', '.join(CYCLE_INPUTS)}, or a component's COMPONENT.NAME"
             )
-        schedules[k], sources[k] = _schedule(k, body, where)
+    for k, body in flat:
+        schedules[k], sources[k], unit_k = _schedule(k, body, where)
+        if unit_k:
+            units[k] = unit_k
     if "A_o" in schedules and "flow" in schedules:
         raise where.error(
             "give the FCV area ([inputs.A_o]) or the flow demand ([inputs.flow]), not both",
@@ -447,6 +501,7 @@ def parse_cycle(text: str, *, source: str = "") -> WorkCycle:
         input_sources=sources,
         path=source,
         input_lines={k: where.line(f"inputs.{k}") or 0 for k in schedules},
+        input_units=units,
     )
 
 
@@ -545,8 +600,13 @@ def _phases(raw: Any, where: _Where) -> tuple[Phase, ...]:
     return tuple(out)
 
 
-def _schedule(name: str, body: Any, where: _Where) -> tuple[Signal, str]:
+def _schedule(name: str, body: Any, where: _Where) -> tuple[Signal, str, str | None]:
+    """``(signal [SI], source, SI unit seen or None)`` of one ``[inputs.NAME]`` table; a
+    component input (``COMPONENT.NAME``) has no unit or range known here: its values are
+    converted by their own units and checked against the system by :meth:`WorkCycle.inputs`."""
     table = f"inputs.{name}"
+    component = name not in CYCLE_INPUTS
+    seen: list[str] = []
     if not isinstance(body, dict):
         raise where.error("must be a table with 'points' or 'value' (and 'unit', 'source')", table)
     for k in body:
@@ -556,14 +616,16 @@ def _schedule(name: str, body: Any, where: _Where) -> tuple[Signal, str]:
                 table,
                 k,
             )
-    si, (lo, hi) = CYCLE_INPUTS[name]
+    si, (lo, hi) = (None, (-math.inf, math.inf)) if component else CYCLE_INPUTS[name]
     unit = body.get("unit")
     if unit is not None:
         try:
             if not isinstance(unit, str):
-                raise LspumpError(f"must be a text such as {_SHOW[name]!r}, got {unit!r}")
+                eg = "N" if component else _SHOW[name]
+                raise LspumpError(f"must be a text such as {eg!r}, got {unit!r}")
             u = canonical_unit(unit)
-            if si_unit(u) != si_unit(si):
+            seen.append(si_unit(u))
+            if si is not None and si_unit(u) != si_unit(si):
                 raise LspumpError(
                     f"{unit!r} is a {si_unit(u)} unit; {name} is in {si} (e.g. {_SHOW[name]!r})"
                 )
@@ -579,7 +641,12 @@ def _schedule(name: str, body: Any, where: _Where) -> tuple[Signal, str]:
     def value(v: Any, what: str, key: str) -> float:
         try:
             if isinstance(v, str):
-                x = parse_quantity(v, si, what=what)
+                x = parse_quantity(
+                    v, si if si is not None else (seen[0] if seen else None), what=what
+                )
+                mt = _NUM.match(v)
+                if component and mt and mt.group(2):
+                    seen.append(si_unit(mt.group(2)))
             elif is_real(v):
                 x = to_si(float(v), unit, si, what=what) if unit else float(v)
             else:
@@ -588,6 +655,10 @@ def _schedule(name: str, body: Any, where: _Where) -> tuple[Signal, str]:
                 )
         except LspumpError as e:
             raise where.error(str(e), table, key) from None
+        if component:
+            if not math.isfinite(x):
+                raise where.error(f"{what} {x!r} is not finite", table, key)
+            return x
         if not math.isfinite(x) or not lo <= x <= hi:
             raise where.error(f"{what} {_show(name, x)} is outside {_range_text(name)}", table, key)
         return x
@@ -614,8 +685,15 @@ def _schedule(name: str, body: Any, where: _Where) -> tuple[Signal, str]:
         raise where.error(
             "give either 'points' (a schedule [[t, v], ...]) or 'value' (a constant)", table
         )
+
+    def unit_seen() -> str | None:
+        if len(set(seen)) > 1:
+            raise where.error(f"values in units of {' and '.join(sorted(set(seen)))}", table)
+        return seen[0] if seen else None
+
     if has_val:
-        return Signal.constant(value(body["value"], "value", "value"), name), src
+        sig = Signal.constant(value(body["value"], "value", "value"), name)
+        return sig, src, unit_seen()
     pts = body["points"]
     if (
         not isinstance(pts, list)
@@ -639,4 +717,4 @@ def _schedule(name: str, body: Any, where: _Where) -> tuple[Signal, str]:
                 table,
                 "points",
             )
-    return Signal(np.array(ts), np.array(vs), name), src
+    return Signal(np.array(ts), np.array(vs), name), src, unit_seen()

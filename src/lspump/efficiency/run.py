@@ -99,7 +99,7 @@ def cycle_efficiency(
     solver = as_solver(solver, CYCLE_SOLVER)
     inputs = cycle.inputs(p)
     where = cycle.path or f"cycle {cycle.name!r}"
-    if p.load_model == "testbed" and "p_load" not in cycle.schedules:  # set/mode mismatch
+    if "p_load" in p.system.used_inputs and "p_load" not in cycle.schedules:  # set/mode mismatch
         import warnings
 
         from ..errors import LspumpWarning

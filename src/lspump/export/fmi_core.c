@@ -28,6 +28,9 @@
 #define LSP_EXPORT __attribute__((visibility("default")))
 #endif
 
+#ifndef LSP_NUFULL
+#define LSP_NUFULL 3 /* the model's inputs u (A_o, omega_p, p_load, then component inputs) */
+#endif
 #define VR_DER (LSP_NX)
 #define VR_U (2 * LSP_NX)
 #define VR_Y (VR_U + LSP_NU)
@@ -41,7 +44,7 @@
 typedef struct {
   double time;
   double x[LSP_NX];
-  double u[3];
+  double u[LSP_NUFULL];
   double c[LSP_NC];
   double f[LSP_NX];
   double y[LSP_NY];
@@ -76,7 +79,7 @@ static void lsp_reset(lsp_inst *m) {
   int i;
   memset(&m->d, 0, sizeof m->d);
   for (i = 0; i < LSP_NX; i++) m->d.x[i] = LSP_X0[i];
-  for (i = 0; i < 3; i++) m->d.u[i] = LSP_U0[i];
+  for (i = 0; i < LSP_NUFULL; i++) m->d.u[i] = LSP_U0[i];
   for (i = 0; i < LSP_NC; i++) m->d.c[i] = LSP_C0[i];
 }
 

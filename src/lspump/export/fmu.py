@@ -48,7 +48,13 @@ from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..results import Result, saved_fields
-from .model_description import FmuVariable, input_indices, model_description_xml, variables
+from .model_description import (
+    FmuVariable,
+    input_indices,
+    model_description_xml,
+    output_names,
+    variables,
+)
 
 __all__ = ["FMI_VERSIONS", "FmuExport", "build_fmu", "compiler", "platform_folder"]
 
@@ -190,12 +196,12 @@ def _functions(load_model: str):
     m = model.compiled(load_model)
     rates, outs = model.equations(
         [m.x[i] for i in range(m.n_x)],
-        [m.u[i] for i in range(3)],
+        [m.u[i] for i in range(m.u.shape[0])],
         [m.c[i] for i in range(m.c.shape[0])],
         model._casadi_ops(),
         load_model,
     )
-    y = ca.vertcat(*[ca.SX(outs[k]) for k in model.OUTPUT_NAMES])
+    y = ca.vertcat(*[ca.SX(outs[k]) for k in output_names(load_model)])
     ode = ca.vertcat(*rates)
     known = ca.vertcat(m.x, *[m.u[k] for k in input_indices(load_model)])
     e = ca.vertcat(ode, y)
@@ -224,6 +230,7 @@ def _source(load_model: str, fmi_version: str, x0, u0, c, identifier: str, guid:
     defines = (
         f"\n/* ---- lspump {__version__}: FMU build constants ---- */\n"
         f"#define LSP_NX {nx}\n#define LSP_NU {len(uidx)}\n#define LSP_NY {ny}\n"
+        f"#define LSP_NUFULL {u0.size}\n"
         f"#define LSP_NC {c.size}\n#define LSP_NP {len(used)}\n"
         f'#define LSP_MODEL_ID "{identifier}"\n#define LSP_GUID "{guid}"\n'
         f"#define LSP_SZ_ARG {max(fn.sz_arg() for fn in fns)}\n"
@@ -321,11 +328,11 @@ def build_fmu(
     u0 = model.default_inputs(p)
     c = model.constants(p)
     # GUID: a hash of everything that goes into the binary (same inputs: same GUID)
-    probe = _source(p.load_model, fmi_version, x0, u0, c, ident, "{GUID}")
+    probe = _source(p.model_key, fmi_version, x0, u0, c, ident, "{GUID}")
     guid = "{" + str(uuid.UUID(hashlib.sha256(probe.encode()).hexdigest()[:32])) + "}"
     src = probe.replace('#define LSP_GUID "{GUID}"', f'#define LSP_GUID "{guid}"')
-    _, used, _ = _functions(p.load_model)
-    vars_ = variables(p.load_model, x0, u0, c, used)
+    _, used, _ = _functions(p.model_key)
+    vars_ = variables(p.model_key, x0, u0, c, used)
     name = set_name or "parameters"
     xml = model_description_xml(
         vars_,
@@ -334,7 +341,7 @@ def build_fmu(
         model_identifier=ident,
         guid=guid,
         description=f"lspump {__version__}: load-sensing pump model "
-        f"({p.load_model} load), parameter set {name}, start {start}",
+        f"({_load_text(p)}), parameter set {name}, start {start}",
         generation_tool=f"lspump {__version__}",
         generation_time=_dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         stop_time=float(stop_time),
@@ -361,11 +368,19 @@ def build_fmu(
         guid,
         name,
         start,
-        p.load_model,
+        p.model_key if p.system.is_thesis else "system",
         vars_,
         time.perf_counter() - t0,
         folder,
     )
+
+
+def _load_text(p) -> str:
+    """``motor load`` / ``testbed load`` for the thesis's circuits, else the components."""
+    sysm = p.system
+    if sysm.is_thesis:
+        return f"{p.load_model} load"
+    return "system: " + ", ".join(f"{c.name} ({c.type})" for c in sysm.components)
 
 
 def _build_description(ident: str) -> str:

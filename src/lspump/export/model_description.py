@@ -6,7 +6,7 @@ value-reference layout and the documentation:
 ==========================  ===========  ============================================
 block                        causality    what
 ==========================  ===========  ============================================
-``x1`` .. ``x8``             output       the states (Eq. 1), start = the initial state
+``x1`` .. ``x8``             output       the states (Eq. 1; a system's states by name)
 ``der(x1)`` ..               local        their derivatives (Eqs. 4-22)
 ``A_o``, ``omega_p``         input        FCV area [m²], pump speed [rad/s]
 ``p_load``                   input        load pressure [Pa], test-bed mode only
@@ -20,13 +20,22 @@ from __future__ import annotations
 import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from ..model import equations as model
 from ..model.parameters import parameter_info
 
-__all__ = ["FmuVariable", "CONSTANT_INFO", "variables", "fmi_unit", "model_description_xml"]
+__all__ = [
+    "FmuVariable",
+    "CONSTANT_INFO",
+    "variables",
+    "fmi_unit",
+    "model_description_xml",
+    "input_indices",
+    "output_names",
+]
 
 #: unit and meaning of the model constants that are not parameter-set fields [lspump units]
 CONSTANT_INFO = {
@@ -122,32 +131,69 @@ def _constant_unit_description(name: str) -> tuple[str | None, str]:
     return fmi_unit(unit), desc
 
 
+def _state_info(sysm, i: int, n: str) -> tuple[str, str, float]:
+    """Unit, label and nominal of state ``n`` (the thesis's tables for the thesis's states)."""
+    if sysm.is_thesis:
+        return model.STATE_UNITS[n], model.STATE_LABELS[n], model.STATE_SCALE[n]
+    return sysm.state_units[n], sysm.state_labels[n], float(sysm.scale[i])
+
+
+def _derivative_unit(unit: str) -> str | None:
+    """FMI unit of the time derivative of a state of unit ``unit``."""
+    if unit in _DERIVATIVE_UNIT:
+        return _DERIVATIVE_UNIT[unit]
+    u = fmi_unit(unit)
+    if u is None:
+        return "1/s"
+    return f"{u}.s-1" if "/" not in u else f"{u}/s"
+
+
+def _constant_info_system(sysm, name: str) -> tuple[str | None, str]:
+    """Unit and meaning of a constant of a system: a component's ``NAME.KEY`` from its
+    parameter spec, else the thesis's constants."""
+    if name in sysm.component_constants:
+        comp_name, _, key = name.rpartition(".")
+        comp = sysm.component(comp_name)
+        for spec in comp.parameters:
+            if spec.key == key:
+                return fmi_unit(spec.unit), f"{comp_name} ({comp.type}): {spec.description}"
+    return _constant_unit_description(name)
+
+
 def variables(
-    load_model: str, x0: np.ndarray, u0: np.ndarray, c: np.ndarray, params_used: list[int]
+    load_model, x0: np.ndarray, u0: np.ndarray, c: np.ndarray, params_used: list[int]
 ) -> list[FmuVariable]:
     """The FMU's variables in value-reference order (see the module table).
 
-    ``x0``: start state [SI]; ``u0``: the three model inputs; ``c``: the constants vector;
-    ``params_used``: indices into ``CONSTANT_NAMES`` the equations depend on.
+    ``x0``: start state [SI]; ``u0``: the model inputs; ``c``: the constants vector;
+    ``params_used``: indices into the system's constant names the equations depend on.
+    States, their units, labels and nominal values, the inputs (the system's
+    ``used_inputs``), the outputs and the constants all come from the system of
+    ``load_model``.
 
     Parameters
     ----------
-    load_model : {"motor", "testbed"}
-        The load variant (its states and inputs).
+    load_model : str or Structure
+        The model key (``p.model_key``: ``"motor"``, ``"testbed"`` or a circuit's structure).
     x0 : ndarray
         Start state [SI].
     u0 : ndarray
-        Start inputs (A_o [m²], omega_p [rad/s], p_load [Pa]).
+        Start inputs [SI] (A_o [m²], omega_p [rad/s], p_load [Pa], then component inputs).
     c : ndarray
         The constants vector [SI] (:func:`lspump.model.equations.constants`).
     params_used : list of int
-        Indices into :data:`~lspump.model.equations.CONSTANT_NAMES` the equations depend on
-        (the FMU's tunable parameters).
+        Indices into the system's ``constant_names`` the equations depend on (the FMU's
+        tunable parameters).
     """
-    names = model.state_names(load_model)
+    from ..model.system import system_for
+
+    sysm = system_for(load_model)
+    names = sysm.state_names
     nx = len(names)
+    info = [_state_info(sysm, i, n) for i, n in enumerate(names)]
     out: list[FmuVariable] = []
     for i, n in enumerate(names):
+        unit, label, nominal = info[i]
         out.append(
             FmuVariable(
                 n,
@@ -156,12 +202,13 @@ def variables(
                 "continuous",
                 "exact",
                 float(x0[i]),
-                fmi_unit(model.STATE_UNITS[n]),
-                model.STATE_LABELS[n],
-                nominal=model.STATE_SCALE[n],
+                fmi_unit(unit),
+                label,
+                nominal=nominal,
             )
         )
     for i, n in enumerate(names):
+        unit, label, _ = info[i]
         out.append(
             FmuVariable(
                 f"der({n})",
@@ -170,8 +217,8 @@ def variables(
                 "continuous",
                 "calculated",
                 None,
-                _DERIVATIVE_UNIT[model.STATE_UNITS[n]],
-                f"time derivative of the {model.STATE_LABELS[n]}",
+                _derivative_unit(unit),
+                f"time derivative of the {label}",
                 derivative_of=i,
             )
         )
@@ -182,7 +229,12 @@ def variables(
         "p_load": "load pressure (test-bed mode, Ch. 4.1)",
     }
     for k in input_indices(load_model):
-        n = model.INPUT_NAMES[k]
+        n = sysm.input_names[k]
+        if n in labels:
+            unit, label = model.INPUT_UNITS[n], labels[n]
+        else:
+            comp, spec = sysm.input_specs[n]
+            unit, label = spec.unit, f"{comp.name} ({comp.type}): {spec.description}"
         out.append(
             FmuVariable(
                 n,
@@ -191,12 +243,12 @@ def variables(
                 "continuous",
                 None,
                 float(u0[k]),
-                fmi_unit(model.INPUT_UNITS[n]),
-                labels[n],
+                fmi_unit(unit),
+                label,
             )
         )
         vr += 1
-    for n in model.OUTPUT_NAMES:
+    for n in output_names(load_model):
         out.append(
             FmuVariable(
                 n,
@@ -211,9 +263,9 @@ def variables(
         )
         vr += 1
     for k in params_used:
-        n = model.CONSTANT_NAMES[k]
-        unit, desc = _constant_unit_description(n)
-        out.append(FmuVariable(n, vr, "parameter", "tunable", "exact", float(c[k]), unit, desc))
+        n = sysm.constant_names[k]
+        punit, desc = _constant_info_system(sysm, n)
+        out.append(FmuVariable(n, vr, "parameter", "tunable", "exact", float(c[k]), punit, desc))
         vr += 1
     return out
 
@@ -229,9 +281,55 @@ _OUTPUT_LABELS = {
 }
 
 
-def input_indices(load_model: str) -> list[int]:
-    """Indices into the model's ``u = (A_o, omega_p, p_load)`` that are FMU inputs."""
-    return [0, 1] if load_model == "motor" else [0, 1, 2]
+def input_indices(load_model) -> list[int]:
+    """Indices into the model's inputs ``u`` (the system's ``input_names``) that are FMU
+    inputs: the inputs the system's components use (``System.used_inputs``: ``A_o``,
+    ``omega_p`` with the motor; ``p_load`` too on the test bed).
+
+    Parameters
+    ----------
+    load_model : str or Structure
+        The model key (``p.model_key``).
+    """
+    from ..model.system import system_for
+
+    sysm = system_for(load_model)
+    return [sysm.input_names.index(n) for n in sysm.used_inputs]
+
+
+@lru_cache(maxsize=32)
+def _output_keys(load_model) -> frozenset:
+    import casadi as ca
+
+    from ..model.system import system_for
+
+    sysm = system_for(load_model)
+    x = ca.SX.sym("x", sysm.n_x)
+    u = ca.SX.sym("u", sysm.n_u)
+    c = ca.SX.sym("c", len(sysm.constant_names))
+    _, outs = model.equations(
+        [x[i] for i in range(sysm.n_x)],
+        [u[i] for i in range(sysm.n_u)],
+        [c[i] for i in range(c.shape[0])],
+        model._casadi_ops(),
+        load_model,
+    )
+    return frozenset(outs)
+
+
+def output_names(load_model) -> list[str]:
+    """The FMU's outputs: the signals of ``OUTPUT_NAMES`` the system computes (all of them in
+    the thesis's circuits; ``fcv_flow`` only with the thesis's FCV).
+
+    Parameters
+    ----------
+    load_model : str or Structure
+        The model key (``p.model_key``).
+    """
+    if isinstance(load_model, str):
+        return list(model.OUTPUT_NAMES)
+    keys = _output_keys(load_model)
+    return [k for k in model.OUTPUT_NAMES if k in keys]
 
 
 def _g(v: float) -> str:

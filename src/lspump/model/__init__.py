@@ -1,5 +1,6 @@
-"""The model stage: parameters (cited TOML sets, SI dataclass), the equations of Ch. 3
-(Eqs. 4-22) with their exact derivatives, the static relations, and the model inputs."""
+"""The model stage: parameters (cited TOML sets, SI dataclass), the components of an LS system
+(the thesis's pump, FCV and motor, and an engineer's circuit) and their assembly, the equations
+of Ch. 3 (Eqs. 4-22) with their exact derivatives, the static relations, and the model inputs."""
 
 from .equations import (
     INPUT_NAMES,
@@ -16,6 +17,7 @@ from .inputs import Inputs, Signal
 from .parameters import Parameters, parameter_info
 from .sets import ParameterSet, list_sets, load, load_set
 from .statics import derive_y_p
+from .system import Circuit, ComponentSpec, System, system_for
 
 __all__ = [
     "Parameters",
@@ -25,6 +27,10 @@ __all__ = [
     "list_sets",
     "parameter_info",
     "derive_y_p",
+    "Circuit",
+    "ComponentSpec",
+    "System",
+    "system_for",
     "Inputs",
     "Signal",
     "rhs",

@@ -63,16 +63,34 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
-from types import SimpleNamespace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import LspumpError, LspumpTypeError
+
+# the shared primitives, re-exported under their former names (tests and older code use them)
+from .components.orifices import (  # noqa: F401
+    FLOAT,
+    NUMPY,
+    TRANSITION_HALF_WIDTH,
+    _casadi_ops,
+    _orifice,
+    _phi,
+    _phi_band,
+    _phi_reynolds,
+    casadi_ops,
+)
+from .components.orifices import floored as _floored  # noqa: F401
+from .components.orifices import stop_force as _stop_force  # noqa: F401
+from .components.thesis import CONSTANT_NAMES, _select, _sensed_load_pressure  # noqa: F401
 from .parameters import Parameters
+from .system import system_for
 
 if TYPE_CHECKING:  # annotations only: casadi is imported where the model is built
     import casadi as ca
+
+    from .system import System
 
 __all__ = [
     "STATE_NAMES_MOTOR",
@@ -164,87 +182,36 @@ OUTPUT_UNITS = {
 INPUT_NAMES = ("A_o", "omega_p", "p_load")
 INPUT_UNITS = {"A_o": "m^2", "omega_p": "rad/s", "p_load": "Pa"}
 
-# Constants the equations use, computed from Parameters (derived values included).
-CONSTANT_NAMES = (
-    "beta",
-    "V_pd",
-    "V_c",
-    "V_L",
-    "V_d",
-    "alpha_max",
-    "C_d",
-    "s2r",
-    "A_bias",
-    "A_control",
-    "A_A",
-    "pid",
-    "K_SVA",
-    "P_tank",
-    "dp_lam",
-    "K_ff",
-    "x_p",
-    "x_null",
-    "k_spool",
-    "K_SV",
-    "m_spool",
-    "y_p",
-    "k_1",
-    "K_AG",
-    "m_act",
-    "L",
-    "y_max",
-    "Ci_per_w2",
-    "C_p",
-    "V_m",
-    "b_m",
-    "J_m",
-    "x4_min",
-    "x4_max",
-    "k_ss",
-    "c_ss",
-    "k_sa",
-    "c_sa",
-    "band",
-    "droop",
-    "droop_knee",
-    "droop_width",
-    # optional extensions (Ch. 8 future work, lspump extensions): parameters used as they are
-    "leak_discharge",
-    "leak_control",
-    "damping_length_supply",
-    "damping_length_tank",
-    "Re_critical",
-    "nu",
-    "spool_overlap",
-    "rho",
-)
+# Constants the equations use, computed from Parameters (derived values included): the
+# constants of the thesis's components (lspump.model.components.thesis).
 #: Constants of the optional model extensions (each off by default): the tail of
 #: :data:`CONSTANT_NAMES`, computed by :func:`extension_constants`. Each is the parameter of the
 #: same name.
 EXTENSION_CONSTANT_NAMES = CONSTANT_NAMES[CONSTANT_NAMES.index("leak_discharge") :]
 
 
-def state_names(p: Parameters | str) -> tuple[str, ...]:
-    """State names of a parameter set or of a load model name (``"motor"``/``"testbed"``).
+def state_names(p: Parameters | Any) -> tuple[str, ...]:
+    """State names of a parameter set or of a model key (``"motor"``, ``"testbed"``, a circuit's
+    structure): ``x1`` .. ``x8`` for the thesis's states, ``COMPONENT.STATE`` for others.
 
     Parameters
     ----------
-    p : Parameters or str
-        A parameter set, or a load model name.
+    p : Parameters or str or Structure
+        A parameter set, or a model key.
     """
-    lm = p.load_model if isinstance(p, Parameters) else p
-    return STATE_NAMES_MOTOR if lm == "motor" else STATE_NAMES_TESTBED
+    return system_of(p).state_names
 
 
-def state_scale(p: Parameters | str) -> np.ndarray:
-    """:data:`STATE_SCALE` as a vector in state order, for a parameter set or a load model.
+def state_scale(p: Parameters | Any) -> np.ndarray:
+    """Typical magnitude of each state in state order [SI] (:data:`STATE_SCALE` for the thesis's
+    states, each component's own scale for others), for a parameter set or a model key.
 
     Parameters
     ----------
-    p : Parameters or str
-        A parameter set, or a load model name (``"motor"``, ``"testbed"``).
+    p : Parameters or str or Structure
+        A parameter set, or a model key (``"motor"``, ``"testbed"``, a circuit's structure).
     """
-    return np.array([STATE_SCALE[n] for n in state_names(p)])
+    return system_of(p).scale.copy()
 
 
 def check_state(p: Parameters, x, what: str = "x") -> np.ndarray:
@@ -255,7 +222,7 @@ def check_state(p: Parameters, x, what: str = "x") -> np.ndarray:
     p : Parameters
         The parameter set.
     x : array_like
-        The state [SI] (8 values in the motor mode, 6 in the test-bed mode).
+        The state [SI] (8 values in the motor mode, 6 in the test-bed mode, a system's own).
     what : str
         What names it in messages.
     """
@@ -275,7 +242,9 @@ def check_state(p: Parameters, x, what: str = "x") -> np.ndarray:
 
 
 def constants(p: Parameters) -> np.ndarray:
-    """Flat vector of the constants in :data:`CONSTANT_NAMES` for parameter set ``p``.
+    """Flat vector of the system's constants for parameter set ``p``: the thesis's
+    :data:`CONSTANT_NAMES` (derived values included), then each component parameter
+    ``COMPONENT.KEY`` of ``p.circuit`` in circuit order [SI].
 
     Parameters
     ----------
@@ -328,7 +297,11 @@ def constants(p: Parameters) -> np.ndarray:
         "droop_width": p.ls_droop_width,
     }
     d.update(extension_constants({k: getattr(p, k) for k in EXTENSION_PARAMETERS}, FLOAT))
-    return np.array([d[k] for k in CONSTANT_NAMES], dtype=float)
+    base = [d[k] for k in CONSTANT_NAMES]
+    if p.circuit is not None:
+        vals = p.circuit.values()
+        base += [vals[k] for k in system_of(p).component_constants]
+    return np.array(base, dtype=float)
 
 
 #: Parameters the extension constants are computed from (:func:`extension_constants`).
@@ -352,315 +325,59 @@ def extension_constants(P, ops) -> dict:
 
 
 def default_inputs(p: Parameters) -> np.ndarray:
-    """Constant inputs of a set: its FCV area, its pump speed and (test-bed) zero load pressure.
+    """Constant inputs of a set: its FCV area, its pump speed, (test-bed) zero load pressure,
+    then each component input at its default (the component parameter it names, else 0).
 
     Parameters
     ----------
     p : Parameters
         The parameter set.
     """
-    return np.array([p.A_o, p.omega_p, 0.0])
+    legacy = np.array([p.A_o, p.omega_p, 0.0])
+    if p.circuit is None:
+        return legacy
+    return system_of(p).default_inputs(legacy, constants(p))
 
 
-# ---------------------------------------------------------------------- math back ends
-def _py_where(c, a, b):
-    return a if c else b
+def model_key(p: "Parameters | Any"):
+    """The model key of a parameter set (``p.model_key``), or ``p`` itself when it is already a
+    key (``"motor"``, ``"testbed"`` or a circuit's structure)."""
+    return p.model_key if isinstance(p, Parameters) else p
 
 
-def _select(cond, branch_true, branch_false, ops):
-    """``ops.where(cond, branch_true(), branch_false())``, calling only the branch taken when
-    ``cond`` is a plain bool (float and NumPy back ends with numeric constants): the option
-    branches of :func:`equations` then cost nothing when the option is off. Symbolic (CasADi)
-    conditions get both branches and ``if_else``."""
-    if isinstance(cond, (bool, np.bool_)):
-        return branch_true() if cond else branch_false()
-    return ops.where(cond, branch_true(), branch_false())
+def system_of(p) -> "System":
+    """The :class:`~lspump.model.system.System` of a parameter set or model key."""
+    return system_for(model_key(p))
 
 
-FLOAT = SimpleNamespace(
-    sqrt=math.sqrt,
-    atan=math.atan,
-    where=_py_where,
-    fmax=max,
-    fmin=min,
-    log1p=math.log1p,
-    exp=math.exp,
-    fabs=abs,
-)
-NUMPY = SimpleNamespace(
-    sqrt=np.sqrt,
-    atan=np.arctan,
-    where=np.where,
-    fmax=np.maximum,
-    fmin=np.minimum,
-    log1p=np.log1p,
-    exp=np.exp,
-    fabs=np.abs,
-)
-
-
-def _casadi_ops():
-    import casadi as ca
-
-    return SimpleNamespace(
-        sqrt=ca.sqrt,
-        atan=ca.atan,
-        where=ca.if_else,
-        fmax=ca.fmax,
-        fmin=ca.fmin,
-        log1p=ca.log1p,
-        exp=ca.exp,
-        fabs=ca.fabs,
-    )
-
-
-def casadi_ops():
-    """The CasADi math back end of :func:`equations` (for symbolic constants and terms)."""
-    return _casadi_ops()
-
-
-def _orifice(dp, c, ops):
-    """Regularised sqrt(2/ρ)·sign(Δp)·sqrt|Δp| (Eq. 2), laminar for |Δp| << Δp_l [√(m³/kg)·√Pa]."""
-    return c.s2r * dp / ops.sqrt(ops.sqrt(dp * dp + c.dp_lam * c.dp_lam))
-
-
-#: Half-width δ of the laminar-turbulent blend in z = Re_t/Re_cr (lspump extension): laminar
-#: for z <= 1 − δ, turbulent for z >= 1 + δ, a quadratic fillet between.
-TRANSITION_HALF_WIDTH = 0.5
-_TINY_DP = 1e-12  # [Pa] keeps sqrt|Δp| finite (value and derivative) in branches not taken
-
-
-def _phi_band(dp, c, ops):
-    """Fixed-band orifice law (Eq. 2 regularised, reconciliation R10) as ``(φ, ∂φ/∂Δp, ∂φ/∂D_h)``:
-    φ = Δp (Δp² + Δp_l²)^(-1/4) [√Pa], ∂φ/∂Δp = (Δp²/2 + Δp_l²)(Δp² + Δp_l²)^(-5/4) [1/√Pa],
-    ∂φ/∂D_h = 0; the flow is C_d A sqrt(2/ρ) φ [m³/s]."""
-    r = dp * dp + c.dp_lam * c.dp_lam
-    q = ops.sqrt(ops.sqrt(r))
-    return dp / q, (0.5 * dp * dp + c.dp_lam * c.dp_lam) / (r * q), 0.0 * dp
-
-
-def _phi_reynolds(dp, dh, c, ops):
-    """Orifice law with a laminar-turbulent transition from ``Re_critical`` and the hydraulic
-    diameter ``dh`` [m] (lspump extension, as Simscape's orifice blocks), as
-    ``(φ, ∂φ/∂Δp, ∂φ/∂D_h)``; the flow is C_d A sqrt(2/ρ) φ [m³/s].
-
-    z = Re_t/Re_cr with Re_t = C_d D_h sqrt(2|Δp|/ρ)/ν the Reynolds number of the turbulent law
-    (so z = κ sqrt|Δp|, κ = C_d D_h sqrt(2/ρ)/(ν Re_cr) [1/√Pa]); φ = sign(Δp) sqrt|Δp| h(z) with
-
-    * h = z for z <= 1 − δ: laminar, φ = κ Δp, i.e. flow = 2 C_d² A D_h Δp / (ρ ν Re_cr), the
-      laminar orifice flow of Simscape's hydraulic orifice (equal to Eq. 2 at Re_t = Re_cr);
-    * h = 1 for z >= 1 + δ: turbulent, Eq. 2 exactly;
-    * h = z − (z − 1 + δ)²/(4δ) between: value and slope continuous at both ends (C¹, monotone).
-
-    Every branch stays finite (value and derivatives) for all Δp and D_h >= 0, so the exact
-    Jacobian of the selected branch is never polluted by an untaken one.
-    """
-    re = ops.where(c.Re_critical > 0.0, c.Re_critical, 1.0)
-    kp = c.C_d * c.s2r / (c.nu * re)  # ∂z/∂(D_h sqrt|Δp|) [1/(m √Pa)]
-    kappa = kp * dh
-    s = ops.sqrt(ops.fmax(ops.fabs(dp), _TINY_DP))
-    z = kappa * s
-    d = TRANSITION_HALF_WIDTH
-    za = 1.0 - d
-    sg = dp / s  # sign(Δp) sqrt|Δp|
-    h = z - (z - za) * (z - za) / (4.0 * d)
-    hp = 1.0 - (z - za) / (2.0 * d)
-    lam = (kappa * dp, kappa, kp * dp)
-    tur = (sg, 0.5 / s, 0.0 * dp)
-    tra = (sg * h, 0.5 * h / s + 0.5 * hp * kappa, kp * dp * hp)
-    laminar, turbulent = z <= za, z >= 1.0 + d
-    return tuple(
-        ops.where(laminar, a, ops.where(turbulent, b, t)) for a, b, t in zip(lam, tur, tra)
-    )
-
-
-def _phi(dp, dh, c, ops):
-    """``(φ [√Pa], ∂φ/∂Δp [1/√Pa], ∂φ/∂D_h [√Pa/m])`` of the active orifice law (Eq. 2 with
-    the flow C_d A sqrt(2/ρ) φ): the Reynolds transition when ``Re_critical > 0`` (lspump
-    extension), else the fixed band of reconciliation R10."""
-    on = c.Re_critical > 0.0
-    if isinstance(on, (bool, np.bool_)):
-        return _phi_reynolds(dp, dh, c, ops) if on else _phi_band(dp, c, ops)
-    rey, band = _phi_reynolds(dp, dh, c, ops), _phi_band(dp, c, ops)
-    return tuple(ops.where(on, a, b) for a, b in zip(rey, band))
-
-
-def _stop_force(pos, vel, lo, hi, k, cdamp, ops):
-    """Penalty end-stop force [N]: pushes back into [lo, hi], never pulls (inelastic-ish)."""
-    below = ops.fmax(0.0, k * (lo - pos) - cdamp * vel)
-    above = ops.fmax(0.0, k * (pos - hi) + cdamp * vel)
-    return ops.where(pos < lo, below, 0.0) - ops.where(pos > hi, above, 0.0)
-
-
-def _sensed_load_pressure(x3, c, ops):
-    """Load pressure reaching the PDFCV spring chamber [Pa]: x3 minus the optional LS-line loss
-    ``droop · w · softplus((x3 − knee)/w)`` ≈ ``droop · max(0, x3 − knee)`` (margin droop of
-    Ch. 4.1, attributed there to leakage; a leaking LS line loses sensed pressure). With
-    ``droop = 0`` (default) this is x3 exactly, the thesis's Eq. 12."""
-    z = (x3 - c.droop_knee) / c.droop_width
-    return x3 - c.droop * c.droop_width * (ops.fmax(z, 0.0) + ops.log1p(ops.exp(-ops.fabs(z))))
-
-
-def _floored(rate, pressure, c, ops):
-    """dp/dt with the pressure floor: a falling pressure stops within ``band`` below P_tank."""
-    s = ops.fmin(1.0, ops.fmax(0.0, (pressure - (c.P_tank - c.band)) / c.band))
-    return ops.where(rate < 0.0, rate * s, rate)
-
-
-def equations(x, u, cvec, ops, load_model: str = "motor"):
+def equations(x, u, cvec, ops, load_model: Any = "motor"):
     """Right-hand side and output signals of the model (Eqs. 4-22, with the optional lspump
-    extensions of the module docstring; each is off when its parameter is 0).
+    extensions of the module docstring; each is off when its parameter is 0): the equations of
+    the components of the system ``load_model`` (:mod:`lspump.model.components`), assembled by
+    :meth:`lspump.model.system.System.equations`.
 
     Parameters
     ----------
     x : sequence
-        State (8 entries, Eq. 1; or 6 in the test-bed mode, see module docstring).
+        State (8 entries, Eq. 1; 6 in the test-bed mode; a system's own layout otherwise).
     u : sequence
-        Inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``.
+        Inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa], *component inputs)``.
     cvec : sequence
-        Constants, ordered as :data:`CONSTANT_NAMES` (see :func:`constants`).
+        Constants, ordered as the system's constant names (:func:`constants`).
     ops : namespace
         Math back end (``FLOAT``, ``NUMPY`` or CasADi).
-    load_model : {"motor", "testbed"}
-        The load variant.
+    load_model : str or Structure
+        The model key: ``"motor"``, ``"testbed"`` or a circuit's structure.
 
     Returns
     -------
     (list, dict)
         The state derivatives and the output signals of :data:`OUTPUT_NAMES` plus internal terms.
     """
-    c = SimpleNamespace(**{k: cvec[i] for i, k in enumerate(CONSTANT_NAMES)})
-    A_o, w, p_load = u[0], u[1], u[2]
-    if load_model == "motor":
-        x1, x2, x3, x4, x5, x6, x7, x8 = (x[i] for i in range(8))
-    else:
-        x1, x2, x4, x5, x6, x7 = (x[i] for i in range(6))
-        x3 = p_load
-        x8 = 0.0
-    # Eq. 7: swash-plate angle from actuator position
-    alpha = ops.atan((c.y_max - x6) / c.L)
-    rey = c.Re_critical > 0.0  # laminar-turbulent orifice transition (lspump extension)
-    # Eq. 5: pump flow; Eq. 6: FCV flow (round orifice: D_h = sqrt(4 A_o / π))
-    q_pump = c.V_d * w * alpha / c.alpha_max
-    dh_fcv = ops.sqrt(ops.fmax(A_o, 1e-30) * (4.0 / math.pi))
-    q_fcv = _select(
-        rey,
-        lambda: c.C_d * A_o * c.s2r * _phi_reynolds(x1 - x3, dh_fcv, c, ops)[0],
-        lambda: A_o * c.C_d * _orifice(x1 - x3, c, ops),
-        ops,
-    )
-    # Eq. 9: PDFCV flow into the control chamber; opening measured from x_null (R2). Metering
-    # openings of the two edges: o_s >= 0 (supply, x1 -> x2) and o_t <= 0 (tank, x2 -> P_tank);
-    # with the optional overlap each edge opens only beyond spool_overlap (a dead zone, lspump
-    # extension; 0 = the thesis's critical centre, o_s = o for o > 0, o_t = o for o <= 0).
-    o = x4 - c.x_null
-    o_s = ops.fmax(o - c.spool_overlap, 0.0)
-    o_t = ops.fmin(o + c.spool_overlap, 0.0)
-    dp_s, dp_t = x1 - x2, x2 - c.P_tank
-    # K_SVA: an annular clearance of area K_SVA around the spool: gap K_SVA/(π d), D_h = 2 gap
-    leak = _select(
-        rey,
-        lambda: c.C_d * c.K_SVA * c.s2r * _phi_reynolds(dp_t, 2.0 * c.K_SVA / c.pid, c, ops)[0],
-        lambda: c.C_d * c.K_SVA * _orifice(dp_t, c, ops),
-        ops,
-    )
-    # metering edges: annular slots of width |o_e| (D_h = 2 |o_e|)
-    phi_s, phi_s_dp, phi_s_dh = _phi(dp_s, 2.0 * o_s, c, ops)
-    phi_t, phi_t_dp, phi_t_dh = _phi(dp_t, -2.0 * o_t, c, ops)
-    m_sup = _select(
-        rey,
-        lambda: c.C_d * c.pid * o_s * c.s2r * phi_s,
-        lambda: c.C_d * c.pid * o_s * _orifice(dp_s, c, ops),
-        ops,
-    )  # >= 0 for x1 > x2
-    m_tank = _select(
-        rey,
-        lambda: c.C_d * c.pid * o_t * c.s2r * phi_t,
-        lambda: c.C_d * c.pid * o_t * _orifice(dp_t, c, ops),
-        ops,
-    )  # <= 0 for x2 > P_tank
-    q_up = m_sup - leak
-    q_lo = m_tank - leak
-    upper = o > 0.0
-    q_pdfcv = ops.where(upper, q_up, q_lo)
-    # Eq. 13: static flow force on the metering opening, closing in both branches (R3)
-    f_flow = ops.where(upper, -c.K_ff * o_s * (x1 - x2), -c.K_ff * o_t * (x2 - c.P_tank))
-    # Eqs. 17-19: swivel torque
-    Ts = c.Ci_per_w2 * w * w * alpha - c.C_p * x1
-    # end stops (penalty contacts)
-    f_ss = _stop_force(x4, x5, c.x4_min, c.x4_max, c.k_ss, c.c_ss, ops)
-    f_sa = _stop_force(x6, x7, 0.0, c.y_max, c.k_sa, c.c_sa, ops)
-    # optional laminar pump leakage to the case at P_tank (lspump extension) [m³/s]
-    q_leak_d = c.leak_discharge * (x1 - c.P_tank)
-    q_leak_c = c.leak_control * (x2 - c.P_tank)
-    # Eq. 4, Eq. 8, Eq. 10 (pressure-rise rate Eq. 3) with the pressure floor
-    net_d = q_pump - q_fcv - c.A_bias * x7 - q_leak_d
-    net_c = q_pdfcv - c.A_control * x7 - q_leak_c
-    f1 = _floored(c.beta / c.V_pd * net_d, x1, c, ops)
-    f2 = _floored(c.beta / c.V_c * net_c, x2, c, ops)
-    # optional transient flow force (Ch. 3, the damping-length term; lspump extension):
-    # F = −ρ Σ_e L_e ∂m_e/∂x4 · x5 over the two edges, m_e the signed metering flow; L_e > 0
-    # opposes x5 (damping). The pressure-rate part of dm_e/dt is left out (module docstring).
-    d_os = ops.where(o - c.spool_overlap > 0.0, x5, 0.0)  # d o_s / dt
-    d_ot = ops.where(o + c.spool_overlap < 0.0, x5, 0.0)  # d o_t / dt
-    dm_sup = c.C_d * c.pid * c.s2r * (phi_s + 2.0 * o_s * phi_s_dh) * d_os
-    dm_tank = c.C_d * c.pid * c.s2r * (phi_t - 2.0 * o_t * phi_t_dh) * d_ot
-    f_tr = -c.rho * (c.damping_length_supply * dm_sup + c.damping_length_tank * dm_tank)
-    # Eq. 14 / Eq. 12 (Eq. 15 with +F_f, R3)
-    f4 = x5
-    p_ls = _sensed_load_pressure(x3, c, ops)
-    f5 = (
-        (x1 - p_ls) * c.A_A - (c.x_p + x4) * c.k_spool - c.K_SV * x5 + f_flow + f_ss + f_tr
-    ) / c.m_spool
-    # Eq. 20 / Eq. 21
-    f6 = x7
-    f7 = (
-        x2 * c.A_control - x1 * c.A_bias - (c.y_p + x6) * c.k_1 - c.K_AG * x7 - Ts / c.L + f_sa
-    ) / c.m_act
-    outputs = {
-        "swash_angle": alpha,
-        "margin_pressure": x1 - x3,
-        "pump_flow": q_pump,
-        "fcv_flow": q_fcv,
-        "pdfcv_flow": q_pdfcv,
-        "flow_force": f_flow,
-        "swivel_torque": Ts,
-        # internal terms of flow_breakdown (the same expressions as the rates above)
-        "q_meter_supply": m_sup,
-        "q_meter_tank": -m_tank,
-        "q_ksva": leak,
-        "q_bias_piston": c.A_bias * x7,
-        "q_control_piston": c.A_control * x7,
-        "q_leak_discharge": q_leak_d,
-        "q_leak_control": q_leak_c,
-        "net_discharge": net_d,
-        "net_control": net_c,
-        "dq_meter_supply_dt": dm_sup,
-        "dq_meter_tank_dt": -dm_tank,
-        "p_sensed": p_ls,
-        "F_pressure_spool": (x1 - p_ls) * c.A_A,
-        "F_spring_spool": (c.x_p + x4) * c.k_spool,
-        "F_damping_spool": c.K_SV * x5,
-        "F_stop_spool": f_ss,
-        "F_transient_spool": f_tr,
-        "F_control_piston": x2 * c.A_control,
-        "F_bias_piston": x1 * c.A_bias,
-        "F_spring_actuator": (c.y_p + x6) * c.k_1,
-        "F_damping_actuator": c.K_AG * x7,
-        "F_swivel": Ts / c.L,
-        "F_stop_actuator": f_sa,
-        "opening_supply": o_s,
-        "opening_tank": -o_t,
-    }
-    if load_model == "motor":
-        net_L = q_fcv - c.V_m * x8
-        f3 = _floored(c.beta / c.V_L * net_L, x3, c, ops)  # Eq. 10
-        f8 = (x3 * c.V_m - c.b_m * x8) / c.J_m  # Eq. 22
-        outputs.update(
-            q_motor=c.V_m * x8, net_load=net_L, T_motor=x3 * c.V_m, T_damping_motor=c.b_m * x8
-        )
-        return [f1, f2, f3, f4, f5, f6, f7, f8], outputs
-    return [f1, f2, f4, f5, f6, f7], outputs
+    rates, out = system_for(load_model).equations(x, u, cvec, ops)
+    ordered = {k: out[k] for k in OUTPUT_NAMES if k in out}
+    ordered.update(out)
+    return rates, ordered
 
 
 # ---------------------------------------------------------------------- evaluators
@@ -699,7 +416,7 @@ def outputs_numpy(X: np.ndarray, U: np.ndarray, cvec: np.ndarray, load_model: st
         The load variant of the states.
     """
     xs = [X[:, i] for i in range(X.shape[1])]
-    us = [U[:, i] for i in range(3)]
+    us = [U[:, i] for i in range(U.shape[1])]
     out = equations(xs, us, list(cvec), NUMPY, load_model)[1]
     n = X.shape[0]
     return {
@@ -837,7 +554,7 @@ def flow_breakdown(params: Parameters, x, u=None) -> dict[str, float]:
         Inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's constants.
     """
     x, u = _args(params, x, u)
-    lm = params.load_model
+    lm = params.model_key
     out = equations(list(map(float, x)), list(map(float, u)), list(constants(params)), FLOAT, lm)[1]
     names = state_names(params)
     st = dict(zip(names, map(float, x)))
@@ -850,7 +567,7 @@ def flow_breakdown(params: Parameters, x, u=None) -> dict[str, float]:
     res.update(
         p_discharge=st["x1"],
         p_control=st["x2"],
-        p_load=st["x3"] if lm == "motor" else float(u[2]),
+        p_load=out["p_ls_port"],
         p_tank=params.P_tank,
         v_spool=st["x5"],
         v_actuator=st["x7"],
@@ -867,19 +584,22 @@ def _args(p: Parameters, x, u):
         )
     x = check_state(p, x)
     u = default_inputs(p) if u is None else np.asarray(u, dtype=float)
-    if u.shape != (3,) or not np.all(np.isfinite(u)):
+    n_u = system_of(p).n_u
+    if u.shape != (n_u,) or not np.all(np.isfinite(u)):
+        names = ", ".join(system_of(p).input_names)
         raise LspumpError(
-            f"inputs u must be 3 finite numbers (A_o [m^2], omega_p [rad/s], "
-            f"p_load [Pa]), got {u!r}"
+            f"inputs u must be {n_u} finite numbers ({names}; SI), got {u!r}",
+            argument="u",
+            valid=f"{n_u} finite numbers",
         )
     return x, u
 
 
 @dataclass(frozen=True)
 class CompiledModel:
-    """CasADi functions of one load variant: ``f(x,u,c)``, ``jac_x(x,u,c)``, ``jac_u(x,u,c)``."""
+    """CasADi functions of one model key: ``f(x,u,c)``, ``jac_x(x,u,c)``, ``jac_u(x,u,c)``."""
 
-    load_model: str
+    load_model: Any
     n_x: int
     f: ca.Function
     jac_x: ca.Function
@@ -890,22 +610,24 @@ class CompiledModel:
     ode: ca.SX
 
 
-@lru_cache(maxsize=4)
-def compiled(load_model: str = "motor") -> CompiledModel:
-    """Build (once per load variant) the CasADi model with symbolic constants.
+@lru_cache(maxsize=32)
+def compiled(load_model: Any = "motor") -> CompiledModel:
+    """Build (once per model key: ``"motor"``, ``"testbed"`` or a circuit's structure) the CasADi
+    model of the system's components with symbolic constants.
 
     The constants are symbolic parameters, so one build serves every parameter set: a sweep
     over thousands of designs never re-traces the model.
     """
     import casadi as ca
 
-    n_x = 8 if load_model == "motor" else 6
+    sysm = system_for(load_model)
+    n_x, n_u = sysm.n_x, sysm.n_u
     x = ca.SX.sym("x", n_x)
-    u = ca.SX.sym("u", 3)
-    c = ca.SX.sym("c", len(CONSTANT_NAMES))
+    u = ca.SX.sym("u", n_u)
+    c = ca.SX.sym("c", len(sysm.constant_names))
     rates, _ = equations(
         [x[i] for i in range(n_x)],
-        [u[i] for i in range(3)],
+        [u[i] for i in range(n_u)],
         [c[i] for i in range(c.shape[0])],
         _casadi_ops(),
         load_model,
@@ -930,7 +652,7 @@ def rhs(p: Parameters, x, u=None) -> np.ndarray:
         Inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's constants.
     """
     x, u = _args(p, x, u)
-    return np.asarray(compiled(p.load_model).f(x, u, constants(p))).ravel()
+    return np.asarray(compiled(p.model_key).f(x, u, constants(p))).ravel()
 
 
 def jacobian(p: Parameters, x, u=None) -> np.ndarray:
@@ -947,7 +669,7 @@ def jacobian(p: Parameters, x, u=None) -> np.ndarray:
         Inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's constants.
     """
     x, u = _args(p, x, u)
-    return np.asarray(compiled(p.load_model).jac_x(x, u, constants(p)))
+    return np.asarray(compiled(p.model_key).jac_x(x, u, constants(p)))
 
 
 def input_jacobian(p: Parameters, x, u=None) -> np.ndarray:
@@ -964,11 +686,12 @@ def input_jacobian(p: Parameters, x, u=None) -> np.ndarray:
         Inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's constants.
     """
     x, u = _args(p, x, u)
-    return np.asarray(compiled(p.load_model).jac_u(x, u, constants(p)))
+    return np.asarray(compiled(p.model_key).jac_u(x, u, constants(p)))
 
 
 def initial_state(p: Parameters) -> np.ndarray:
-    """Default initial state of Ch. 4.1: all zero except x4 = x_null.
+    """Default initial state of Ch. 4.1: all zero except x4 = x_null (and each component's own
+    initial values).
 
     x6 = 0 is the full-stroke stop; with penalty stops the contact force is continuous there
     (zero at first touch), so starting at rest on the stop is well posed.
@@ -976,8 +699,6 @@ def initial_state(p: Parameters) -> np.ndarray:
     Parameters
     ----------
     p : Parameters
-        The parameter set (its load model fixes the state's length).
+        The parameter set (its system fixes the state's layout).
     """
-    x0 = np.zeros(p.n_states)
-    x0[state_names(p).index("x4")] = p.x_null
-    return x0
+    return system_of(p).initial_state(constants(p))

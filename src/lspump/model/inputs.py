@@ -114,7 +114,8 @@ class Signal:
 
 @dataclass(frozen=True)
 class Inputs:
-    """The three model inputs as :class:`Signal` objects (SI).
+    """The model inputs as :class:`Signal` objects (SI): the three every system has, then the
+    inputs of a system's components (``extra``, in the system's input order).
 
     Parameters
     ----------
@@ -124,11 +125,14 @@ class Inputs:
         Pump shaft speed [rad/s].
     p_load : Signal
         Load pressure [Pa] (the test-bed mode's input; 0 in the motor mode).
+    extra : tuple of (str, Signal)
+        The component inputs ``COMPONENT.NAME`` of a system [SI], in the system's order.
     """
 
     A_o: Signal
     omega_p: Signal
     p_load: Signal
+    extra: tuple = ()
 
     @classmethod
     def from_params(cls, p, **overrides) -> "Inputs":
@@ -138,35 +142,94 @@ class Inputs:
         Parameters
         ----------
         p : Parameters or ParameterSet
-            The set whose constant ``A_o`` and ``omega_p`` are the defaults.
+            The set whose constant ``A_o`` and ``omega_p`` are the defaults (and whose
+            components' parameters are the defaults of their inputs).
         **overrides
             ``A_o`` [m²], ``omega_p`` [rad/s], ``p_load`` [Pa], or ``flow`` [m³/s] (converted
-            to the FCV area that passes it): each a number, a :class:`Signal` or a
-            ``(times [s], values)`` tuple.
+            to the FCV area that passes it), or a component input (``**{"boom.force": f}``):
+            each a number, a :class:`Signal` or a ``(times [s], values)`` tuple.
         """
+        params = getattr(p, "params", p)
         base = {"A_o": p.A_o, "omega_p": p.omega_p, "p_load": 0.0}
+        names = list(INPUT_NAMES)
+        circuit = getattr(params, "circuit", None)
+        if circuit is not None:
+            from .equations import default_inputs
+
+            sysm = params.system
+            u0 = default_inputs(params)
+            for i, n in enumerate(sysm.input_names[len(INPUT_NAMES) :], start=len(INPUT_NAMES)):
+                base[n] = float(u0[i])
+                names.append(n)
         out = {}
-        for k in INPUT_NAMES:
+        for k in names:
             v = overrides.pop(k, base[k])
             out[k] = as_signal(v, k)
+            if k not in INPUT_NAMES:
+                _check_limits(out[k], params.system.input_specs[k][1])
         if overrides:
-            raise LspumpError(f"unknown input(s) {sorted(overrides)}; inputs are {INPUT_NAMES}")
-        return cls(**out)
+            raise LspumpError(
+                f"unknown input(s) {sorted(overrides)}; inputs are {', '.join(names)}",
+                argument=sorted(overrides)[0],
+                valid=", ".join(names),
+            )
+        extra = tuple((n, out.pop(n)) for n in names[len(INPUT_NAMES) :])
+        return cls(**out, extra=extra)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Every input's name, in ``u`` order."""
+        return tuple(INPUT_NAMES) + tuple(n for n, _ in self.extra)
+
+    def signal(self, name: str) -> Signal:
+        """The signal of input ``name``.
+
+        Parameters
+        ----------
+        name : str
+            An input's name (``"A_o"``, ``"boom.force"``).
+        """
+        if name in INPUT_NAMES:
+            return getattr(self, name)
+        for n, s in self.extra:
+            if n == name:
+                return s
+        raise LspumpError(f"unknown input {name!r}; inputs are {', '.join(self.names)}")
 
     def at(self, t) -> np.ndarray:
-        """Input values at times ``t``: shape (len(t), 3), or (3,) for a scalar time.
+        """Input values at times ``t``: shape (len(t), n_u), or (n_u,) for a scalar time
+        (n_u = 3 for the thesis's circuits).
 
         Parameters
         ----------
         t : float or array_like
             Time(s) [s].
         """
-        cols = [self.A_o(t), self.omega_p(t), self.p_load(t)]
+        cols = [self.A_o(t), self.omega_p(t), self.p_load(t)] + [s(t) for _, s in self.extra]
         return np.column_stack(cols) if np.ndim(t) else np.array(cols, dtype=float)
 
     @property
     def is_constant(self) -> bool:
-        return self.A_o.is_constant and self.omega_p.is_constant and self.p_load.is_constant
+        return (
+            self.A_o.is_constant
+            and self.omega_p.is_constant
+            and self.p_load.is_constant
+            and all(s.is_constant for _, s in self.extra)
+        )
+
+
+def _check_limits(sig: Signal, spec) -> None:
+    """A component input's values inside its InputSpec limits, or an error naming it."""
+    lo, hi = spec.limits
+    bad = [v for v in (sig.values.min(), sig.values.max()) if not lo <= v <= hi]
+    if bad:
+        valid = f"{lo:g} .. {hi:g} {spec.unit}"
+        raise LspumpError(
+            f"input {sig.name}: value {bad[0]:g} {spec.unit} is outside {valid}",
+            argument=sig.name,
+            value=float(bad[0]),
+            valid=valid,
+        )
 
 
 def as_signal(v, name: str) -> Signal:

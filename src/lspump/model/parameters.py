@@ -354,7 +354,20 @@ class Parameters:
             "symbol": "-",
             "unit": "",
             "check": "choice",
-            "description": "load: 'motor' (8 states, App. C) or 'testbed' (6 states, Ch. 4.1)",
+            "description": "load: 'motor' (8 states, App. C) or 'testbed' (6 states, Ch. 4.1); "
+            "'system' when a circuit of components is given",
+        },
+    )
+    #: The LS system's components and their values (:class:`~lspump.model.system.Circuit`):
+    #: ``None`` is the set's own thesis circuit (``load_model``). A system file sets it.
+    circuit: Any = field(
+        default=None,
+        compare=True,
+        metadata={
+            "symbol": "-",
+            "unit": "",
+            "check": "circuit",
+            "description": "the system's components (a system file); none: the thesis's circuit",
         },
     )
 
@@ -362,7 +375,12 @@ class Parameters:
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             md = f.metadata
+            if md["check"] == "circuit":
+                self._check_circuit()
+                continue
             if md["check"] == "choice":
+                if v == "system" and self.circuit is not None:
+                    continue
                 if v not in LOAD_MODELS:
                     raise LspumpError(
                         f"parameter load_model: {v!r} is not valid; use 'motor' or 'testbed'",
@@ -414,6 +432,43 @@ class Parameters:
                 "valve would never open before its stop"
             )
 
+    def _check_circuit(self) -> None:
+        from .system import Circuit
+
+        c = self.circuit
+        if c is None:
+            if self.load_model == "system":
+                raise LspumpError(
+                    "parameter load_model: 'system' needs a circuit (a system file)",
+                    argument="load_model",
+                    value="system",
+                    valid=", ".join(LOAD_MODELS),
+                )
+            return
+        if isinstance(c, Mapping):
+            c = Circuit.from_dict(c)
+        if not isinstance(c, Circuit):
+            raise LspumpTypeError(
+                f"parameter circuit: expected a Circuit (a system file), got {type(c).__name__}",
+                argument="circuit",
+            )
+        c = c.completed()  # wiring, missing and unknown keys, defaults, value checks
+        object.__setattr__(self, "circuit", c)
+        object.__setattr__(self, "load_model", "system")
+
+    @property
+    def model_key(self) -> Any:
+        """The key of the compiled model: ``load_model`` (``"motor"``, ``"testbed"``) for the
+        thesis's circuits, the circuit's structure otherwise."""
+        return self.load_model if self.circuit is None else self.circuit.structure
+
+    @property
+    def system(self):
+        """The :class:`~lspump.model.system.System` of this set (its states, inputs, surfaces)."""
+        from .system import system_for
+
+        return system_for(self.model_key)
+
     # ------------------------------------------------------------------ derived quantities
     @property
     def A_A(self) -> float:
@@ -462,8 +517,11 @@ class Parameters:
 
     @property
     def n_states(self) -> int:
-        """8 for the motor load (Eq. 1), 6 for the test-bed mode (x3 an input, no x8)."""
-        return 8 if self.load_model == "motor" else 6
+        """8 for the motor load (Eq. 1), 6 for the test-bed mode (x3 an input, no x8), the
+        system's count for a circuit."""
+        if self.circuit is None:
+            return 8 if self.load_model == "motor" else 6
+        return self.system.n_x
 
     # ------------------------------------------------------------------ changing values
     def replace(self, **changes: Any) -> "Parameters":
@@ -474,9 +532,47 @@ class Parameters:
         **changes
             ``key=value`` pairs, values in SI [unit of each key] (re-validated).
         """
+        own = {k: v for k, v in changes.items() if "." in k}
         for k in changes:
-            check_key(k)
+            if "." not in k:
+                check_key(k)
+        changes = {k: v for k, v in changes.items() if "." not in k}
+        if own:
+            changes["circuit"] = self._circuit_with(own)
         return dataclasses.replace(self, **changes)
+
+    def _circuit_with(self, own: Mapping[str, Any]):
+        """The circuit with ``{COMPONENT.KEY: value}`` changed (numbers SI or texts with a unit)."""
+        if self.circuit is None:
+            key = next(iter(own))
+            raise LspumpError(
+                f"{key}: this parameter set has no components (it is the thesis's "
+                f"{self.load_model} circuit); give a system file (--system FILE.toml) with "
+                f"a [{key.partition('.')[0]}] component",
+                argument=key,
+            )
+        return self.circuit.with_values({k: self.component_value(k, v) for k, v in own.items()})
+
+    def component_value(self, key: str, value: Any) -> float:
+        """The SI value of a component parameter ``COMPONENT.KEY`` from a number or a text
+        with a unit (``"0.8 mm"``).
+
+        Parameters
+        ----------
+        key : str
+            ``COMPONENT.KEY``.
+        value : float or str
+            A number [SI unit of the key] or a text with a unit.
+        """
+        if isinstance(value, str) and self.circuit is not None:
+            comp, _, k = key.partition(".")
+            unit = None
+            if comp in self.circuit.names():
+                for ps in self.system.component(comp).parameters:
+                    if ps.key == k:
+                        unit = ps.unit if ps.unit != "-" else None
+            return parse_quantity(value, unit, what=f"parameter {key}")
+        return value
 
     def with_overrides(self, overrides: Mapping[str, Any] | None) -> "Parameters":
         """Return a copy with overrides applied; values may be numbers (SI) or strings with a
@@ -494,7 +590,11 @@ class Parameters:
                 f"overrides must be a mapping of parameter keys to values, got "
                 f"{type(overrides).__name__}"
             )
-        return dataclasses.replace(self, **{k: override_value(k, v) for k, v in overrides.items()})
+        plain = {k: override_value(k, v) for k, v in overrides.items() if "." not in k}
+        own = {k: v for k, v in overrides.items() if "." in k}
+        if own:
+            plain["circuit"] = self._circuit_with(own)
+        return dataclasses.replace(self, **plain)
 
     def atypical(self) -> list[str]:
         """Messages for every value outside its typical range (empty when all are typical)."""
@@ -514,8 +614,9 @@ class Parameters:
 
     # ------------------------------------------------------------------ introspection
     def to_records(self) -> list[dict[str, Any]]:
-        """``[{"key", "value", "unit", "symbol", "description"}]``, values in SI (CLI contract)."""
-        return [
+        """``[{"key", "value", "unit", "symbol", "description"}]``, values in SI (CLI contract);
+        a circuit's component parameters follow as ``COMPONENT.KEY``."""
+        recs = [
             {
                 "key": f.name,
                 "value": getattr(self, f.name),
@@ -524,11 +625,32 @@ class Parameters:
                 "description": f.metadata["description"],
             }
             for f in dataclasses.fields(self)
+            if f.name != "circuit"
         ]
+        if self.circuit is not None:
+            for spec in self.circuit.components:
+                inst = self.system.component(spec.name)
+                if inst.legacy:
+                    continue
+                for ps in inst.parameters:
+                    recs.append(
+                        {
+                            "key": f"{spec.name}.{ps.key}",
+                            "value": spec.value(ps.key),
+                            "unit": ps.unit,
+                            "symbol": "-",
+                            "description": ps.description,
+                        }
+                    )
+        return recs
 
     def to_dict(self) -> dict[str, Any]:
-        """``{key: SI value}`` of every field."""
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        """``{key: SI value}`` of every field; ``circuit`` (as a plain mapping) only when the set
+        has components, so a thesis set's dictionary is what it always was."""
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "circuit"}
+        if self.circuit is not None:
+            d["circuit"] = self.circuit.to_dict()
+        return d
 
 
 _FIELDS = {f.name: f for f in dataclasses.fields(Parameters)}

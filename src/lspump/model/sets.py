@@ -305,9 +305,12 @@ def load_set(
     values, sources, meta, where, path = _resolve(name_or_path, None, ())
     params = Parameters(**values)
     if overrides:
-        changes = {k: override_value(k, v) for k, v in overrides.items()}
+        changes = {k: override_value(k, v) for k, v in overrides.items() if "." not in k}
+        own = {k: v for k, v in overrides.items() if "." in k}
         params = dataclasses.replace(params, **changes)
-        for k in changes:
+        if own:  # COMPONENT.KEY: a set has no components (the error says so)
+            params = params.with_overrides(own)
+        for k in overrides:
             sources[k] = f"override {k}={overrides[k]}"
     for msg in params.atypical():
         warnings.warn(ParameterRangeWarning(msg), stacklevel=2)
@@ -351,6 +354,9 @@ def load(
     name_or_path : str or path
         * a built-in set's name (``"thesis"``, :func:`list_sets`) or a ``.toml`` path: the
           :class:`Parameters` of :func:`load_set` (with ``overrides``);
+        * a system file (a ``.toml`` file with a ``[system]`` table): the :class:`Parameters`
+          of :func:`lspump.model.system_file.load_system`, its ``circuit`` the system
+          (overrides may name component keys ``COMPONENT.KEY``);
         * a ``.json`` document (``--json`` output, ``--summary``, ``--out F.json``,
           ``Result.to_json()``), a ``.parquet`` table written with its result (``--out
           F.parquet``, ``SimulationResult.save``) or a campaign store folder: the result
@@ -375,6 +381,8 @@ def load(
         from ..results import load_result
 
         return load_result(name_or_path)
+    if is_system_file(name_or_path):
+        return load_system(name_or_path, overrides).params
     return load_set(name_or_path, overrides).params
 
 
@@ -386,7 +394,8 @@ def thesis() -> Parameters:
 
 def parse_assignments(items: list[str] | None, option: str = "--set") -> dict[str, str]:
     """Parse CLI ``KEY=VALUE`` strings (values keep their unit text for the overrides).
-    A key given twice is an error (the second would silently win).
+    A key given twice is an error (the second would silently win). ``COMPONENT.KEY`` names a
+    component's parameter of a system (checked when the overrides are applied).
 
     Parameters
     ----------
@@ -401,7 +410,15 @@ def parse_assignments(items: list[str] | None, option: str = "--set") -> dict[st
             raise LspumpError(f"{option} {item!r}: expected KEY=VALUE, e.g. {option} margin=21bar")
         k, v = item.split("=", 1)
         k, v = k.strip(), v.strip()
-        check_key(k)
+        if "." in k:  # a component's key COMPONENT.KEY (checked against the system)
+            comp, _, sub = k.partition(".")
+            if not comp or not sub:
+                raise LspumpError(
+                    f"{option} {item!r}: a component key is COMPONENT.KEY, e.g. "
+                    f"{option} ls_line.nozzle_diameter=0.8mm"
+                )
+        else:
+            check_key(k)
         if v == "":
             raise LspumpError(f"{option} {item!r}: empty value for {k}")
         if k in out:
@@ -429,3 +446,9 @@ def as_params(obj: Any, what: str) -> tuple[Parameters, str]:
     raise LspumpTypeError(
         f"{what} must be lspump Parameters or a ParameterSet{hint}, got {type(obj).__name__}"
     )
+
+
+# system files (lspump.model.system_file) read their pump set with load_set
+from .system_file import bind_sets, is_system_file, load_system  # noqa: E402
+
+bind_sets(load_set, ParameterSet)

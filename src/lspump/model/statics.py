@@ -16,7 +16,20 @@ from ..errors import SolverError
 from . import equations as model
 from .parameters import Parameters
 
-__all__ = ["derive_y_p", "guess_upper", "guess_lower", "guess_full_stroke", "pack_state"]
+__all__ = [
+    "derive_y_p",
+    "guess_upper",
+    "guess_lower",
+    "guess_full_stroke",
+    "pack_state",
+    "guess_system",
+    "node_estimates",
+    "PUMP_STATES",
+]
+
+#: The thesis pump's states, present in every system (the pump is always the A10VO of the
+#: thesis): the part of a system's trim start that the closed-form guesses give.
+PUMP_STATES = ("x1", "x2", "x4", "x5", "x6", "x7")
 
 
 def load_state(p: Parameters, q: float, p_load: float) -> tuple[float, float]:
@@ -170,16 +183,18 @@ def derive_y_p(p: Parameters, control_pressure: float) -> float:
     if g is None:
         raise SolverError("deriving y_p: the regulating branch has no closed-form start")
     x = g.copy()
-    x[1] = control_pressure
+    i1, i2, i6 = (model.state_names("motor").index(n) for n in ("x1", "x2", "x6"))
+    x[i2] = control_pressure
     # initial y_p from the actuator force balance at the guess
-    a = math.atan((pm.y_max - x[5]) / pm.L)
-    ts = pm.C_i * a - pm.C_p * x[0]
-    yp0 = (control_pressure * pm.A_control - x[0] * pm.A_bias - ts / pm.L) / pm.k_1 - x[5]
-    idx = [0, 2, 3, 5, 7]  # x1, x3, x4, x6, x8
-    rows = [0, 1, 2, 4, 6, 7]
+    a = math.atan((pm.y_max - x[i6]) / pm.L)
+    ts = pm.C_i * a - pm.C_p * x[i1]
+    yp0 = (control_pressure * pm.A_control - x[i1] * pm.A_bias - ts / pm.L) / pm.k_1 - x[i6]
+    names = model.state_names("motor")
+    idx = [names.index(n) for n in ("x1", "x3", "x4", "x6", "x8")]  # unknowns (and y_p)
+    rows = [names.index(n) for n in ("x1", "x2", "x3", "x5", "x7", "x8")]  # f1 f2 f3 f5 f7 f8
     scale = np.r_[model.state_scale("motor")[idx], 1e-2]  # states, then y_p [m]
     dyp = np.zeros(6)
-    dyp[4] = -pm.k_1 / (pm.m_1 + pm.m_2)  # ∂f7/∂y_p, Eq. 21
+    dyp[rows.index(names.index("x7"))] = -pm.k_1 / (pm.m_1 + pm.m_2)  # ∂f7/∂y_p, Eq. 21
 
     def unpack(v):  # unknowns v = (x1, x3, x4, x6, x8, y_p)
         xx = x.copy()
@@ -206,9 +221,169 @@ def derive_y_p(p: Parameters, control_pressure: float) -> float:
         what="deriving y_p",
     )
     yp = v[5]
-    if not nrm <= 1e-9 or unpack(v)[0][3] <= pm.x_null:
+    if not nrm <= 1e-9 or unpack(v)[0][model.state_names("motor").index("x4")] <= pm.x_null:
         raise SolverError(
             f"deriving y_p from control pressure {control_pressure:.6g} Pa failed: "
             f"scaled residual {nrm:.3g} after {it} Newton iterations"
         )
     return float(yp)
+
+
+def _pump_view(p: Parameters) -> Parameters:
+    """The thesis's test-bed circuit with ``p``'s pump (the closed-form guesses of the pump
+    states given a load pressure)."""
+    import dataclasses
+
+    return dataclasses.replace(p, circuit=None, load_model="testbed")
+
+
+def node_estimates(p: Parameters, pump: dict[str, float], p_load: float) -> dict[str, float]:
+    """Estimated pressure of every node of ``p``'s system [Pa] for a trim start: the pump's
+    ports from its guessed states (``P`` = x1, ``C`` and ``X`` = x2, ``LS`` = ``p_load``), the
+    tank at P_tank, a load-side node (``LSH``, ``NAME.LS``, ``NAME.A``, a node whose volume
+    is a load's: motor, cylinder, pressure) at ``p_load``, every other node (the valve block, hose segments) at x1.
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set (with a circuit).
+    pump : dict
+        The guessed pump states ``{x1 [Pa], x2 [Pa], ...}``.
+    p_load : float
+        The estimated pressure at the pump's LS port [Pa].
+    """
+    from .components.base import TANK
+
+    sysm = p.system
+    (pc,) = sysm.components_of("pump")
+    est: dict[str, float] = {}
+    for node in sysm.nodes:
+        low = node == "LSH" or node.endswith(".LS") or node.endswith(".A")
+        st = sysm.node_state(node)
+        if st is not None and sysm.component(sysm.state_component[st]).is_load:
+            low = True
+        est[node] = p_load if low else pump["x1"]
+    est[pc.ports["X"]] = pump["x2"]
+    est[pc.ports["C"]] = pump["x2"]
+    est[pc.ports["P"]] = pump["x1"]
+    est[pc.ports["LS"]] = p_load
+    est[TANK] = p.P_tank
+    return est
+
+
+def guess_system(p: Parameters, u: np.ndarray, label: str, fixed=None) -> np.ndarray | None:
+    """A trim start for a system of components (``p.circuit`` set): the thesis pump's
+    closed-form guess of ``label`` (``"upper"``: :func:`guess_upper`, ``"lower"``:
+    :func:`guess_lower`, ``"full-stroke"``: :func:`guess_full_stroke`, each on the test-bed
+    circuit with the estimated LS-port pressure as its load), each other component's
+    :meth:`~lspump.model.components.base.Component.guess` from the node pressures of
+    :func:`node_estimates`, then the non-pump states solved with the pump states held
+    (Newton with the exact Jacobian, rows and columns of the non-pump states), the LS-port
+    pressure updated from that solution and the whole repeated (a fixed-point iteration, at
+    most 6 rounds, until the LS-port pressure moves less than 1 Pa). States named in
+    ``fixed`` (drift states) keep their values from ``fixed`` (``{name: value}``) or the
+    component's guess. ``None`` when the upper branch is impossible (:func:`guess_upper`).
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set (with a circuit).
+    u : ndarray
+        Constant inputs in the system's order [SI].
+    label : {"upper", "lower", "full-stroke"}
+        The pump's branch guess.
+    fixed : dict, optional
+        ``{state name: value [SI]}`` held (drift states).
+    """
+    sysm = p.system
+    names = sysm.state_names
+    fixed = dict(fixed or {})
+    pv = _pump_view(p)
+    cd = dict(zip(sysm.constant_names, map(float, model.constants(p))))
+    m = model.compiled(p.model_key)
+    c = model.constants(p)
+    free = [
+        i
+        for i, n in enumerate(names)
+        if n not in PUMP_STATES and n not in fixed and not _is_drift(sysm, n)
+    ]
+    xs = sysm.scale
+    p_ls = 0.0
+    x = None
+    for _ in range(6):
+        ut = np.array([u[0], u[1], p_ls])
+        if label == "upper":
+            g, _x2 = guess_upper(pv, ut)
+            if g is None:
+                return None
+        elif label == "lower":
+            g = guess_lower(pv, ut)
+        else:
+            g = guess_full_stroke(pv, ut)
+        pump = dict(zip(model.STATE_NAMES_TESTBED, map(float, g)))
+        est = node_estimates(p, pump, p_ls)
+        own: dict[str, float] = {}
+        for comp in sysm.components:
+            if comp.type == "pump":
+                continue
+            k = (
+                {q.key: cd[f"{comp.name}.{q.key}"] for q in comp.parameters}
+                if not comp.legacy
+                else {}
+            )
+            for st, v in comp.guess(k, cd, est).items():
+                own[comp.state_name(st)] = float(v)
+        x = np.array(
+            [pump[n] if n in pump else fixed.get(n, own.get(n, 0.0)) for n in names], dtype=float
+        )
+        if free:
+            x = _solve_subset(m, x, u, c, free, xs)
+        out = model.equations(list(x), list(u), list(c), model.FLOAT, p.model_key)[1]
+        new = float(out["p_ls_port"])
+        done = abs(new - p_ls) < 1.0
+        p_ls = new
+        if done:
+            break
+    return x
+
+
+def _is_drift(sysm, name: str) -> bool:
+    comp = sysm.component(sysm.state_component[name])
+    own = name if comp.legacy else name[len(comp.name) + 1 :]
+    return any(s.name == own and s.drift for s in comp.states())
+
+
+def _solve_subset(m, x, u, c, idx, xs) -> np.ndarray:
+    """Newton on the rows and columns ``idx`` of f(x) = 0, the other states held; ``x``
+    unchanged when it fails."""
+    idx = np.asarray(idx)
+    scale = xs[idx]
+
+    def full(v):
+        xx = x.copy()
+        xx[idx] = v
+        return xx
+
+    def f(v):
+        return np.asarray(m.f(full(v), u, c)).ravel()[idx]
+
+    def j(v):
+        return np.asarray(m.jac_x(full(v), u, c))[np.ix_(idx, idx)]
+
+    v0 = x[idx].copy()
+    w = 1.0 / np.maximum(np.abs(j(v0)) @ scale, 1e-300)
+    try:
+        v, nrm, _ = damped_newton(
+            lambda v: w * f(v),
+            lambda v: w[:, None] * j(v),
+            v0,
+            scale,
+            tol=1e-12,
+            max_iter=40,
+            what="trim start",
+        )
+    except SolverError:
+        return x
+    if not np.all(np.isfinite(v)) or not nrm < 1e-6:
+        return x
+    return full(v)

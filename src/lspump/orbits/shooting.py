@@ -686,7 +686,13 @@ def guess_from_simulation(
     t_total = 0.0
     decaying = 0
     names = model.state_names(params)
-    smooth = [k for k, nm in enumerate(names) if nm not in ("x5", "x7")]  # not velocities
+    units = params.system.state_units
+    # not velocities (the pump's x5, x7; a system's components' states in m/s)
+    smooth = [
+        k
+        for k, nm in enumerate(names)
+        if nm not in ("x5", "x7") and (params.circuit is None or units[nm] != "m/s")
+    ]
     while t_total < t_max:
         res = simulate(params, t_end=W, x0=x, dt_save=dt, solver=solver, chunks=1)
         t_total += W

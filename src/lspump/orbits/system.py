@@ -28,13 +28,23 @@ import numpy as np
 
 from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
-from ..model.parameters import Parameters, check_key
+from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..solve.flow import FlowDriver, Surface, compile_flow_driver
+from ..solve.keys import key_info
 
-__all__ = ["OdeSystem", "SavedSystem", "Family", "pump_system", "pump_family", "CONTACTS"]
+__all__ = [
+    "OdeSystem",
+    "SavedSystem",
+    "Family",
+    "pump_system",
+    "pump_family",
+    "system_surfaces",
+    "CONTACTS",
+]
 
-#: Contact and branch indicators of the pump: name -> (surface, side on which it holds)
+#: Contact and branch indicators of the thesis's pump: name -> (surface, side on which it
+#: holds); a system's are its components' (:func:`system_surfaces`)
 CONTACTS = {
     "spool_low": ("x4=x4_min", "below"),
     "spool_high": ("x4=x4_max", "above"),
@@ -256,37 +266,34 @@ class SavedSystem:
 
 
 def pump_system(params: Parameters | ParameterSet, u=None) -> OdeSystem:
-    """The pump model (Eqs. 4-22, either load variant) as an :class:`OdeSystem`: constants are
-    ``[model constants, inputs]``, surfaces the spool and actuator stops (where the contact
-    force jumps: saltation) and the valve branch x4 = x_null (a kink).
+    """The pump model (Eqs. 4-22, either load variant, or any system of components) as an
+    :class:`OdeSystem`: constants are ``[model constants, inputs]``, surfaces every
+    component's switching surfaces (:meth:`~lspump.model.system.System.surfaces`: for the
+    pump the spool and actuator stops, where the contact force jumps: saltation, and the
+    valve branch x4 = x_null, a kink).
 
     Parameters
     ----------
     params : Parameters or ParameterSet
-        The pump (either load model).
+        The pump (either load model) or a system (``params.circuit``).
     u : array_like, optional
-        Constant inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's.
+        Constant inputs in the system's order (``A_o [m²], omega_p [rad/s], p_load [Pa]``,
+        then the component inputs [SI]); default the set's.
     """
     import casadi as ca
 
     params, name = as_params(params, "pump_system: params")
-    m = model.compiled(params.load_model)
+    m = model.compiled(params.model_key)
     nc = m.c.shape[0]
-    c_ext = ca.SX.sym("c", nc + 3)
+    n_u = m.u.shape[0]
+    c_ext = ca.SX.sym("c", nc + n_u)
     f = ca.substitute(m.ode, ca.vertcat(m.c, m.u), c_ext)
     names = model.state_names(params)
-    ci = {k: i for i, k in enumerate(model.CONSTANT_NAMES)}
-    i4, i6 = names.index("x4"), names.index("x6")
-    surfaces = (
-        Surface(i4, "x4=x4_min", level_constant=ci["x4_min"]),
-        Surface(i4, "x4=x4_max", level_constant=ci["x4_max"]),
-        Surface(i6, "x6=0", level=0.0),
-        Surface(i6, "x6=y_max", level_constant=ci["y_max"]),
-        Surface(i4, "x4=x_null", level_constant=ci["x_null"]),
-    )
+    surfaces, contacts = system_surfaces(params)
+    units = dict(model.STATE_UNITS) if params.circuit is None else dict(params.system.state_units)
     u = model.default_inputs(params) if u is None else np.asarray(u, float)
     return OdeSystem(
-        f"pump-{params.load_model}",
+        f"pump-{params.model_key}",
         names,
         m.x,
         c_ext,
@@ -294,11 +301,37 @@ def pump_system(params: Parameters | ParameterSet, u=None) -> OdeSystem:
         pump_constants(params, u),
         model.state_scale(params),
         surfaces,
-        dict(CONTACTS),
-        dict(model.STATE_UNITS),
+        contacts,
+        units,
         params,
         name,
     )
+
+
+def system_surfaces(params: Parameters) -> tuple[tuple[Surface, ...], dict]:
+    """The switching surfaces of ``params``'s system as flow-map :class:`Surface` objects (state
+    and level-constant positions looked up by name) and its contact regions ``{contact:
+    (surface name, side)}``, from :meth:`~lspump.model.system.System.surfaces`.
+
+    Parameters
+    ----------
+    params : Parameters
+        The parameter set (its system).
+    """
+    sysm = params.system
+    out = []
+    contacts = {}
+    for state, spec in sysm.surfaces():
+        i = sysm.index(state)
+        if spec.level_constant:
+            out.append(
+                Surface(i, spec.name, level_constant=sysm.constant_names.index(spec.level_constant))
+            )
+        else:
+            out.append(Surface(i, spec.name, level=float(spec.level)))
+        if spec.contact:
+            contacts[spec.contact] = (spec.name, spec.side)
+    return tuple(out), contacts
 
 
 def pump_constants(params: Parameters, u=None) -> np.ndarray:
@@ -341,24 +374,35 @@ _INPUT_KEYS = {"A_o": 0, "omega_p": 1}
 
 def pump_family(params: Parameters | ParameterSet, key: str, u=None) -> Family:
     """The family of the pump's constants when the parameter ``key`` varies (``A_o`` and
-    ``omega_p`` are inputs: their entry of the inputs moves too). dc/dv by central differences
-    of the algebraic map v -> constants (smooth: relative error ~1e-10).
+    ``omega_p`` are inputs: their entry of the inputs moves too; so does a component input
+    whose default is the varied component parameter, when ``u`` is not given). dc/dv by
+    central differences of the algebraic map v -> constants (smooth: relative error ~1e-10).
 
     Parameters
     ----------
     params : Parameters or ParameterSet
-        The pump.
+        The pump, or a system of components.
     key : str
-        The varied parameter (a numeric :class:`~lspump.model.parameters.Parameters` field).
+        The varied parameter: a numeric :class:`~lspump.model.parameters.Parameters` field, or
+        a component parameter ``COMPONENT.KEY`` of a system (``ls_line.nozzle_diameter``).
     u : array_like, optional
-        Constant inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default the set's.
+        Constant inputs in the system's order (``A_o [m²], omega_p [rad/s], p_load [Pa]``,
+        then the component inputs [SI]); default the set's.
     """
     params, _ = as_params(params, "pump_family: params")
-    f = check_key(key)
-    if f.metadata.get("check") != "number":
+    info = key_info(params, key)
+    if info.check != "number":
         raise LspumpError(f"{key} is not a numeric parameter")
     u0 = model.default_inputs(params) if u is None else np.asarray(u, float)
-    phys = f.metadata["physical"]
+    phys = info.physical
+    moves: list[int] = []  # component inputs whose default is the varied parameter
+    if info.component and u is None:
+        comp, _, k = key.partition(".")
+        sysm = params.system
+        for i, n in enumerate(sysm.input_names):
+            spec = sysm.input_specs.get(n)
+            if spec is not None and spec[0].name == comp and spec[1].default_key == k:
+                moves.append(i)
 
     def at(v: float) -> Parameters:
         return params.replace(**{key: float(v)})
@@ -368,9 +412,11 @@ def pump_family(params: Parameters | ParameterSet, key: str, u=None) -> Family:
         u = u0.copy()
         if key in _INPUT_KEYS:
             u[_INPUT_KEYS[key]] = v
+        for i in moves:
+            u[i] = v
         return pump_constants(p, u)
 
-    typical = max(abs(f.metadata["typical"].hi), 1e-12)
+    typical = max(abs(info.typical.hi), 1e-12)
 
     def dc(v: float) -> np.ndarray:
         h = 1e-6 * (abs(v) if v != 0 else typical)
@@ -383,7 +429,7 @@ def pump_family(params: Parameters | ParameterSet, key: str, u=None) -> Family:
 
     return Family(
         key,
-        f.metadata["unit"] or "-",
+        info.unit or "-",
         consts,
         dc,
         at,

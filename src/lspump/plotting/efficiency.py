@@ -58,10 +58,16 @@ def _phase_labels(ax, acc):
         )
 
 
+def _other_losses(keys) -> dict[str, tuple[str, ...]]:
+    """A system's component losses (named after their component), one group each."""
+    known = {k for ks in LOSS_GROUPS.values() for k in ks}
+    return {f"component {k}": (k,) for k in keys if k not in known}
+
+
 def _loss_groups(acc):
     L = acc.powers["losses"]
     groups = {}
-    for label, keys in LOSS_GROUPS.items():
+    for label, keys in {**LOSS_GROUPS, **_other_losses(L)}.items():
         arr = sum(L[k] for k in keys if k in L)
         if np.ndim(arr) and np.any(arr != 0):
             groups[label] = arr
@@ -99,9 +105,9 @@ def plot_efficiency(acc) -> dict:
     a1.grid(True, alpha=0.3)
     a1.legend(fontsize=7, loc="upper right")
     _phase_labels(a1, acc)
-    tt, x1, x3, q = _blocks(
-        t, P["pressures"]["x1"], P["pressures"]["x3"], P["flows"]["q_delivered"]
-    )
+    pr = P["pressures"]
+    p_ls = pr["x3"] if "x3" in pr else pr["LS"]  # a system: the pressure at the pump's LS port
+    tt, x1, x3, q = _blocks(t, pr["x1"], p_ls, P["flows"]["q_delivered"])
     _phase_marks(a2, acc)
     a2.plot(tt, from_si(x1, "MPa"), lw=1.0, color="C3", label="discharge pressure x1")
     a2.plot(tt, from_si(x3, "MPa"), lw=1.0, color="C4", label="load pressure")
@@ -149,7 +155,7 @@ def plot_efficiency(acc) -> dict:
     x = np.arange(len(rows))
     bottom = np.zeros(len(rows))
     parts = {"output": [r["energy_out_j"] for r in rows]}
-    for label, keys in LOSS_GROUPS.items():
+    for label, keys in {**LOSS_GROUPS, **_other_losses(acc.powers["losses"])}.items():
         vals = [sum(r["losses_j"].get(k, 0.0) for k in keys) for r in rows]
         if any(v != 0 for v in vals):
             parts[label] = vals

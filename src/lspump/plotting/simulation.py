@@ -33,7 +33,8 @@ ZOOM_PERIODS = 5.0
 def plot_simulation(res) -> dict:
     """``{name: Figure}`` in the Figs. 16-20 layout for a
     :class:`~lspump.solve.simulation.SimulationResult`; a limit cycle as its envelope beside a
-    zoom on the last :data:`ZOOM_PERIODS` periods.
+    zoom on the last :data:`ZOOM_PERIODS` periods. A system built from components also gets
+    one figure ``states_COMPONENT`` per component with states outside Figs. 16-20.
 
     Parameters
     ----------
@@ -46,11 +47,21 @@ def plot_simulation(res) -> dict:
     names = set(res.state_names) | set(model.OUTPUT_NAMES)
     if res.params.load_model == "testbed":
         names.add("x3")
-    for fname, a, b in SIM_FIGURES:
-        pair = [s for s in (a, b) if s in names]
+    sysm = res.params.system
+    units = dict(getattr(sysm, "state_units", {}))
+    labels = {} if sysm.is_thesis else dict(sysm.state_labels)
+    plan = [(fname, [s for s in (a, b) if s in names]) for fname, a, b in SIM_FIGURES]
+    if not sysm.is_thesis:  # a system's other states: one figure per component
+        shown = {s for _, pair in plan for s in pair}
+        by_comp: dict[str, list[str]] = {}
+        for s in res.state_names:
+            if s not in shown:
+                by_comp.setdefault(sysm.state_component[s], []).append(s)
+        plan += [(f"states_{c}", states) for c, states in by_comp.items()]
+    for fname, pair in plan:
         if not pair:
             continue
-        data = [(s, *display(res.signal(s), signal_unit(s))) for s in pair]
+        data = [(s, *display(res.signal(s), signal_unit(s) or units.get(s, ""))) for s in pair]
         freqs = [dense_oscillation(res.t, y) for _, y, _ in data]
         dense = [f for f in freqs if f]
         window = zoom_window(res.t, min(dense), ZOOM_PERIODS) if dense else None
@@ -67,7 +78,7 @@ def plot_simulation(res) -> dict:
             ax = axes[row, 0]
             zax = axes[row, 1] if window else None
             draw_signal(ax, res.t, y, frequency_hz=f, zoom_ax=zax, window=window)
-            title = model.STATE_LABELS.get(s, s.replace("_", " "))
+            title = model.STATE_LABELS.get(s) or labels.get(s) or s.replace("_", " ")
             ax.set_ylabel(axis_label(s, unit))
             ax.set_title(title + (" (limit cycle: envelope)" if f else ""), fontsize=9)
             ax.grid(True, alpha=0.3)
@@ -77,9 +88,11 @@ def plot_simulation(res) -> dict:
                 zax.grid(True, alpha=0.3)
         for ax in axes[-1]:
             ax.set_xlabel("time [s]")
-        fig.suptitle(
-            f"{res.parameter_set}: {fname.split('_', 1)[0].replace('fig', 'cf. Fig. ')}",
-            fontsize=10,
+        tag = (
+            fname.split("_", 1)[0].replace("fig", "cf. Fig. ")
+            if fname.startswith("fig")
+            else fname.split("_", 1)[1]
         )
+        fig.suptitle(f"{res.parameter_set}: {tag}", fontsize=10)
         figs[fname] = fig
     return figs

@@ -35,6 +35,11 @@ pressure floor of the full model (docs/model.md) is not applied to it. Without t
 control chamber (scenario 3) would leave the massless actuator of order 4 and 2 without the
 damping that holds its velocity finite, and the DAE would lose index 1.
 
+A system built from components (issue 17) has the same defaults for its pump, and a motor load
+``NAME`` takes the place of x3, x8 (:func:`fast_pairs`); its load volume has no unfloored
+net-flow output, so its quasi-steady equation is its (floored) rate. Other components' states
+are slow unless ``slow`` says otherwise.
+
 References: Kokotovic, Khalil & O'Reilly, *Singular Perturbation Methods in Control* (1986),
 Ch. 1-2; Manring, *Hydraulic Control Systems* (2005), quasi-static valve and actuator models.
 """
@@ -62,6 +67,7 @@ from ..solve.solver import Solver, as_solver
 
 __all__ = [
     "FAST_PAIRS",
+    "fast_pairs",
     "default_slow_states",
     "ReducedModel",
     "singular_perturbation",
@@ -77,6 +83,32 @@ _NET_FLOW = {
     "x2": ("net_control", "V_c"),
     "x3": ("net_load", "V_L"),
 }
+
+
+def fast_pairs(key) -> tuple[tuple[str, str], ...]:
+    """The pairs eliminated by the default reductions, fastest first: :data:`FAST_PAIRS` for
+    the thesis's circuits; for a system built from components the pump's two pairs (every
+    system has the thesis's pump) and, per motor load ``NAME`` (the thesis's motor, Eqs. 10,
+    22, under its own name), ``(NAME.p, NAME.omega)`` in the place of ``(x3, x8)``. Other
+    components' states stay slow unless named in ``slow``.
+
+    Parameters
+    ----------
+    key : Parameters or str or Structure
+        A parameter set or a model key (``p.model_key``).
+    """
+    from ..model.system import system_for
+
+    k = key.model_key if isinstance(key, Parameters) else key
+    sysm = system_for(k)
+    if sysm.is_thesis:
+        return FAST_PAIRS
+    pairs = [("x4", "x5"), ("x2", "x7")]
+    for comp in sysm.components_of("motor"):
+        pr = (f"{comp.name}.p", f"{comp.name}.omega")
+        if all(sysm.has(n) for n in pr):
+            pairs.append(pr)
+    return tuple(pairs)
 
 
 def default_slow_states(p: Parameters | str, order: int) -> tuple[str, ...]:
@@ -95,14 +127,14 @@ def default_slow_states(p: Parameters | str, order: int) -> tuple[str, ...]:
     orders = [n]
     fast: list[str] = []
     chosen: tuple[str, ...] | None = None if order != n else ()
-    for pair in FAST_PAIRS:
+    for pair in fast_pairs(p):
         if all(k in names for k in pair):
             fast += pair
             orders.append(n - len(fast))
             if n - len(fast) == order:
                 chosen = tuple(fast)
     if chosen is None:
-        lm = p.load_model if isinstance(p, Parameters) else p
+        lm = p.model_key if isinstance(p, Parameters) else p
         raise LspumpError(
             f"order must be one of {', '.join(map(str, orders))} for the {lm} "
             f"model ({n} states; {n} itself is the full model), got {order!r}",
@@ -127,23 +159,31 @@ def _build(load_model: str, slow: tuple[str, ...]):
     """CasADi expressions and functions of one reduction (scaled states), cached."""
     import casadi as ca
 
+    from ..model.system import system_for
+
+    sysm = system_for(load_model)
     names = model.state_names(load_model)
     S = model.state_scale(load_model)
     si = [names.index(k) for k in slow]
     fi = [i for i in range(len(names)) if i not in si]
     xs = ca.SX.sym("xs", len(si))
     z = ca.SX.sym("z", len(fi))
-    c = ca.SX.sym("c", len(model.CONSTANT_NAMES))
-    u = ca.SX.sym("u", 3)
+    c = ca.SX.sym("c", len(sysm.constant_names))
+    n_u = sysm.n_u
+    u = ca.SX.sym("u", n_u)
     parts = [None] * len(names)
     for k, i in enumerate(si):
         parts[i] = xs[k] * S[i]
     for k, i in enumerate(fi):
         parts[i] = z[k] * S[i]
     rates, outs = model.equations(
-        parts, [u[i] for i in range(3)], [c[i] for i in range(c.shape[0])], _CasadiOps(), load_model
+        parts,
+        [u[i] for i in range(n_u)],
+        [c[i] for i in range(c.shape[0])],
+        _CasadiOps(),
+        load_model,
     )
-    cidx = {k: j for j, k in enumerate(model.CONSTANT_NAMES)}
+    cidx = {k: j for j, k in enumerate(sysm.constant_names)}
     ode = ca.vertcat(*[rates[i] / S[i] for i in si])
     alg, no_cavitation = [], []
     for i in fi:
@@ -160,7 +200,7 @@ def _build(load_model: str, slow: tuple[str, ...]):
     x_full = ca.SX.sym("x", len(names))
     full_rates, _ = model.equations(
         [x_full[i] for i in range(len(names))],
-        [u[i] for i in range(3)],
+        [u[i] for i in range(n_u)],
         [c[i] for i in range(c.shape[0])],
         _CasadiOps(),
         load_model,
@@ -235,7 +275,7 @@ class ReducedModel:
 
     @property
     def _b(self):
-        return _build(self.params.load_model, self.slow)
+        return _build(self.params.model_key, self.slow)
 
     @property
     def no_cavitation_states(self) -> tuple[str, ...]:
@@ -359,7 +399,7 @@ class ReducedModel:
 
         zz = x[b.fi] / b.S[b.fi]
         pv = np.r_[x[b.si] / b.S[b.si], model.constants(self.params), self.inputs]
-        key = ("gx", self.params.load_model, self.slow)
+        key = ("gx", self.params.model_key, self.slow)
         fn = _JAC_CACHE.get(key)
         if fn is None:
             allv = ca.vertcat(b.xs, b.z)
@@ -393,6 +433,11 @@ class ReducedModel:
 
         op = self._op
         p = self.params
+        if "A_o" not in p.system.used_inputs:
+            raise LspumpError(
+                "hinf_error: the H-inf error is that of G(s) from the FCV area A_o to x1, and "
+                "this system has no thesis FCV (input A_o); compare the eigenvalues instead"
+            )
         names = model.state_names(p)
         S = model.state_scale(p)
         A = op.jacobian() * S[None, :] / S[:, None]
@@ -497,7 +542,7 @@ class ReducedModel:
             fallback=None,
             reduction={"order": self.order, "slow": list(self.slow), "fast": list(self.fast)},
         )
-        U = np.broadcast_to(self.inputs, (t.size, 3)).copy()
+        U = np.broadcast_to(self.inputs, (t.size, len(self.inputs))).copy()
         return SimulationResult(
             self.params, t, X, U, info, f"{self.parameter_set or 'model'} (order {self.order})"
         )
@@ -521,7 +566,7 @@ class ReducedModel:
 
         def run(k, m, xs, z):
             F = _idas(
-                self.params.load_model,
+                self.params.model_key,
                 self.slow,
                 m,
                 dt,

@@ -38,7 +38,7 @@ from ..results import Result, saved_fields
 from ..signals import dominant_frequency
 from ..solve.simulation import simulate
 from ..solve.solver import Solver, as_solver
-from .nonlinear import singular_perturbation
+from .nonlinear import default_slow_states, singular_perturbation
 
 __all__ = ["PhasePlane", "Equilibrium", "phase_plane", "classify"]
 
@@ -272,6 +272,18 @@ def phase_plane(
         raise LspumpTypeError("phase_plane: progress must be a callable or None")
     solver = as_solver(solver if solver is not None else _SOLVER)
     t_reduced = 2 * t_full if t_reduced is None else t_reduced
+    if not params.system.is_thesis:
+        try:
+            slow2 = default_slow_states(params, 2)
+        except LspumpError:
+            slow2 = ()
+        if tuple(slow2) != ("x1", "x6"):
+            raise LspumpError(
+                "phase_plane: the phase plane is that of the second-order reduction in (x1, "
+                f"x6), and this system ({', '.join(params.system.state_names)}) has none: only "
+                "its pump and motor loads are made quasi-steady; use "
+                "lspump.reduce.singular_perturbation(p, slow=...) and simulate it instead"
+            )
     red = singular_perturbation(params, 2)
     names = model.state_names(params)
     i1, i6 = names.index("x1"), names.index("x6")

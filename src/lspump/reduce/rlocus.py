@@ -28,10 +28,10 @@ import numpy as np
 
 from .._check import integer, is_real, real
 from ..errors import LspumpError, LspumpTypeError
-from ..model import equations as model
-from ..model.parameters import Parameters, check_key
+from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..results import Result
+from ..solve.keys import key_info
 from ..solve.operating_point import trim
 
 __all__ = ["RootLocus", "Locus", "Crossing", "root_locus", "track_modes", "mode_match"]
@@ -47,8 +47,8 @@ def _eig(params: Parameters, x_guess=None):
             op = trim(params)
         except LspumpError:
             return None
-    S = model.state_scale(params)
-    J = op.jacobian() * S[None, :] / S[:, None]
+    S = op.free_scale()  # drift states (a cylinder's position) are parameters here
+    J = op.free_jacobian() * S[None, :] / S[:, None]
     lam, V = np.linalg.eig(J)
     V = V / np.linalg.norm(V, axis=0, keepdims=True)
     return lam, V, op
@@ -419,9 +419,9 @@ def _count(k, what: str) -> int:
     return integer(k, what, lo=2, hi=2000)
 
 
-def _parse_value(key: str, v):
-    f = check_key(key)
-    if f.metadata.get("check") != "number":
+def _parse_value(params: Parameters, key: str, v):
+    f = key_info(params, key)  # a Parameters field or COMPONENT.KEY of the system
+    if f.check != "number":
         raise LspumpError(f"root locus: {key} is not a numeric parameter")
     return f
 
@@ -472,7 +472,7 @@ def root_locus(
         raise LspumpError(f"root_locus: each key once, {', '.join(dup)} is given twice")
     specs = []
     for key, spec in items:
-        f = _parse_value(key, spec)
+        f = _parse_value(params, key, spec)
         if isinstance(spec, tuple):  # a range (start, stop[, n])
             if len(spec) not in (2, 3) or not all(_real(x) for x in spec[:2]):
                 raise LspumpError(

@@ -46,10 +46,11 @@ import numpy as np
 
 from ..errors import LspumpError, LspumpTypeError
 from ..model import equations as model
-from ..model.parameters import Parameters, check_key
+from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..results import Result, from_saved_fields, saved_fields
-from ..solve.operating_point import check_inputs, trim
+from ..solve.keys import key_info
+from ..solve.operating_point import check_inputs, drift_states, trim
 from .nonlinear import default_slow_states, singular_perturbation
 
 __all__ = [
@@ -289,8 +290,7 @@ def _symbolic_constants(params: Parameters, syms: dict) -> list:
     # the check: at the nominal values and at +10 % of every symbol
     for f in (1.0, 1.1):
         vals = {
-            k: (getattr(params, k) * f if getattr(params, k) != 0 else 1e-3 * (f - 1.0))
-            for k in syms
+            k: (_value(params, k) * f if _value(params, k) != 0 else 1e-3 * (f - 1.0)) for k in syms
         }
         try:
             ref = model.constants(params.replace(**vals))
@@ -299,14 +299,26 @@ def _symbolic_constants(params: Parameters, syms: dict) -> list:
         num = np.array(
             [float(sp.sympify(e).subs({syms[k]: v for k, v in vals.items()})) for e in out]
         )
-        bad = ~np.isclose(num, ref, rtol=1e-12, atol=0.0)
+        bad = ~np.isclose(num, ref[: len(out)], rtol=1e-12, atol=0.0)
         if bad.any():  # pragma: no cover - guards a change of the model's constants
             raise RuntimeError(
                 f"lspump.reduce.routh: symbolic constants "
                 f"{[model.CONSTANT_NAMES[i] for i in np.nonzero(bad)[0]]} differ "
                 f"from lspump.model.equations.constants"
             )
-    return out
+    # a system's component constants (COMPONENT.KEY) follow as numbers: they are the
+    # component's values as given (docs/components.md), never a function of the thesis's fields
+    # (a component key among the symbols is its own constant: the symbol itself)
+    tail = params.system.constant_names[len(out) :]
+    given = model.constants(params)[len(out) :]
+    return out + [syms[k] if k in syms else sp.Float(float(v), 17) for k, v in zip(tail, given)]
+
+
+def _value(params: Parameters, key: str) -> float:
+    """The SI value of a Parameters field or of a component's ``COMPONENT.KEY``."""
+    if "." in key:
+        return params.circuit.values()[key]
+    return getattr(params, key)
 
 
 def _resolve(expr, nominal: dict):
@@ -352,7 +364,7 @@ def _moving_states(params: Parameters, keys, x0: np.ndarray, u) -> list[str]:
     S = model.state_scale(params)
     moving: set[str] = set()
     for k in keys:
-        v = getattr(params, k)
+        v = _value(params, k)
         v1 = v * 1.01 if v != 0 else 1e-3 * max(abs(v), 1.0)
         try:
             x1 = trim(params.replace(**{k: v1}), u).state
@@ -383,8 +395,8 @@ def symbolic_jacobian(p: Parameters | ParameterSet, keys, *, u=None):
     u = check_inputs(params, u)
     keys = list(keys)
     for k in keys:
-        f = check_key(k)
-        if f.metadata.get("check") != "number":
+        f = key_info(params, k)  # a Parameters field or COMPONENT.KEY of the system
+        if f.check != "number":
             raise LspumpError(f"symbols: {k} is not a numeric parameter")
     names = model.state_names(params)
     op = trim(params, u)
@@ -392,8 +404,8 @@ def symbolic_jacobian(p: Parameters | ParameterSet, keys, *, u=None):
     syms = {k: sp.Symbol(k, real=True) for k in keys}
     xs = [sp.Symbol(n, real=True) for n in names]
     c = _symbolic_constants(params, syms)
-    rates, outs = model.equations(xs, [float(v) for v in u], c, _sym_ops(), params.load_model)
-    cidx = {k: j for j, k in enumerate(model.CONSTANT_NAMES)}
+    rates, outs = model.equations(xs, [float(v) for v in u], c, _sym_ops(), params.model_key)
+    cidx = {k: j for j, k in enumerate(params.system.constant_names)}
     rows = []
     for i, n in enumerate(names):
         net = _NET.get(n)
@@ -407,7 +419,7 @@ def symbolic_jacobian(p: Parameters | ParameterSet, keys, *, u=None):
         xs[i]: (eq_syms[n] if n in eq_syms else sp.Float(x0[i], 17)) for i, n in enumerate(names)
     }
     nominal = {
-        **{syms[k]: sp.Float(getattr(params, k), 17) for k in keys},
+        **{syms[k]: sp.Float(_value(params, k), 17) for k in keys},
         **{eq_syms[n]: sp.Float(x0[names.index(n)], 17) for n in moving},
     }
     S = model.state_scale(params)
@@ -422,6 +434,18 @@ def symbolic_jacobian(p: Parameters | ParameterSet, keys, *, u=None):
             # exact binary rationals: the determinant below then cancels exactly (floating
             # point Berkowitz leaves round-off in the coefficients of vanishing powers)
             J[i, j] = e.xreplace({f: sp.Rational(f) for f in e.atoms(sp.Float)})
+    if op.fixed:  # drift states (a cylinder's position) are parameters: no row, no column
+        keep = [i for i, n in enumerate(names) if n not in op.fixed]
+        J = J.extract(keep, keep)
+    if not params.system.is_thesis:
+        free = J.free_symbols
+        unused = [k for k in keys if syms[k] not in free and not moving]
+        if unused:
+            raise LspumpError(
+                f"routh: {', '.join(unused)} does not enter this system's equations (its "
+                "component has its own value: give that COMPONENT.KEY as the symbol); give a "
+                "key the system uses, or use lspump rlocus --vary"
+            )
     return J, syms, eq_syms, x0, nominal
 
 
@@ -842,9 +866,17 @@ class RouthHurwitz(Result):
             vals = dict(zip(self.symbols, (float(v) for v in combo)))
             try:
                 pv = self.params.replace(**vals)
-                red = singular_perturbation(pv, slow=self.slow, u=self.inputs)
+                # a drift state (a cylinder's position) stays integrated in the reduction and
+                # is left out of its eigenvalues, as of the closed form (a parameter there)
+                drift = drift_states(pv)
+                red = singular_perturbation(
+                    pv,
+                    slow=tuple(self.slow) + tuple(d for d in drift if d not in self.slow),
+                    u=self.inputs,
+                )
                 x_eq = red._op.state
-                lam = np.linalg.eigvals(red.jacobian())
+                keep = [i for i, n in enumerate(red.slow) if n not in drift]
+                lam = np.linalg.eigvals(red.jacobian()[np.ix_(keep, keep)])
             except LspumpError:
                 counts["no_equilibrium"] += 1
                 pts.append(CheckPoint(vals))
@@ -1069,13 +1101,15 @@ def routh_hurwitz(
         raise LspumpError(
             f"routh_hurwitz: symbols: give 1 to 3 distinct parameter keys, got {', '.join(symbols)}"
         )
-    names = model.state_names(params)
+    u = check_inputs(params, u)
+    # the drift states (a cylinder's position) are parameters: symbolic_jacobian leaves them out
+    fixed = set(trim(params, u).fixed)
+    names = [n for n in model.state_names(params) if n not in fixed]
     if slow is None:
-        slow = default_slow_states(params, order)
+        slow = tuple(k for k in default_slow_states(params, order) if k not in fixed)
     else:
         slow = tuple(k for k in names if k in set(slow))
     fast = [k for k in names if k not in slow]
-    u = check_inputs(params, u)
     J, syms, eq_syms, _, nominal = symbolic_jacobian(params, symbols, u=u)
     si = [names.index(k) for k in slow]
     fi = [names.index(k) for k in fast]
@@ -1123,7 +1157,7 @@ def routh_hurwitz(
         tuple(slow),
         coeffs,
         col,
-        {k: float(getattr(params, k)) for k in symbols},
+        {k: float(_value(params, k)) for k in symbols},
         {str(h): e for h, e in entries.items()},
         params,
         u,

@@ -90,9 +90,15 @@ extern realtype *N_VGetArrayPointer(N_Vector v);
 #define CV_TSTOP_RETURN 1
 #define CV_ROOT_RETURN 2
 
+#ifndef NXMAX
 #define NXMAX 16
+#endif
+#ifndef NCMAX
 #define NCMAX 128
+#endif
+#ifndef NSMAX
 #define NSMAX 16
+#endif
 #define NSTAT 80
 #define NLOG 6
 #define JUMP_RTOL 1e-10 /* relative size of f+ - f- below which f counts as continuous */

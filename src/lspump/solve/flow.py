@@ -218,7 +218,7 @@ class FlowDriver:
 
 def compile_flow_driver(tag: str, x, u, c, f, scale, surfaces: Sequence[Surface]) -> FlowDriver:
     """Compile (once per machine, cached like the simulation driver) the flow driver of
-    ``dx/dt = f(x, u, c)``: CasADi SX symbols ``x`` (n), ``u`` (3 inputs) and ``c`` (constants)
+    ``dx/dt = f(x, u, c)``: CasADi SX symbols ``x`` (n), ``u`` (the system's inputs) and ``c`` (constants)
     and the expression ``f``, states scaled by ``scale``. ``tag`` must be unique per expression
     (drivers are reused within a process by tag, scale and surfaces; across processes by a
     hash of the generated code).
@@ -228,7 +228,7 @@ def compile_flow_driver(tag: str, x, u, c, f, scale, surfaces: Sequence[Surface]
     tag : str
         Unique name of the expression.
     x, u, c : casadi.SX
-        Symbols of the state (n), the inputs (3) and the constants.
+        Symbols of the state (n), the inputs (the system's ``n_u``) and the constants.
     f : casadi.SX
         The right-hand side [SI per second].
     scale : ndarray
@@ -251,13 +251,17 @@ def compile_flow_driver(tag: str, x, u, c, f, scale, surfaces: Sequence[Surface]
             ca.Function("lsp_jac", [z, u, c], [ca.densify(ca.jacobian(ode, z))]),
             ca.Function("lsp_jacc", [z, u, c], [ca.densify(ca.jacobian(ode, c))]),
         )
-        if n > 16 or nc > 128 or len(surfaces) > 16:
-            raise SolverError(
-                f"flow driver: at most 16 states, 128 constants and 16 surfaces "
-                f"(got {n}, {nc}, {len(surfaces)})"
-            )
+        # the driver's fixed arrays hold 16 states, 128 constants and 16 surfaces; a larger
+        # system gets its own sizes (the thesis's source is unchanged)
+        sizes = ""
+        if n > 16:
+            sizes += f"#define NXMAX {n}\n"
+        if nc > 128:
+            sizes += f"#define NCMAX {nc}\n"
+        if len(surfaces) > 16:
+            sizes += f"#define NSMAX {len(surfaces)}\n"
         defines = (
-            "#define LSP_F lsp_f\n#define LSP_JAC lsp_jac\n#define LSP_JACC lsp_jacc\n"
+            sizes + "#define LSP_F lsp_f\n#define LSP_JAC lsp_jac\n#define LSP_JACC lsp_jacc\n"
             f"#define LSP_SZ_ARG {max(fn.sz_arg() for fn in fns)}\n"
             f"#define LSP_SZ_RES {max(fn.sz_res() for fn in fns)}\n"
             f"#define LSP_SZ_IW {max(fn.sz_iw() for fn in fns)}\n"

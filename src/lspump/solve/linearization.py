@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..results import Result, saved_fields
-from .operating_point import OperatingPoint, trim
+from .operating_point import OperatingPoint, free_indices, trim
 
 __all__ = ["Linearization", "linearize", "appendix_b_jacobian", "jacobian_comparison"]
 
@@ -38,8 +39,12 @@ class Linearization(Result):
 
     @property
     def state_scale(self) -> np.ndarray:
-        """The state scale of :meth:`to_statespace` (``STATE_SCALE`` in state order) [SI]."""
-        return model.state_scale(self.op.params)
+        """The state scale of :meth:`to_statespace` (``STATE_SCALE`` in state order; a
+        system's own scales, drift states left out) [SI]."""
+        S = model.state_scale(self.op.params)
+        if len(S) != len(self.state_names):
+            S = S[free_indices(self.op.params)]
+        return S
 
     def to_statespace(self, scaled: bool = True):
         """A :class:`control.StateSpace` with named states, inputs and outputs.
@@ -100,9 +105,11 @@ class Linearization(Result):
         """The state matrix A (rows: ∂f_i, columns: ∂x_j) as a DataFrame [SI]."""
         import pandas as pd
 
-        return pd.DataFrame(
-            self.A, index=[f"f{n[1:]}" for n in self.state_names], columns=list(self.state_names)
-        )
+        if self.op.params.circuit is None:
+            index = [f"f{n[1:]}" for n in self.state_names]
+        else:
+            index = [f"d{n}/dt" for n in self.state_names]
+        return pd.DataFrame(self.A, index=index, columns=list(self.state_names))
 
     def summary(self) -> str:
         ev = ", ".join(f"{e.real:.4g}{e.imag:+.4g}j" for e in self.op.eigenvalues)
@@ -123,8 +130,12 @@ def linearize(
     """Linearize the model at ``op`` (default: :func:`~lspump.operating_point.trim`).
 
     Inputs: FCV area A_o [m²] and pump speed omega_p [rad/s]; in the test-bed mode also the
-    load pressure p_load [Pa] (first). Outputs: every state, the swash angle (Eq. 7) [rad]
-    and the margin pressure x1 − x3 [Pa].
+    load pressure p_load [Pa] (first); for a system of components every input its
+    components use, in the system's order. Outputs: every state, the swash angle (Eq. 7)
+    [rad] and the margin pressure x1 − x3 [Pa] (a system's: x1 less the pump's LS-port
+    pressure, the output ``margin_pressure``). For a system, drift states
+    (``StateSpec.drift``, a cylinder's stroke) are parameters: their rows and columns are
+    removed (``state_names`` lists the others).
 
     ``jacobian="appendix-b"`` replaces A by the App. B formulas as printed (motor mode only).
 
@@ -144,6 +155,13 @@ def linearize(
         )
     op = op or trim(p)
     p = op.params
+    if p.circuit is not None:
+        if jacobian == "appendix-b":
+            raise LspumpError(
+                "the App. B Jacobian exists for the thesis's motor-load model only, not for a "
+                "system of components"
+            )
+        return _linearize_system(op)
     names = model.state_names(p)
     n = len(names)
     A = model.jacobian(p, op.state, op.inputs)
@@ -166,6 +184,50 @@ def linearize(
         C[n + 1, names.index("x3")] = -1.0
     else:
         D[n + 1, 0] = -1.0  # margin = x1 - p_load
+    return Linearization(
+        op, A, B, C, D, names, in_names, names + ("swash_angle", "margin_pressure")
+    )
+
+
+@lru_cache(maxsize=16)
+def _output_functions(key):
+    """CasADi ``(y, dy/dx, dy/du)`` of the outputs ``swash_angle`` and ``margin_pressure`` of
+    the system ``key`` (exact, through the components' equations)."""
+    import casadi as ca
+
+    m = model.compiled(key)
+    n_x, n_u, n_c = m.x.shape[0], m.u.shape[0], m.c.shape[0]
+    out = model.equations(
+        [m.x[i] for i in range(n_x)],
+        [m.u[i] for i in range(n_u)],
+        [m.c[i] for i in range(n_c)],
+        model.casadi_ops(),
+        key,
+    )[1]
+    y = ca.vertcat(out["swash_angle"], out["margin_pressure"])
+    return ca.Function("lin_y", [m.x, m.u, m.c], [y, ca.jacobian(y, m.x), ca.jacobian(y, m.u)])
+
+
+def _linearize_system(op: OperatingPoint) -> Linearization:
+    """The linearization of a system of components at ``op``: inputs every input the
+    components use (:attr:`~lspump.model.system.System.used_inputs`, system order),
+    outputs every (non-drift) state, the swash angle and the margin pressure (x1 less the
+    pump's LS-port pressure), their rows from the exact derivatives of the outputs. Drift
+    states (:attr:`OperatingPoint.fixed`) are parameters: their rows and columns are removed
+    from A, their columns from C."""
+    p = op.params
+    sysm = p.system
+    free = free_indices(p)
+    names = tuple(sysm.state_names[i] for i in free)
+    n = len(names)
+    A = model.jacobian(p, op.state, op.inputs)[np.ix_(free, free)]
+    Bu = model.input_jacobian(p, op.state, op.inputs)[free, :]
+    in_names = tuple(sysm.used_inputs)
+    cols = [sysm.input_names.index(k) for k in in_names]
+    B = Bu[:, cols]
+    _, dydx, dydu = _output_functions(p.model_key)(op.state, op.inputs, model.constants(p))
+    C = np.vstack([np.eye(n), np.asarray(dydx)[:, free]])
+    D = np.vstack([np.zeros((n, len(cols))), np.asarray(dydu)[:, cols]])
     return Linearization(
         op, A, B, C, D, names, in_names, names + ("swash_angle", "margin_pressure")
     )

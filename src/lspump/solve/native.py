@@ -245,11 +245,25 @@ def _source(load_model: str) -> tuple[str, int]:
     ode = ca.substitute(m.ode, m.x, z * S) / S
     f = ca.Function("lsp_f", [z, m.u, m.c], [ode])
     jac = ca.Function("lsp_jac", [z, m.u, m.c], [ca.densify(ca.jacobian(ode, z))])
-    for fn in (f, jac):  # the driver's fixed work arrays
-        if fn.sz_w() > 4096 or fn.sz_iw() > 64 or fn.sz_arg() > 8 or fn.sz_res() > 8:
-            raise RuntimeError("model too large for the native driver's work arrays")
+    # the driver's fixed arrays: 16 states, 3 inputs, 4096 + 64 work entries; a larger
+    # system gets its own sizes (the thesis's circuits keep the defaults: the same source)
+    sizes = ""
+    n_u = m.u.shape[0]
+    sz_w = max(fn.sz_w() for fn in (f, jac))
+    sz_iw = max(fn.sz_iw() for fn in (f, jac))
+    if m.n_x > 16:
+        sizes += f"#define NXMAX {m.n_x}\n"
+    if n_u != 3:
+        sizes += f"#define LSP_NU {n_u}\n"
+    if sz_w > 4096:
+        sizes += f"#define LSP_SZ_W {sz_w}\n"
+    if sz_iw > 64:
+        sizes += f"#define LSP_SZ_IW {sz_iw}\n"
+    for fn in (f, jac):
+        if fn.sz_arg() > 8 or fn.sz_res() > 8:
+            raise RuntimeError("model too large for the native driver's argument arrays")
     return generate_c(
-        (f, jac), "cvodes_driver.c", "#define LSP_F lsp_f\n#define LSP_JAC lsp_jac\n"
+        (f, jac), "cvodes_driver.c", sizes + "#define LSP_F lsp_f\n#define LSP_JAC lsp_jac\n"
     ), m.n_x
 
 
@@ -336,8 +350,8 @@ def library(load_model: str):
 
     Parameters
     ----------
-    load_model : {"motor", "testbed"}
-        The load variant.
+    load_model : str or Structure
+        The model key (``p.model_key``): ``"motor"``, ``"testbed"`` or a circuit's structure.
     """
     with _LOCK:
         if load_model in _LIBS:
@@ -382,20 +396,22 @@ def run(
 ) -> tuple[np.ndarray, dict]:
     """Integrate the scaled model from t = 0 over ``n_out`` output steps of ``dt`` [s].
 
-    ``table``: inputs (A_o, omega_p, p_load), one row (constant) or ``n_out + 1`` rows on the
+    ``table``: inputs (the system's ``input_names``: A_o, omega_p, p_load, then the component
+    inputs), one row (constant) or ``n_out + 1`` rows on the
     output grid (linear in between). Returns the scaled states at ``dt .. n_out·dt`` and the
     solver statistics. Raises :class:`SolverError` with the CVODES reason on failure.
 
     Parameters
     ----------
-    load_model : {"motor", "testbed"}
-        The load variant.
+    load_model : str or Structure
+        The model key (``p.model_key``): ``"motor"``, ``"testbed"`` or a circuit's structure.
     z0 : ndarray
         Scaled initial state [-] (state / state scale).
     c : ndarray
         The constants vector [SI].
     table : ndarray
-        Inputs (A_o [m²], omega_p [rad/s], p_load [Pa]): one row, or ``n_out + 1`` rows.
+        Inputs [SI] in the system's input order (A_o [m²], omega_p [rad/s], p_load [Pa],
+        component inputs): one row, or ``n_out + 1`` rows.
     n_out : int
         Output steps, >= 1.
     dt : float
@@ -413,8 +429,9 @@ def run(
     z0 = np.ascontiguousarray(z0, dtype=float)
     c = np.ascontiguousarray(c, dtype=float)
     table = np.ascontiguousarray(np.atleast_2d(table), dtype=float)
-    if table.shape[1] != 3 or table.shape[0] not in (1, n_out + 1):
-        raise ValueError("input table must be (1, 3) or (n_out + 1, 3)")
+    n_u = model.compiled(load_model).u.shape[0]
+    if table.shape[1] != n_u or table.shape[0] not in (1, n_out + 1):
+        raise ValueError(f"input table must be (1, {n_u}) or (n_out + 1, {n_u})")
     out = np.empty((n_out, n_x))
     st = np.zeros(8)
     D = ctypes.POINTER(ctypes.c_double)

@@ -25,10 +25,18 @@ from ..errors import LspumpError, LspumpTypeError, NoEquilibriumError, SolverErr
 from ..model import equations as model
 from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
-from ..model.statics import guess_full_stroke, guess_lower, guess_upper
+from ..model.statics import guess_full_stroke, guess_lower, guess_system, guess_upper
 from ..results import Result, saved_fields
 
-__all__ = ["OperatingPoint", "trim", "BRANCH_UPPER", "BRANCH_LOWER", "check_inputs"]
+__all__ = [
+    "OperatingPoint",
+    "trim",
+    "BRANCH_UPPER",
+    "BRANCH_LOWER",
+    "check_inputs",
+    "drift_states",
+    "free_indices",
+]
 
 BRANCH_UPPER = "upper"  # x4 > x_null: discharge -> control chamber (regulating)
 BRANCH_LOWER = "lower"  # x4 < x_null: control chamber vented to tank
@@ -43,7 +51,8 @@ class OperatingPoint(Result):
     state : ndarray
         Equilibrium state (SI), ordered as :func:`lspump.model.state_names`.
     inputs : ndarray
-        Inputs (A_o [m²], omega_p [rad/s], p_load [Pa]) it was computed for.
+        Inputs it was computed for, in the system's order (A_o [m²], omega_p [rad/s], p_load
+        [Pa], then the component inputs).
     branch : str
         ``"upper"`` (x4 > x_null, control chamber fed, App. B's case) or ``"lower"``.
     eigenvalues : ndarray
@@ -55,6 +64,10 @@ class OperatingPoint(Result):
         when the equilibrium rests on a (penalty) stop, else ``None``.
     notes : tuple of str
         Why other branches were rejected, and similar remarks.
+    fixed : tuple of str
+        Drift states (``StateSpec.drift``: a cylinder's stroke) held at their given values: not
+        solved for (their rates are not residuals) and left out of :attr:`eigenvalues` (their
+        rows and columns removed from the Jacobian, as parameters).
     """
 
     params: Parameters
@@ -68,6 +81,7 @@ class OperatingPoint(Result):
     iterations: int
     notes: tuple[str, ...] = field(default=())
     parameter_set: str = ""
+    fixed: tuple[str, ...] = field(default=())
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -78,16 +92,52 @@ class OperatingPoint(Result):
 
     @property
     def margin_pressure(self) -> float:
-        d = self.as_dict()
-        x3 = d.get("x3", float(self.inputs[2]))
-        return d["x1"] - x3
+        """x1 less the pressure at the pump's LS port [Pa] (the output ``margin_pressure``)."""
+        if self.params.circuit is None:
+            d = self.as_dict()
+            x3 = d.get("x3", float(self.inputs[2]))
+            return d["x1"] - x3
+        out = model.equations(
+            list(map(float, self.state)),
+            list(map(float, self.inputs)),
+            list(model.constants(self.params)),
+            model.FLOAT,
+            self.params.model_key,
+        )[1]
+        return float(out["margin_pressure"])
 
     @property
     def swash_angle(self) -> float:
         return math.atan((self.params.y_max - self.as_dict()["x6"]) / self.params.L)
 
     def jacobian(self) -> np.ndarray:
+        """The exact Jacobian ∂f/∂x at the point, every state [SI]."""
         return model.jacobian(self.params, self.state, self.inputs)
+
+    @property
+    def free_names(self) -> tuple[str, ...]:
+        """The states of :attr:`eigenvalues` and of the linear analyses: every state but the
+        drift states (:attr:`fixed`)."""
+        return tuple(n for n in self.names if n not in self.fixed)
+
+    @property
+    def free(self) -> np.ndarray:
+        """Positions of :attr:`free_names` in the state vector."""
+        return np.array([i for i, n in enumerate(self.names) if n not in self.fixed], dtype=int)
+
+    def free_jacobian(self) -> np.ndarray:
+        """∂f/∂x without the rows and columns of the drift states (:attr:`fixed`, parameters of
+        the linear analyses) [SI]; the full Jacobian when there are none."""
+        J = self.jacobian()
+        if not self.fixed:
+            return J
+        f = self.free
+        return J[np.ix_(f, f)]
+
+    def free_scale(self) -> np.ndarray:
+        """The state scale of :attr:`free_names` [SI]."""
+        S = model.state_scale(self.params)
+        return S if not self.fixed else S[self.free]
 
     def to_dict(self) -> dict[str, Any]:
         """The ``lspump trim --json`` contract."""
@@ -117,12 +167,13 @@ class OperatingPoint(Result):
     def to_frame(self):
         import pandas as pd
 
+        sysm = self.params.system
         rows = [
             {
                 "state": n,
                 "value": v,
-                "unit": model.STATE_UNITS[n],
-                "description": model.STATE_LABELS[n],
+                "unit": sysm.state_units[n],
+                "description": sysm.state_labels[n],
             }
             for n, v in self.as_dict().items()
         ]
@@ -134,8 +185,10 @@ class OperatingPoint(Result):
             f"x_null = {self.params.x_null:.5e} m)"
             + (f", resting on stop {self.on_stop}" if self.on_stop else "")
         ]
+        sysm = self.params.system
         for n, v in self.as_dict().items():
-            lines.append(f"  {n} = {v: .6e} {model.STATE_UNITS[n]}  ({model.STATE_LABELS[n]})")
+            held = " (drift state, held)" if n in self.fixed else ""
+            lines.append(f"  {n} = {v: .6e} {sysm.state_units[n]}  ({sysm.state_labels[n]}){held}")
         lines.append(
             f"  margin = {self.margin_pressure:.6e} Pa, swash angle = {self.swash_angle:.6f} rad"
         )
@@ -153,54 +206,91 @@ def _sorted_eigs(J: np.ndarray) -> np.ndarray:
 
 
 def _newton(
-    p: Parameters, x0: np.ndarray, u: np.ndarray, *, tol: float = 1e-12, max_iter: int = 40
+    p: Parameters,
+    x0: np.ndarray,
+    u: np.ndarray,
+    *,
+    tol: float = 1e-12,
+    max_iter: int = 40,
+    free: np.ndarray | None = None,
 ) -> tuple[np.ndarray, float, int]:
-    """Damped Newton on f(x, u) = 0 with the exact Jacobian, in state-scale units."""
-    m = model.compiled(p.load_model)
+    """Damped Newton on f(x, u) = 0 with the exact Jacobian, in state-scale units; with
+    ``free`` only those rows and columns (the others, drift states, held at ``x0``)."""
+    m = model.compiled(p.model_key)
     c = model.constants(p)
     xs = model.state_scale(p)
     x0 = np.array(x0, dtype=float)
-    w = 1.0 / np.maximum(np.abs(np.asarray(m.jac_x(x0, u, c))) @ xs, 1e-300)  # residual rows
-    return damped_newton(
-        lambda x: w * np.asarray(m.f(x, u, c)).ravel(),
-        lambda x: w[:, None] * np.asarray(m.jac_x(x, u, c)),
-        x0,
-        xs,
+    if free is None or len(free) == len(x0):
+        w = 1.0 / np.maximum(np.abs(np.asarray(m.jac_x(x0, u, c))) @ xs, 1e-300)  # residual rows
+        return damped_newton(
+            lambda x: w * np.asarray(m.f(x, u, c)).ravel(),
+            lambda x: w[:, None] * np.asarray(m.jac_x(x, u, c)),
+            x0,
+            xs,
+            tol=tol,
+            max_iter=max_iter,
+            what="operating point",
+        )
+
+    def full(v):
+        xx = x0.copy()
+        xx[free] = v
+        return xx
+
+    sub = np.ix_(free, free)
+    w = 1.0 / np.maximum(np.abs(np.asarray(m.jac_x(x0, u, c))[sub]) @ xs[free], 1e-300)
+    v, nrm, it = damped_newton(
+        lambda v: w * np.asarray(m.f(full(v), u, c)).ravel()[free],
+        lambda v: w[:, None] * np.asarray(m.jac_x(full(v), u, c))[sub],
+        x0[free],
+        xs[free],
         tol=tol,
         max_iter=max_iter,
         what="operating point",
     )
+    return full(v), nrm, it
 
 
 def check_inputs(p: Parameters, u) -> np.ndarray:
-    """Constant inputs ``(A_o [m²], omega_p [rad/s], p_load [Pa])`` as an array, or the set's
-    own; a clear error for a wrong shape or a value outside the inputs' physical limits.
+    """Constant inputs as an array in the system's order (``A_o [m²], omega_p [rad/s], p_load
+    [Pa]``, then a system's component inputs), or the set's own; a clear error for a wrong
+    shape or a value outside the inputs' physical limits.
 
     Parameters
     ----------
     p : Parameters
         The parameter set.
     u : array_like or None
-        ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; ``None`` for the set's own.
+        ``(A_o [m²], omega_p [rad/s], p_load [Pa], *component inputs [SI])``; ``None`` for the
+        set's own.
     """
     from ..model.inputs import INPUT_LIMITS
 
     if u is None:
         return model.default_inputs(p)
-    valid = "3 finite numbers (A_o [m^2], omega_p [rad/s], p_load [Pa])"
+    sysm = p.system
+    n_u = sysm.n_u
+    if n_u == 3:
+        valid = "3 finite numbers (A_o [m^2], omega_p [rad/s], p_load [Pa])"
+    else:
+        valid = f"{n_u} finite numbers ({', '.join(sysm.input_names)}; SI)"
     where = {"argument": "u", "value": u, "valid": valid}
     try:
         arr = np.asarray(u, dtype=float)
     except (TypeError, ValueError):
-        raise LspumpTypeError(
-            f"inputs u must be 3 numbers (A_o [m^2], omega_p [rad/s], p_load [Pa]), got {u!r}",
-            **where,
-        ) from None
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise LspumpTypeError(f"inputs u must be {valid}, got {u!r}", **where) from None
+    if arr.shape != (n_u,) or not np.all(np.isfinite(arr)):
         raise LspumpError(f"inputs u must be {valid}, got {u!r}", **where)
-    for v, (name, (lo, hi)) in zip(arr, INPUT_LIMITS.items()):
+    limits = dict(INPUT_LIMITS)
+    units = dict(model.INPUT_UNITS)
+    for name, (_comp, spec) in sysm.input_specs.items():
+        if name not in limits:
+            limits[name] = spec.limits
+            units[name] = spec.unit
+    for v, name in zip(arr, sysm.input_names):
+        lo, hi = limits[name]
         if not lo <= v <= hi:
-            rng = f"{lo:g} .. {hi:g} {model.INPUT_UNITS[name]}"
+            rng = f"{lo:g} .. {hi:g} {units[name]}"
             raise LspumpError(
                 f"input {name} = {v:g} is outside {rng}", argument=name, value=float(v), valid=rng
             )
@@ -212,6 +302,39 @@ def check_inputs(p: Parameters, u) -> np.ndarray:
             valid="> 0 rad/s",
         )
     return arr
+
+
+def drift_states(p: Parameters) -> tuple[str, ...]:
+    """The states of ``p``'s system marked ``StateSpec.drift`` (positions that may keep moving
+    at an operating point, a cylinder's stroke): held in trim, parameters in linearization.
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    """
+    sysm = p.system
+    if sysm.is_thesis:
+        return ()
+    out = []
+    for n in sysm.state_names:
+        comp = sysm.component(sysm.state_component[n])
+        own = n if comp.legacy else n[len(comp.name) + 1 :]
+        if any(s.name == own and s.drift for s in comp.states()):
+            out.append(n)
+    return tuple(out)
+
+
+def free_indices(p: Parameters) -> np.ndarray:
+    """Positions of the states that are not drift states (:func:`drift_states`), in state order.
+
+    Parameters
+    ----------
+    p : Parameters
+        The parameter set.
+    """
+    d = set(drift_states(p))
+    return np.array([i for i, n in enumerate(p.system.state_names) if n not in d], dtype=int)
 
 
 def _classify(p: Parameters, x: np.ndarray) -> tuple[str, str | None, list[str]]:
@@ -246,13 +369,26 @@ def trim(
 ) -> OperatingPoint:
     """Equilibrium of the model for parameter set ``p`` and constant inputs ``u``.
 
+    The thesis's circuits start Newton (exact Jacobian) from the closed-form guesses of
+    :mod:`lspump.model.statics` for each PDFCV branch. A system of components
+    (``p.circuit``) starts from :func:`lspump.model.statics.guess_system` (the thesis pump's
+    guess of the branch, each component's ``guess``, the non-pump states solved with the pump
+    held); where Newton does not converge from there, the system is settled by a simulation
+    from that start (0.5 s, then 2 s more) and Newton restarted from its end state; the
+    scaled residual of every attempt is reported in ``notes``, and an unconverged point is
+    never returned. Drift states (``StateSpec.drift``, a cylinder's stroke) are held at
+    their value in ``x0`` (else the component's guess): their rates are not residuals, and
+    they are left out of the eigenvalues (:attr:`OperatingPoint.fixed`).
+
     Parameters
     ----------
     p : Parameters
+        The parameter set (SI).
     u : array_like, optional
-        ``(A_o [m²], omega_p [rad/s], p_load [Pa])``; default: the set's own values.
+        Inputs in the system's order (``A_o [m²], omega_p [rad/s], p_load [Pa]``, then the
+        component inputs [SI]); default: the set's own values.
     x0 : array_like, optional
-        A starting state for Newton (otherwise closed-form guesses for both branches).
+        A starting state for Newton [SI] (otherwise closed-form guesses for both branches).
     branch : {"upper", "lower"}, optional
         Require this PDFCV branch. Default: the physically admissible root, upper preferred.
     all_branches : bool
@@ -268,12 +404,23 @@ def trim(
     if branch is not None:
         branch = choice(branch, "branch", (BRANCH_UPPER, BRANCH_LOWER))
     all_branches = boolean(all_branches, "all_branches")
+    thesis = p.system.is_thesis
+    drift = drift_states(p)
+    free = free_indices(p) if drift else None
+    names = model.state_names(p)
+    held: dict[str, float] = {}
     candidates: list[tuple[str, np.ndarray | None]] = []  # None: a guess built when needed
     if x0 is not None:
-        candidates.append(("given", model.check_state(p, x0, "x0")))
+        xg = model.check_state(p, x0, "x0")
+        candidates.append(("given", xg))
+        held = {n: float(xg[names.index(n)]) for n in drift}
     notes: list[str] = []
     if branch in (None, BRANCH_UPPER):
-        g, x2_needed = guess_upper(p, u)
+        g, x2_needed = guess_upper(p, u) if thesis else (None, 0.0)
+        if not thesis:
+            g = guess_system(p, u, BRANCH_UPPER, held)
+            if g is None:
+                x2_needed = guess_upper(_pump_only(p), np.array([u[0], u[1], 0.0]))[1]
         if g is not None:
             candidates.append((BRANCH_UPPER, g))
         else:
@@ -291,14 +438,25 @@ def trim(
         if found and not all_branches:
             break
         if g is None:
-            g = guess_lower(p, u) if label == BRANCH_LOWER else guess_full_stroke(p, u)
+            if thesis:
+                g = guess_lower(p, u) if label == BRANCH_LOWER else guess_full_stroke(p, u)
+            else:
+                g = guess_system(p, u, label, held)
+            if g is None:  # (only the upper branch can be impossible)
+                continue
         try:
-            x, res, it = _newton(p, g, u)
+            x, res, it = _newton(p, g, u, free=free)
         except SolverError:
-            notes.append(
-                f"{label} branch: Newton met a singular Jacobian from its closed-form start"
-            )
-            continue
+            x, res, it = np.full_like(g, np.nan), math.inf, 0
+            if thesis:
+                notes.append(
+                    f"{label} branch: Newton met a singular Jacobian from its closed-form start"
+                )
+                continue
+        if not thesis and (not np.all(np.isfinite(x)) or res > 1e-8):
+            first = res
+            x, res, it, how = _settle_then_newton(p, g, u, free)
+            notes.append(f"{label} start: Newton stalled at scaled residual {first:.2e}; {how}")
         if not np.all(np.isfinite(x)) or res > 1e-8:
             notes.append(
                 f"{label} branch: no root found from its closed-form start "
@@ -315,16 +473,27 @@ def trim(
         if any(np.allclose(x, f.state, rtol=1e-9, atol=1e-12) for f in found):
             continue
         J = model.jacobian(p, x, u)
+        if free is not None:
+            J = J[np.ix_(free, free)]
         ev = _sorted_eigs(J)
-        found.append(OperatingPoint(p, x, u, br, ev, bool(np.all(ev.real < 0)), on_stop, res, it))
+        found.append(
+            OperatingPoint(
+                p, x, u, br, ev, bool(np.all(ev.real < 0)), on_stop, res, it, fixed=drift
+            )
+        )
     if not found:
         raise NoEquilibriumError(
             "no equilibrium inside the physical limits: " + ("; ".join(notes) or "no candidate")
         )
-    if p.load_model == "motor" and found[0].branch == BRANCH_LOWER:
+    if (p.load_model == "motor" or not thesis) and found[0].branch == BRANCH_LOWER:
         notes.append(
             "regulating (upper) branch has no admissible equilibrium; the control "
             "chamber is vented to tank"
+        )
+    if drift:
+        notes.append(
+            "drift states held at their given values (not solved for, not in the eigenvalues): "
+            + ", ".join(drift)
         )
     best = found[0]
     if len(found) > 1:
@@ -342,4 +511,46 @@ def trim(
         best.iterations,
         tuple(notes),
         set_name,
+        drift,
     )
+
+
+def _pump_only(p: Parameters) -> Parameters:
+    import dataclasses
+
+    return dataclasses.replace(p, circuit=None, load_model="testbed")
+
+
+def _settle_then_newton(p: Parameters, g: np.ndarray, u: np.ndarray, free):
+    """Simulate from ``g`` with the inputs held at ``u`` (0.5 s, then 2 s more) and restart
+    Newton from each end state; returns ``(x, residual, iterations, what happened)``."""
+    from ..model.inputs import Inputs
+    from .simulation import simulate
+
+    sysm = p.system
+    inputs = Inputs.from_params(p, **{n: float(v) for n, v in zip(sysm.input_names, u)})
+    x, res, it = np.full_like(g, np.nan), math.inf, 0
+    start = np.array(g, dtype=float)
+    done = 0.0
+    for t_end in (0.5, 2.0):
+        try:
+            sim = simulate(p, t_end=t_end, x0=start, inputs=inputs, dt_save=t_end / 100)
+        except SolverError as e:
+            return x, res, it, f"settling by simulation failed ({e})"
+        done += t_end
+        start = sim.x[-1].copy()
+        try:
+            x, res, it = _newton(p, start, u, free=free)
+        except SolverError:
+            continue
+        if np.all(np.isfinite(x)) and res <= 1e-8:
+            return (
+                x,
+                res,
+                it,
+                (
+                    f"settled by a {done:g} s simulation, then Newton converged "
+                    f"(scaled residual {res:.2e})"
+                ),
+            )
+    return x, res, it, f"after a {done:g} s simulation Newton reached scaled residual {res:.2e}"

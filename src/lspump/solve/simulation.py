@@ -92,8 +92,9 @@ class SimulationResult(Result):
         Time [s].
     x : ndarray, shape (n, n_x)
         States (SI), columns ordered as :attr:`state_names`.
-    u : ndarray, shape (n, 3)
-        Inputs (A_o [m²], omega_p [rad/s], p_load [Pa]) on the grid.
+    u : ndarray, shape (n, n_u)
+        Inputs on the grid, in :attr:`input_names` order (A_o [m²], omega_p [rad/s], p_load
+        [Pa], then a system's component inputs).
     solver : dict
         The solver's settings, the integrator that ran (``integrator``), a ``fallback`` reason
         or ``None``, step counts and the wall-clock seconds of the solve alone.
@@ -112,12 +113,20 @@ class SimulationResult(Result):
         return model.state_names(self.params)
 
     @property
+    def input_names(self) -> tuple[str, ...]:
+        """Names of the columns of :attr:`u` (the system's inputs)."""
+        return self.params.system.input_names
+
+    def _unit(self, name: str) -> str:
+        return self.params.system.state_units[name]
+
+    @property
     def outputs(self) -> dict[str, np.ndarray]:
         """Swash angle (Eq. 7), margin, pump flow (Eq. 5), FCV flow (Eq. 6), PDFCV flow
         (Eq. 9), flow force (Eq. 13), swivel torque (Eq. 17) along the trajectory."""
         if self._outputs is None:
             self._outputs = model.outputs_numpy(
-                self.x, self.u, model.constants(self.params), self.params.load_model
+                self.x, self.u, model.constants(self.params), self.params.model_key
             )
         return self._outputs
 
@@ -133,11 +142,11 @@ class SimulationResult(Result):
             return self.x[:, self.state_names.index(name)]
         if name in model.OUTPUT_NAMES:
             return self.outputs[name]
-        if name in model.INPUT_NAMES:
-            return self.u[:, model.INPUT_NAMES.index(name)]
+        if name in self.input_names:
+            return self.u[:, self.input_names.index(name)]
         if name == "x3" and self.params.load_model == "testbed":
             return self.u[:, 2]
-        valid = list(self.state_names) + list(model.OUTPUT_NAMES) + list(model.INPUT_NAMES)
+        valid = list(self.state_names) + list(model.OUTPUT_NAMES) + list(self.input_names)
         raise LspumpError(f"unknown signal {name!r}; valid: {', '.join(valid)}")
 
     @property
@@ -185,11 +194,14 @@ class SimulationResult(Result):
 
         cols: dict[str, np.ndarray] = {"t [s]": self.t}
         for i, n in enumerate(self.state_names):
-            cols[f"{n} [{model.STATE_UNITS[n]}]"] = self.x[:, i]
+            cols[f"{n} [{self._unit(n)}]"] = self.x[:, i]
+        outs = self.outputs
         for n in model.OUTPUT_NAMES:
-            cols[f"{n} [{model.OUTPUT_UNITS[n]}]"] = self.outputs[n]
-        for i, n in enumerate(model.INPUT_NAMES):
-            cols[f"{n} [{model.INPUT_UNITS[n]}]"] = self.u[:, i]
+            if n in outs:  # a system without the thesis's FCV has no fcv_flow
+                cols[f"{n} [{model.OUTPUT_UNITS[n]}]"] = outs[n]
+        units = self.params.system.input_units
+        for i, n in enumerate(self.input_names):
+            cols[f"{n} [{units[n]}]"] = self.u[:, i]
         return pd.DataFrame(cols)
 
     def to_dict(self, series: bool = True) -> dict[str, Any]:
@@ -239,21 +251,21 @@ class SimulationResult(Result):
         if "fields" in doc:
             return from_saved_fields(cls, doc)
         fields = table_fields(doc)
-        names = model.state_names(fields["params"])
+        sysm = fields["params"].system
+        names = sysm.state_names
+        su, iu = sysm.state_units, sysm.input_units
         missing = [
             c
             for c in ["t [s]"]
-            + [f"{n} [{model.STATE_UNITS[n]}]" for n in names]
-            + [f"{n} [{model.INPUT_UNITS[n]}]" for n in model.INPUT_NAMES]
+            + [f"{n} [{su[n]}]" for n in names]
+            + [f"{n} [{iu[n]}]" for n in sysm.input_names]
             if c not in frame.columns
         ]
         if missing:
             raise LspumpError(f"SimulationResult table without the column(s) {', '.join(missing)}")
         t = frame["t [s]"].to_numpy(dtype=float)
-        x = np.column_stack([frame[f"{n} [{model.STATE_UNITS[n]}]"].to_numpy(float) for n in names])
-        u = np.column_stack(
-            [frame[f"{n} [{model.INPUT_UNITS[n]}]"].to_numpy(float) for n in model.INPUT_NAMES]
-        )
+        x = np.column_stack([frame[f"{n} [{su[n]}]"].to_numpy(float) for n in names])
+        u = np.column_stack([frame[f"{n} [{iu[n]}]"].to_numpy(float) for n in sysm.input_names])
         return cls(t=t, x=x, u=u, **fields)
 
     def provenance(self) -> dict[str, Any]:
@@ -367,11 +379,12 @@ def _cvodes(load_model: str, n_out: int, dt: float, solver: Solver, varying: boo
     tout = [dt * k for k in range(1, n_out + 1)]
     dae: dict[str, Any]  # MX expressions (inputs from a table) or SX (constant inputs)
     if varying:
-        lut = ca.interpolant("u_of_t", "linear", [[0.0] + tout], 3, {})
+        n_u = m.u.shape[0]
+        lut = ca.interpolant("u_of_t", "linear", [[0.0] + tout], n_u, {})
         zm = ca.MX.sym("z", m.n_x)
         tt = ca.MX.sym("t")
         cc = ca.MX.sym("c", m.c.shape[0])
-        table = ca.MX.sym("u_table", 3 * (n_out + 1))  # row-major (n_out+1, 3)
+        table = ca.MX.sym("u_table", n_u * (n_out + 1))  # row-major (n_out+1, n_u)
         dae = {
             "t": tt,
             "x": zm,
@@ -491,7 +504,7 @@ def _cvodes_run(params, t, x0, inputs, S, c, solver, progress, chunks, dt, use_n
     per = int(math.ceil(n_total / chunks))
     varying = not inputs.is_constant
     u0 = inputs.at(float(t[0]))
-    lm = params.load_model
+    lm = params.model_key
     X = np.empty((t.size, x0.size))
     X[0] = x0
     z = x0 / S
@@ -570,7 +583,7 @@ def _reference(params, t, x0, inputs, S, c, solver, progress):
     from scipy.integrate import solve_ivp
 
     cl = list(c)
-    lm = params.load_model
+    lm = params.model_key
     mc = model.compiled(lm)
 
     def f(tt, x):

@@ -630,7 +630,7 @@ def saturation_for(G: LoopTransfer, *, form: str = "biased") -> Saturation:
         )
     p = G.op.params
     x = G.op.as_dict()[G.state]
-    if G.state == "x6":
+    if G.case == "actuator":  # the actuator's stops 0 .. y_max (x6)
         lo, hi = 0.0 - x, p.y_max - x
     else:
         lo, hi = p.x4_min - x, p.x4_max - x

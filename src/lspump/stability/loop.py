@@ -25,15 +25,17 @@ import numpy as np
 
 from .._check import array, choice, did_you_mean
 from ..errors import LspumpError, LspumpTypeError
-from ..model import equations as model
 from ..results import Result, saved_fields
 from ..solve.operating_point import OperatingPoint
 
 __all__ = ["CASES", "LoopTransfer", "loop_transfer", "frequency_grid"]
 
+#: ``{case: (saturated state, default routed rows)}``: the pump's states, present in every
+#: system (R7: the actuator case routes ∂f1/∂x6, the spool case ∂f2/∂x4); the loop-break
+#: points are declared by the components (``System.loop_breaks``), these are the pump's.
 CASES = {
-    "actuator": ("x6", {"motor": ["x1"], "testbed": ["x1"]}),
-    "spool": ("x4", {"motor": ["x2"], "testbed": ["x2"]}),
+    "actuator": ("x6", ["x1"]),
+    "spool": ("x4", ["x2"]),
 }
 
 
@@ -74,7 +76,7 @@ class LoopTransfer(Result):
 
         T = self._scale
         names = (
-            model.state_names(self.op.params)
+            self.op.free_names
             if self.op is not None
             else tuple(f"x{i + 1}" for i in range(self.A.shape[0]))
         )
@@ -173,7 +175,7 @@ class LoopTransfer(Result):
     def _scale(self) -> np.ndarray:
         if self.op is None:
             return np.ones(self.A.shape[0])
-        return model.state_scale(self.op.params)
+        return self.op.free_scale()
 
     @property
     def open_loop_rhp_poles(self) -> int:
@@ -329,15 +331,25 @@ def loop_transfer(
             value=routing,
             valid="'thesis', 'column' or a list of state names",
         )
-    p = op.params
-    names = model.state_names(p)
-    state, default_rows = CASES[case]
+    names = op.free_names  # every state but the drift states (parameters here)
+    breaks = op.params.system.loop_breaks()  # the components' saturations (the pump's: CASES)
+    if case not in breaks:
+        raise LspumpError(
+            f"the system has no loop-break point {case!r}; its cases: {', '.join(breaks)}",
+            argument="case",
+            value=case,
+            valid=", ".join(breaks),
+        )
+    state, default_rows = breaks[case]
     k = names.index(state)
-    J = op.jacobian() if A is None else array(A, "A", shape=(len(names), len(names)))
+    J = op.free_jacobian() if A is None else array(A, "A", shape=(len(names), len(names)))
     if routing == "thesis":
-        rows = default_rows[p.load_model]
+        rows = list(default_rows)
     elif routing == "column":
-        rows = [names[i] for i in range(len(names)) if J[i, k] != 0 and i != k - 1]
+        # every row with an entry in the state's column but the state's own (kinematic) row
+        # (the rule was once written positionally as "the row before", which in the test-bed
+        # circuit's spool case dropped df2/dx4 itself; in the motor circuit both rules agree)
+        rows = [names[i] for i in range(len(names)) if J[i, k] != 0 and i != k]
     else:
         rows = list(routing)
         bad = [r for r in rows if r not in names]

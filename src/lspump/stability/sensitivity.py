@@ -40,12 +40,19 @@ import numpy as np
 from .._check import choice, real
 from ..errors import LspumpError, LspumpTypeError, NoEquilibriumError, SolverError
 from ..model import equations as model
-from ..model.parameters import Parameters, check_key
+from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..results import Result, saved_fields
+from ..solve.keys import key_info
 from ..solve.operating_point import OperatingPoint, trim
 
-__all__ = ["EigenSensitivity", "eigen_sensitivity", "PARAMETER_KEYS", "symbolic_constants"]
+__all__ = [
+    "EigenSensitivity",
+    "eigen_sensitivity",
+    "PARAMETER_KEYS",
+    "symbolic_constants",
+    "all_keys",
+]
 
 #: every numeric parameter, in :class:`Parameters` field order
 PARAMETER_KEYS = tuple(
@@ -122,16 +129,41 @@ def symbolic_constants(P: dict):
     return ca.vertcat(*[d[k] for k in model.CONSTANT_NAMES])
 
 
-@lru_cache(maxsize=2)
-def _functions(load_model: str):
-    """CasADi functions of (x, p): f, ∂f/∂x, ∂f/∂p, ∂vec(∂f/∂x)/∂x, ∂vec(∂f/∂x)/∂p, and c(p)."""
+def all_keys(load_model) -> tuple[str, ...]:
+    """The parameters a design's eigenvalues are differentiated by: :data:`PARAMETER_KEYS`,
+    then (a system of components) each component parameter ``COMPONENT.KEY`` in the system's
+    constant order."""
+    sysm = model.system_of(load_model)
+    return PARAMETER_KEYS + tuple(sysm.component_constants)
+
+
+def _values(p: Parameters, keys) -> np.ndarray:
+    vals = p.circuit.values() if p.circuit is not None else {}
+    return np.array([vals[k] if "." in k else getattr(p, k) for k in keys], dtype=float)
+
+
+@lru_cache(maxsize=8)
+def _functions(load_model):
+    """CasADi functions of (x, p): f, ∂f/∂x, ∂f/∂p, ∂vec(∂f/∂x)/∂x, ∂vec(∂f/∂x)/∂p, and c(p);
+    ``p`` holds :func:`all_keys` (a system's component parameters are its constants as they
+    are; a component input defaults to the parameter its ``default_key`` names, else 0)."""
     import casadi as ca
 
     m = model.compiled(load_model)
-    th = ca.SX.sym("p", len(PARAMETER_KEYS))
-    P = {k: th[i] for i, k in enumerate(PARAMETER_KEYS)}
+    sysm = model.system_of(load_model)
+    keys = all_keys(load_model)
+    th = ca.SX.sym("p", len(keys))
+    P = {k: th[i] for i, k in enumerate(keys)}
     c = symbolic_constants(P)
     u = ca.vertcat(P["A_o"], P["omega_p"], 0.0)  # default_inputs: the set's own inputs
+    if not sysm.is_thesis:
+        c = ca.vertcat(c, *[P[k] for k in sysm.component_constants])
+        extra = []
+        for name in sysm.input_names[3:]:
+            comp, spec = sysm.input_specs[name]
+            extra.append(P[f"{comp.name}.{spec.default_key}"] if spec.default_key else 0.0)
+        if extra:
+            u = ca.vertcat(u, *extra)
     x = ca.SX.sym("x", m.n_x)
     f = m.f(x, u, c)
     Jx = ca.jacobian(f, x)
@@ -202,7 +234,7 @@ class EigenSensitivity(Result):
                 if mag > 0
                 else 0.0
             )
-            info = check_key(k).metadata
+            info = key_info(self.op.params, k).metadata
             row = {
                 "key": k,
                 "value": v,
@@ -335,7 +367,8 @@ def eigen_sensitivity(
         Its equilibrium; default :func:`~lspump.solve.operating_point.trim` of ``p``.
     keys : sequence of str, optional
         Parameter keys to differentiate by (:class:`~lspump.model.parameters.Parameters`
-        fields); default all of :data:`PARAMETER_KEYS`.
+        fields, or a system's component parameters ``COMPONENT.KEY``); default all of
+        :func:`all_keys` (:data:`PARAMETER_KEYS`, then a system's component parameters).
     check : bool
         Also differentiate the critical eigenvalue by central finite differences.
     rel_step : float
@@ -348,26 +381,33 @@ def eigen_sensitivity(
         raise LspumpTypeError(
             f"eigen_sensitivity: op must be an OperatingPoint, got {type(op).__name__}"
         )
+    every = all_keys(p.model_key)
     if keys is None:
-        keys = PARAMETER_KEYS
+        keys = every
     else:
         if isinstance(keys, str) or not all(isinstance(k, str) for k in keys) or not keys:
             raise LspumpError("eigen_sensitivity: keys must be a non-empty list of parameter names")
         for k in keys:
-            if check_key(k).metadata["check"] != "number":
+            if key_info(p, k).check != "number":
                 raise LspumpError(f"eigen_sensitivity: {k} is not a numeric parameter")
+    if op.fixed:
+        raise LspumpError(
+            "eigen_sensitivity: the system has drift states ("
+            + ", ".join(op.fixed)
+            + "); sensitivities with drift states held are not implemented"
+        )
     rel_step = real(rel_step, "rel_step", lo=1e-9, hi=1e-2)
     from .._check import boolean
 
     check = boolean(check, "check")  # 'yes' was taken as True
-    F, Cf = _functions(p.load_model)
-    theta = np.array([getattr(p, k) for k in PARAMETER_KEYS], dtype=float)
+    F, Cf = _functions(p.model_key)
+    theta = _values(p, every)
     c_sym = np.asarray(Cf(theta)).ravel()
     c_num = model.constants(p)
     if not np.allclose(c_sym, c_num, rtol=1e-12, atol=0):  # pragma: no cover - model changed
         bad = [
             n
-            for n, a, b in zip(model.CONSTANT_NAMES, c_sym, c_num)
+            for n, a, b in zip(p.system.constant_names, c_sym, c_num)
             if not math.isclose(a, b, rel_tol=1e-12)
         ]
         raise RuntimeError(
@@ -389,7 +429,7 @@ def eigen_sensitivity(
 
     As = J * T[None, :] / T[:, None]
     lam, vl, vr = eig(As, left=True, right=True)
-    col = [PARAMETER_KEYS.index(k) for k in keys]
+    col = [every.index(k) for k in keys]
     dA = dvecA[:, col].reshape(n, n, len(col), order="F")  # dA[i, j, k]
     dAs = dA * (T[None, :] / T[:, None])[:, :, None]
     L = vl.conj().T
@@ -407,10 +447,11 @@ def eigen_sensitivity(
 def _finite_difference(
     p: Parameters, op: OperatingPoint, key: str, crit: int, rel_step: float
 ) -> complex:
-    md = check_key(key).metadata
-    if md["integer"]:
+    info = key_info(p, key)
+    md = info.metadata
+    if _is_integer(p, key):
         return complex(np.nan, np.nan)
-    v = float(getattr(p, key))
+    v = float(_values(p, [key])[0])
     h = rel_step * (abs(v) if v != 0 else max(abs(md["typical"].lo), abs(md["typical"].hi), 1.0))
     lam0 = op.eigenvalues[crit]
 
@@ -432,3 +473,15 @@ def _finite_difference(
     if lo is not None:
         return complex((lam0 - lo) / h)
     return complex(np.nan, np.nan)
+
+
+def _is_integer(p: Parameters, key: str) -> bool:
+    if "." not in key:
+        import dataclasses as _dc
+
+        return bool({f.name: f for f in _dc.fields(Parameters)}[key].metadata.get("integer"))
+    from ..model.components.base import COMPONENT_TYPES
+
+    comp, _, k = key.partition(".")
+    spec = p.circuit.component(comp)
+    return any(ps.key == k and ps.integer for ps in COMPONENT_TYPES[spec.type].parameters)

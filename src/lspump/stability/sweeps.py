@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Callable, Mapping, Sequence
 
@@ -23,9 +23,10 @@ from scipy.optimize import brentq
 from .._check import choice, integer, real
 from ..errors import LspumpError, LspumpTypeError, NoEquilibriumError, SolverError
 from ..model import equations as model
-from ..model.parameters import Parameters, check_key
+from ..model.parameters import Parameters
 from ..model.sets import ParameterSet, as_params
 from ..results import Result, saved_fields
+from ..solve.keys import key_info
 from ..solve.operating_point import OperatingPoint, trim
 from ..solve.simulation import simulate
 from ..solve.solver import Solver, as_solver
@@ -47,20 +48,23 @@ __all__ = [
 ]
 
 
-def parse_range(spec: str) -> tuple[str, np.ndarray]:
+def parse_range(spec: str, params: Parameters | None = None) -> tuple[str, np.ndarray]:
     """``KEY=START:STOP:N`` (linear) or ``KEY=START:STOP:N:log``; values may carry units
-    (``margin=18bar:26bar:9``).
+    (``margin=18bar:26bar:9``). ``KEY`` may be a system's component parameter
+    (``ls_line.nozzle_diameter=0.4mm:1.2mm:9``) when ``params`` has that component.
 
     Parameters
     ----------
     spec : str
         ``KEY=START:STOP:N`` or ``KEY=START:STOP:N:log``.
+    params : Parameters, optional
+        The design whose system's component keys may be varied.
     """
     if "=" not in spec:
         raise LspumpError(f"--vary {spec!r}: expected KEY=START:STOP:N")
     key, rng = spec.split("=", 1)
     key = key.strip()
-    f = check_key(key)
+    f = key_info(params, key)
     parts = rng.split(":")
     if len(parts) not in (3, 4):
         raise LspumpError(f"--vary {spec!r}: expected KEY=START:STOP:N[:log]")
@@ -83,7 +87,9 @@ def parse_range(spec: str) -> tuple[str, np.ndarray]:
     return key, np.linspace(a, b, n)
 
 
-def parse_ranges(specs: Sequence[str], max_keys: int | None = None) -> dict[str, np.ndarray]:
+def parse_ranges(
+    specs: Sequence[str], max_keys: int | None = None, params: Parameters | None = None
+) -> dict[str, np.ndarray]:
     """Several ``--vary`` specs as ``{key: values}``; a key given twice is an error.
 
     Parameters
@@ -92,10 +98,12 @@ def parse_ranges(specs: Sequence[str], max_keys: int | None = None) -> dict[str,
         ``--vary`` specs (:func:`parse_range`).
     max_keys : int, optional
         Most keys allowed, >= 1.
+    params : Parameters, optional
+        The design whose system's component keys may be varied.
     """
     grid: dict[str, np.ndarray] = {}
     for spec in specs:
-        k, v = parse_range(spec)
+        k, v = parse_range(spec, params)
         if k in grid:
             raise LspumpError(f"--vary: {k} is given twice; vary each key once")
         grid[k] = v
@@ -111,10 +119,15 @@ class SweepResult(Result):
     keys: tuple[str, ...]
     rows: list[dict]
     eigenvalues: list[np.ndarray | None]
+    #: units of component keys (``COMPONENT.KEY``), which only the design's system knows
+    component_units: dict = field(default_factory=dict)
 
     @property
     def units(self) -> dict[str, str]:
-        return {k: check_key(k).metadata["unit"] for k in self.keys}
+        return {
+            k: self.component_units[k] if k in self.component_units else key_info(None, k).unit
+            for k in self.keys
+        }
 
     def to_frame(self):
         import pandas as pd
@@ -278,13 +291,13 @@ def df_verdict(op: OperatingPoint, case: str, J: np.ndarray | None = None) -> Ca
     J : ndarray, optional
         The exact Jacobian at ``op``; computed when not given.
     """
-    J = op.jacobian() if J is None else J
+    J = op.free_jacobian() if J is None else J
     G = loop_transfer(op, case, A=J)
     try:
         sat = saturation_for(G)
     except LspumpError as e:
         return CaseVerdict(case, "no linear range", note=str(e))
-    T = model.state_scale(op.params)
+    T = op.free_scale()
     As = G.A * T[None, :] / T[:, None]
     lam, V = np.linalg.eig(As)
     if np.linalg.cond(V) >= 1e8:  # nearly defective: the reference analysis
@@ -413,7 +426,7 @@ def _design_row(
         margin_pressure=op.margin_pressure,
         note="",
     )
-    J = op.jacobian() if cases else None
+    J = op.free_jacobian() if cases else None
     for case in cases:
         v = df_verdict(op, case, J)
         row[f"{case}_lc_hz"] = v.frequency_hz
@@ -548,7 +561,7 @@ def sweep(
     keys = tuple(grid)
     values = {}
     for k in keys:
-        if check_key(k).metadata["check"] != "number":
+        if key_info(base, k).check != "number":
             raise LspumpError(f"sweep: {k} is not a numeric parameter")
         try:
             arr = np.asarray(grid[k], dtype=float).ravel()
@@ -575,4 +588,5 @@ def sweep(
         for row, ev in block:
             rows.append(row)
             eigs.append(ev)
-    return SweepResult(keys, rows, eigs)
+    units = {k: key_info(base, k).unit for k in keys if "." in k}
+    return SweepResult(keys, rows, eigs, units)

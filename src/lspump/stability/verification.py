@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._check import positive, real
-from ..errors import LspumpTypeError, SolverError
+from ..errors import LspumpError, LspumpTypeError, SolverError
 from ..model import equations as model
 from ..results import Result, saved_fields
 from ..signals import dominant_frequency
@@ -253,7 +253,8 @@ def simulate_loop(
 
 
 def _scales(G):
-    return model.state_scale(G.op.params)
+    """The state scale of G's states (drift states left out) [SI]."""
+    return G.op.free_scale()
 
 
 _DT_NL = 5e-4  # output step of the nonlinear verification run [s]
@@ -307,9 +308,9 @@ def verify(
     dx0 = perturbation * op.state
     k = model.state_names(op.params).index(G.state)
     if dx0[k] == 0:
-        dx0[k] = perturbation * _scales(G)[k]
-    span = op.params.y_max if G.state == "x6" else 2 * op.params.spool_travel
-    tl, yl = simulate_loop(analysis, dx0, t_end)
+        dx0[k] = perturbation * model.state_scale(op.params)[k]
+    span = op.params.y_max if G.case == "actuator" else 2 * op.params.spool_travel
+    tl, yl = simulate_loop(analysis, dx0[op.free], t_end)  # the loop has no drift states
     res = simulate(op.params, t_end=t_end, x0=op.state + dx0, dt_save=_DT_NL, solver=solver)
     ynl = res.signal(G.state) - op.state[k]
     return Verification(
@@ -422,6 +423,13 @@ def compare_linear_nonlinear(
         )
     solver = as_solver(solver, Solver(rtol=1e-8, atol=1e-8))
     p = op.params
+    if op.fixed:
+        raise LspumpError(
+            "compare_linear_nonlinear: the system has drift states ("
+            + ", ".join(op.fixed)
+            + ") that move at the operating point; the linear model holds them as parameters, "
+            "so the two responses are not comparable state by state"
+        )
     names = model.state_names(p)
     S = model.state_scale(p)
     d0 = perturbation * np.where(op.state != 0, op.state, S)
@@ -442,7 +450,7 @@ def compare_linear_nonlinear(
 
     C_out = linearize(p, op).C[len(names) :]
     out0 = model.outputs_numpy(
-        op.state[None, :], op.inputs[None, :], model.constants(p), p.load_model
+        op.state[None, :], op.inputs[None, :], model.constants(p), p.model_key
     )
     extra = ("swash_angle", "margin_pressure")
     X = np.hstack([X, X @ C_out.T])

@@ -106,9 +106,10 @@ def _df_guess(a: DescribingFunctionAnalysis, i) -> OrbitGuess:
     amp = np.abs(v)
     limits = {"x4": (p.x4_min, p.x4_max), "x6": (0.0, p.y_max)}
     scale = 1.0
+    units = p.system.state_units  # pressures (x1, x2, x3; a system's volumes) above tank
     for j, n in enumerate(names):
         lo, hi = limits.get(
-            n, (p.P_tank, math.inf) if n in ("x1", "x2", "x3") else (-math.inf, math.inf)
+            n, (p.P_tank, math.inf) if units.get(n) == "Pa" else (-math.inf, math.inf)
         )
         room = min(op.state[j] - lo, hi - op.state[j])
         if amp[j] > 0 and math.isfinite(room):

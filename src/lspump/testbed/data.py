@@ -64,6 +64,7 @@ __all__ = [
     "parse_area",
     "sanity_warnings",
     "check_against",
+    "refuse_system",
 ]
 
 SAMPLE_RATE = 1000.0  # Hz, the thesis's data rate (2001 points per 2 s set)
@@ -649,6 +650,24 @@ def sanity_warnings(data: TestData, *, stacklevel: int = 2) -> list[str]:
     return out
 
 
+def refuse_system(params) -> None:
+    """Test-bed runs drive the thesis's test-bed circuit: a parameter set that is a system
+    built from components is refused with a :class:`~lspump.errors.LspumpError`.
+
+    Parameters
+    ----------
+    params : Parameters
+        The parameter set to be run against test-bed data.
+    """
+    if getattr(params, "circuit", None) is not None and not params.system.is_thesis:
+        raise LspumpError(
+            "test-bed runs (simulate_test, validate, calibrate) drive the thesis's test-bed "
+            "circuit (pump, FCV, measured load pressure, Ch. 4.1); this parameter set is a "
+            "system built from components: run its pump set (e.g. table2) against the data, "
+            "or lspump simulate --system with the measured pressure as an input"
+        )
+
+
 def check_against(
     params, data: TestData, *, what: str = "validation", stacklevel: int = 2
 ) -> list[str]:
@@ -669,6 +688,7 @@ def check_against(
     stacklevel : int
         Passed to :func:`warnings.warn`.
     """
+    refuse_system(params)
     where = f"data file {data.source}" if data.source else "the run"
     out = []
     if getattr(params, "load_model", "testbed") != "testbed":

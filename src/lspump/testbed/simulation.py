@@ -27,7 +27,7 @@ from ..solve.operating_point import trim
 from ..solve.simulation import simulate
 from ..solve.solver import Solver, as_solver
 from ..units import from_si
-from .data import SAMPLE_RATE, TestData, check_series, resample, series_columns
+from .data import SAMPLE_RATE, TestData, check_series, refuse_system, resample, series_columns
 
 __all__ = ["TestSimulation", "simulate_test", "settings", "TESTBED_SOLVER"]
 
@@ -188,6 +188,7 @@ def settings(params: Parameters, data: TestData) -> Parameters:
     data : TestData
         The run (its speed [rad/s] and FCV area [m²], when given).
     """
+    refuse_system(params)
     ch: dict[str, Any] = {"load_model": "testbed"}
     if data.speed is not None:
         ch["omega_p"] = data.speed
