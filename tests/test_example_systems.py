@@ -307,7 +307,7 @@ def test_excavator_work_cycle_simulates_and_its_energy_balance_closes():
 
     p = lspump.load(str(EXCAVATOR))
     res = cycle_efficiency(p, str(CYCLE))  # what `lspump efficiency --cycle` runs
-    assert abs(res.balance_error) < 1e-3
+    assert abs(res.balance_error) < 1e-5  # measured -2.1e-6 (integration error of the account)
     assert 0.2 < res.efficiency < 0.9
     df = res.sim.to_frame()
     t = df["t [s]"].to_numpy()

@@ -272,3 +272,22 @@ def test_pump_table_sets_the_pumps_options(tmp_path):
                 tmp_path / "bad.toml", '[system]\npump = "thesis"\n[pump]\nspool_displacment = 1\n'
             )
         )
+
+
+def test_hose_without_sections_feeds_the_thesis_fcv(tmp_path):
+    """The hose sits between the pump and the FCV (the FCV takes its oil at the valve block),
+    so at the operating point the pump's pressure exceeds the valve block's by the hose's
+    laminar drop R q_fcv, R = 128 mu L / (pi D^4) (Hagen-Poiseuille), mu = rho nu."""
+    f = write(
+        tmp_path / "hose.toml",
+        '[system]\npump = "thesis"\n[hose]\nlength = "3 m"\ninner_diameter = "12.7 mm"\n'
+        "segments = 1\n",
+    )
+    p = load_system(f).params
+    assert dict(p.circuit.component("fcv").ports)["a"] == "VB"
+    op = lspump.trim(p)
+    st = op.to_dict()["state"]
+    q = lspump.model.equations.flow_breakdown(p, op.state)["q_fcv"]
+    R = 128 * p.rho * p.nu * 3.0 / (math.pi * 0.0127**4)
+    assert q > 1e-4  # the FCV passes the pump's flow (about 100 L/min)
+    assert st["x1"] - st["hose.p1"] == pytest.approx(R * q, rel=1e-6)

@@ -17,7 +17,9 @@ import numpy as np
 import pytest
 
 import lspump
+from lspump.efficiency import accounting
 from lspump.errors import LspumpError
+from lspump.model import equations as model
 from lspump.model.system import Circuit, ComponentSpec
 
 #: the system's names of the thesis's states
@@ -321,3 +323,23 @@ def test_work_cycle_drives_a_component_input():
         parse_cycle(txt.format(k="src.q")).inputs(r)
     with pytest.raises(LspumpError, match=r"given in m\^3/s, but src.p is in Pa"):
         parse_cycle(txt.format(k="src.p").replace("bar", "L/min")).inputs(r)
+
+
+def test_spool_displacement_flow_is_booked_where_it_goes():
+    """With an LS line the spool sweeps A_A x5 out of the discharge and into the line: the pump's
+    delivery then equals the other components' port power (network term 0 to round-off) and
+    the pressure force's work is the two flows' power (spool_pilot 0, no droop), at states
+    with the spool moving both ways."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1] / "examples" / "systems"
+    p = lspump.load(root / "thesis_ls_line_cylinder.toml")
+    assert dict(p.circuit.component("pump").options)["spool_displacement"] is True
+    op = lspump.trim(p)
+    X = np.tile(op.state, (3, 1))
+    X[:, p.system.index("x5")] = [0.01, -0.02, 0.005]
+    U = np.tile(model.default_inputs(p), (3, 1))
+    r = accounting._system_power_series(p, X, U)
+    scale = p.A_A * 0.02 * op.state[p.system.index("x1")]  # the swept flow's power [W]
+    assert np.all(np.abs(r["model"]["network"]) <= 1e-9 * scale)
+    assert np.all(r["model"]["spool_pilot"] == 0.0)

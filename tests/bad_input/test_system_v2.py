@@ -18,6 +18,33 @@ MOTOR = '[section.motor]\nV_L = "0.1 L"\nV_m = 3e-6\nb_m = 0.01\nJ_m = 0.05\n'
 # (id, file text, types needed, regex the error line must match after "error: ")
 FILE_CASES = [
     (
+        "pre compensator set to 0",
+        HEAD
+        + SEC.replace(
+            'area = "10 mm^2"\n', 'area = "10 mm^2"\ncompensator = "pre"\ncompensator_setting = 0\n'
+        ),
+        (),
+        r"boom\.compensator_setting = 0 Pa must be > 0 with a pre compensator",
+    ),
+    (
+        "cut-off switching position 0",
+        HEAD + '[pressure_cutoff]\nsetting = "250 bar"\nlap = 0\n',
+        (),
+        r"\[pressure_cutoff\] lap: .*(must be > 0|outside)",
+    ),
+    (
+        "load not a table",
+        HEAD + '[[section]]\nname = "boom"\narea = "10 mm^2"\ncylinder = 5\n',
+        (),
+        r"sys\.toml: \[section boom\] cylinder: must be a table \[section\.cylinder\]",
+    ),
+    (
+        "pump option not a boolean",
+        HEAD + "[pump]\nspool_displacement = 1\n",
+        (),
+        r"sys\.toml: \[pump\] spool_displacement: must be one of True, False, got 1",
+    ),
+    (
         "unknown table",
         HEAD + "[ls_lin]\nvolume = 1\n",
         (),

@@ -43,14 +43,9 @@ def _points(p, n, rng):
     return out
 
 
-@pytest.mark.parametrize("name", list_sets())
-def test_float_and_numpy_paths_equal_the_monolithic_model_bit_for_bit(name):
-    """Every state derivative and every output term equals the frozen monolithic model exactly
-    (==, not a tolerance), on random states, with the set's constants and with every optional
-    extension switched on."""
-    p = lspump.load(name)
-    rng = np.random.default_rng(7)
-    variants = [
+def _variants(p):
+    """The set as it is, with every optional extension on, and with the Reynolds transition."""
+    return [
         p,
         p.replace(
             leak_discharge=1e-12,
@@ -62,7 +57,16 @@ def test_float_and_numpy_paths_equal_the_monolithic_model_bit_for_bit(name):
         ),
         p.replace(Re_critical=100.0),
     ]
-    for q in variants:
+
+
+@pytest.mark.parametrize("name", list_sets())
+def test_float_and_numpy_paths_equal_the_monolithic_model_bit_for_bit(name):
+    """Every state derivative and every output term equals the frozen monolithic model exactly
+    (==, not a tolerance), on random states, with the set's constants and with every optional
+    extension switched on."""
+    p = lspump.load(name)
+    rng = np.random.default_rng(7)
+    for q in _variants(p):
         c = list(model.constants(q))
         lm = q.load_model
         for x in _points(q, 25, rng):
@@ -105,14 +109,15 @@ def test_compiled_model_and_jacobians_equal_the_monolithic_model_bit_for_bit(lm)
     sets = [s for s in list_sets() if lspump.load(s).load_model == lm]
     assert sets
     for name in sets:
-        p = lspump.load(name)
-        cv = model.constants(p)
-        for xx in _points(p, 30, rng):
-            uu = model.default_inputs(p)
-            uu[2] = rng.uniform(0, 2e7)
-            assert np.array_equal(np.asarray(m.f(xx, uu, cv)), np.asarray(f(xx, uu, cv)))
-            assert np.array_equal(np.asarray(m.jac_x(xx, uu, cv)), np.asarray(jx(xx, uu, cv)))
-            assert np.array_equal(np.asarray(m.jac_u(xx, uu, cv)), np.asarray(ju(xx, uu, cv)))
+        p0 = lspump.load(name)
+        for p in _variants(p0):
+            cv = model.constants(p)
+            for xx in _points(p, 10, rng):
+                uu = model.default_inputs(p)
+                uu[2] = rng.uniform(0, 2e7)
+                assert np.array_equal(np.asarray(m.f(xx, uu, cv)), np.asarray(f(xx, uu, cv)))
+                assert np.array_equal(np.asarray(m.jac_x(xx, uu, cv)), np.asarray(jx(xx, uu, cv)))
+                assert np.array_equal(np.asarray(m.jac_u(xx, uu, cv)), np.asarray(ju(xx, uu, cv)))
 
 
 def test_thesis_circuits_are_assemblies_with_the_thesis_state_names():

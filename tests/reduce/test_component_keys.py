@@ -17,14 +17,25 @@ SYSTEM = (
 
 
 def test_root_locus_over_a_nozzle_diameter_is_the_trims_eigenvalues():
+    """The locus's eigenvalues at each nozzle diameter are those of a central-difference
+    Jacobian of the plain-float right-hand side at that design's operating point (the
+    cylinder's position, a drift state, left out as a parameter)."""
+    from helpers import central_difference_jacobian
+
     p = lspump.load(SYSTEM)
     values = [0.6e-3, 0.8e-3, 1.0e-3]
     r = root_locus(p, {"ls_line.nozzle_diameter": values})
     (locus,) = r.loci
     assert locus.key == "ls_line.nozzle_diameter" and locus.unit == "m"
     for v, row in zip(values, locus.eigenvalues):
-        ev = lspump.trim(p.replace(**{"ls_line.nozzle_diameter": v})).eigenvalues
-        assert np.allclose(np.sort_complex(np.asarray(row)), np.sort_complex(ev), rtol=1e-9)
+        q = p.replace(**{"ls_line.nozzle_diameter": v})
+        op = lspump.trim(q)
+        J = central_difference_jacobian(q, op.state)
+        keep = [i for i, n in enumerate(model.state_names(q)) if n not in op.fixed]
+        ev = np.linalg.eigvals(J[np.ix_(keep, keep)])
+        got, ref = np.sort_complex(np.asarray(row)), np.sort_complex(ev)
+        assert got.shape == ref.shape
+        assert np.allclose(got, ref, rtol=1e-4, atol=1e-4 * np.abs(ref).max())
 
 
 def test_routh_symbol_may_be_a_component_key():
@@ -57,4 +68,5 @@ def test_routh_conditions_in_a_component_key_agree_with_eigenvalues_on_a_grid():
     assert "cyl.x" not in rh.slow
     rh.run_check(n=3)
     c = rh.check
-    assert c.agree + c.boundary == 3 and c.disagree == 0 and c.no_equilibrium == 0
+    assert c.agree >= 2 and c.agree + c.boundary == 3
+    assert c.disagree == 0 and c.no_equilibrium == 0

@@ -588,6 +588,13 @@ def _system_power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[st
     ext_p = o["net_discharge"] - q_pump + o["q_bias_piston"] + q_ld
     ext_c = o["net_control"] + o["q_control_piston"] + q_lc - (q_pdfcv if own_x else 0.0)
     delivered = -p1 * ext_p - p2 * ext_c + (0.0 if own_x else pXt * q_pdfcv)
+    # option spool_displacement: the spool's ends sweep A_A x5 out of the discharge volume (the
+    # pump's own term of net_discharge, not another component's) and into the LS port's node
+    # (delivered there); the pressure force's work is then these two flows' power
+    q_sw = c["A_A"] * x5 if pump.opt["spool_displacement"] else z
+    ext_p = ext_p + q_sw
+    p_ls = o["p_ls_port"] - PT
+    delivered = delivered - p1 * q_sw + p_ls * q_sw
 
     inp = {
         "displacement": p1 * q_pump,
@@ -611,7 +618,7 @@ def _system_power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[st
     q_floor_c = c["V_c"] / beta * rate["x2"] - o["net_control"]
     mdl = {
         "piston_ports": (x1 + p1) * o["q_bias_piston"] - PT * o["q_control_piston"],
-        "spool_pilot": -o["F_pressure_spool"] * x5,
+        "spool_pilot": -o["F_pressure_spool"] * x5 + (p1 - p_ls) * q_sw,
         "flow_force": -o["flow_force"] * x5,
         "transient_flow_force": -o.get("F_transient_spool", z) * x5,
         "pressure_floor": -(p1 * q_floor_d + p2 * q_floor_c),

@@ -460,7 +460,9 @@ def load_system(path: str | os.PathLike, overrides: Mapping[str, Any] | None = N
                 "(the pump's values come from the pump set: [system] pump, --set KEY=...)",
             )
         o = pump_specs[k]
-        if o.choices is not None and v not in o.choices:
+        if o.choices is not None and (
+            v not in o.choices or isinstance(v, bool) != isinstance(o.default, bool)
+        ):
             raise rd.error("pump", k, f"must be one of {', '.join(map(str, o.choices))}, got {v!r}")
         pump_opts[k] = v
     pump_ref = sysd["pump"]
@@ -544,7 +546,10 @@ def load_system(path: str | os.PathLike, overrides: Mapping[str, Any] | None = N
             comps.append(c)
             sources.update(src)
     if not sections:
-        comps.append(ComponentSpec("fcv", "fcv", (), (("a", "P"), ("b", "L")), ()))
+        # the thesis's FCV takes its oil at the valve block: after the hose when there is one
+        comps.append(
+            ComponentSpec("fcv", "fcv", (), (("a", "VB" if hose else "P"), ("b", "L")), ())
+        )
         if base.load_model == "testbed":
             comps.append(ComponentSpec("pressure", "load", (("thesis", True),), (("a", "L"),), ()))
         else:
@@ -612,7 +617,15 @@ def load_system(path: str | os.PathLike, overrides: Mapping[str, Any] | None = N
                 if k in ("name", "load") or k in LOADS:
                     continue
                 merged[k] = v
-            for k, v in (body.get(load) or {}).items():
+            load_body = body.get(load) or {}
+            if not isinstance(load_body, dict):
+                raise rd.error(
+                    table,
+                    load,
+                    f"must be a table [section.{load}] of the load's keys, got "
+                    f"{type(load_body).__name__} {load_body!r}",
+                )
+            for k, v in load_body.items():
                 if k in merged:
                     raise rd.error(
                         table,

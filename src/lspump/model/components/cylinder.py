@@ -338,7 +338,9 @@ class Cylinder(Component):
         f_ext = ctx.u[self.input_name("force")]
         q_in = ctx.external_inflow(self.ports["a"])
         q_in = 0.0 if q_in is None else q_in
-        vol = k.dead_volume + a_cap * pos  # (Y2)
+        # (Y2); a penetration of the full-stroke stop (pos < 0) never shrinks the chamber below
+        # its dead volume (a positive volume whatever the contact force)
+        vol = k.dead_volume + a_cap * ops.fmax(pos, 0.0)
         dp = floored(c.beta / vol * (q_in - a_cap * v), p, c, ops)  # (Y3)
         c_stop = 2.0 * k.stop_damping_ratio * ops.sqrt(k.stop_stiffness * k.mass)
         f_stop = stop_force(pos, v, 0.0, k.stroke, k.stop_stiffness, c_stop, ops)  # (Y6)

@@ -132,9 +132,10 @@ class Pump(Component):
             "spool_displacement",
             False,
             (True, False),
-            description="the PDFCV's ends displace A_A x5 out of the LS port's node and into "
-            "the discharge node (neglected by the thesis, whose spring chamber is the large "
-            "load volume; with an LS line it is the flow the damping nozzle throttles)",
+            description="the PDFCV's ends sweep A_A x5 into the LS port's node and out of "
+            "the discharge node (x5 > 0 compresses the spring chamber; neglected by the "
+            "thesis, whose spring chamber is the large load volume; with an LS line it is "
+            "the flow the damping nozzle throttles)",
         ),
     )
     references = "Thesis Eqs. 4-21, App. B; docs/reconciliations.md R1-R3, R10"

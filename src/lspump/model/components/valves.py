@@ -179,6 +179,7 @@ class PressureCutoff(Component):
             (1e-4, 3e-3),
             5e-4,
             "assumed (takeover band k x_s/A = 2.2 bar with the defaults)",
+            lo_open=True,  # 0 would keep X→C shut at rest: the LS spool cut off
         ),
         _p(
             "travel",
@@ -664,6 +665,15 @@ class Section(Component):
         values : mapping
             ``{key: value [SI]}`` of the section's parameters (its load's included).
         """
+        if self.opt["compensator"] == "pre" and not values.get("compensator_setting", 1.0) > 0:
+            raise LspumpError(
+                f"parameter {self.name}.compensator_setting = "
+                f"{values.get('compensator_setting'):g} Pa must be > 0 with a pre compensator "
+                "(it holds the metering drop at this value: 0 passes no flow)",
+                argument=f"{self.name}.compensator_setting",
+                value=values.get("compensator_setting"),
+                valid="> 0 Pa",
+            )
         chk = getattr(self.load, "check_values", None)
         if chk is not None:
             chk(values)
