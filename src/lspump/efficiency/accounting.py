@@ -71,7 +71,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import Any, Mapping, cast
 
 import numpy as np
 
@@ -293,6 +293,56 @@ def _stop_terms(pos, vel, force, lo, hi, k):
     return energy, -force * vel - denergy
 
 
+def _rel(a, scale) -> float:
+    """max |a| relative to max scale (a self-check's residual)."""
+    return float(np.max(np.abs(a)) / max(float(np.max(scale)), 1e-300))
+
+
+def _pump_force_checks(c: dict, rate: dict, F: Mapping, f_flow, z) -> dict[str, float]:
+    """The spool's and the actuator's force balances (Eqs. 12, 21) rebuilt from the itemised
+    forces ``F`` (``F_pressure_spool`` ...; ``f_flow`` the static flow force) against m dv/dt:
+    the self-checks ``spool_forces`` and ``actuator_forces`` of every power series."""
+    return {
+        "spool_forces": _rel(
+            c["m_spool"] * rate["x5"]
+            - (
+                F["F_pressure_spool"]
+                - F["F_spring_spool"]
+                - F["F_damping_spool"]
+                + f_flow
+                + F.get("F_transient_spool", z)
+                + F["F_stop_spool"]
+            ),
+            np.abs(F["F_pressure_spool"]) + 1e-9,
+        ),
+        "actuator_forces": _rel(
+            c["m_act"] * rate["x7"]
+            - (
+                F["F_control_piston"]
+                - F["F_bias_piston"]
+                - F["F_spring_actuator"]
+                - F["F_damping_actuator"]
+                - F["F_swivel"]
+                + F["F_stop_actuator"]
+            ),
+            np.abs(F["F_bias_piston"]) + np.abs(F["F_control_piston"]) + 1e-9,
+        ),
+    }
+
+
+def _pump_mechanical_stored(c: dict, x4, x5, x6, x7, e_ss, e_sa) -> dict[str, Any]:
+    """The pump's mechanical stored energies [J]: spool and actuator kinetic, the two springs,
+    the two penalty stops (``e_ss``, ``e_sa`` from :func:`_stop_terms`)."""
+    return {
+        "kinetic_spool": 0.5 * c["m_spool"] * x5**2,
+        "kinetic_actuator": 0.5 * c["m_act"] * x7**2,
+        "spring_spool": 0.5 * c["k_spool"] * (c["x_p"] + x4) ** 2,
+        "spring_bias": 0.5 * c["k_1"] * (c["y_p"] + x6) ** 2,
+        "stop_spool": e_ss,
+        "stop_actuator": e_sa,
+    }
+
+
 def power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, Any]:
     """Every power [W] and stored energy [J] of the accounting at each sample.
 
@@ -386,12 +436,7 @@ def power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, Any]:
         "oil_discharge": c["V_pd"] * p1**2 / (2 * beta),
         "oil_control": c["V_c"] * p2**2 / (2 * beta),
         "oil_load": c["V_L"] * p3**2 / (2 * beta) if motor else z,
-        "kinetic_spool": 0.5 * c["m_spool"] * x5**2,
-        "kinetic_actuator": 0.5 * c["m_act"] * x7**2,
-        "spring_spool": 0.5 * c["k_spool"] * (c["x_p"] + x4) ** 2,
-        "spring_bias": 0.5 * c["k_1"] * (c["y_p"] + x6) ** 2,
-        "stop_spool": e_ss,
-        "stop_actuator": e_sa,
+        **_pump_mechanical_stored(c, x4, x5, x6, x7, e_ss, e_sa),
     }
     # d/dt of the stored energy along the model's own right-hand side
     stored_rate = (
@@ -410,9 +455,6 @@ def power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, Any]:
     peak = max(float(np.max(np.abs(p_in))), 1e-300)
 
     # self-checks: the itemised terms rebuild each equation of the model
-    def rel(a, scale):
-        return float(np.max(np.abs(a)) / max(float(np.max(scale)), 1e-300))
-
     flows_scale = (
         np.abs(b["q_pump"])
         + np.abs(b["q_fcv"])
@@ -421,12 +463,12 @@ def power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, Any]:
         + 1e-12
     )
     check = {
-        "discharge_flows": rel(
+        "discharge_flows": _rel(
             b["net_discharge"]
             - (b["q_pump"] - b["q_fcv"] - b["q_bias_piston"] - b.get("q_leak_discharge", z)),
             flows_scale,
         ),
-        "control_flows": rel(
+        "control_flows": _rel(
             b["net_control"]
             - (
                 b["q_meter_supply"]
@@ -437,34 +479,11 @@ def power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[str, Any]:
             ),
             flows_scale,
         ),
-        "spool_forces": rel(
-            c["m_spool"] * rate["x5"]
-            - (
-                b["F_pressure_spool"]
-                - b["F_spring_spool"]
-                - b["F_damping_spool"]
-                + b["F_flow_spool"]
-                + b.get("F_transient_spool", z)
-                + b["F_stop_spool"]
-            ),
-            np.abs(b["F_pressure_spool"]) + 1e-9,
-        ),
-        "actuator_forces": rel(
-            c["m_act"] * rate["x7"]
-            - (
-                b["F_control_piston"]
-                - b["F_bias_piston"]
-                - b["F_spring_actuator"]
-                - b["F_damping_actuator"]
-                - b["F_swivel"]
-                + b["F_stop_actuator"]
-            ),
-            np.abs(b["F_bias_piston"]) + np.abs(b["F_control_piston"]) + 1e-9,
-        ),
+        **_pump_force_checks(c, rate, b, b["F_flow_spool"], z),
         "identity": float(np.max(np.abs(stored_rate - budget)) / peak),
     }
     if motor:
-        check["load_flows"] = rel(b["net_load"] - (b["q_fcv"] - b["q_motor"]), flows_scale)
+        check["load_flows"] = _rel(b["net_load"] - (b["q_fcv"] - b["q_motor"]), flows_scale)
     load = {"hydraulic_in": out}
     if motor:
         x8 = b["omega_motor"]
@@ -626,12 +645,7 @@ def _system_power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[st
     stored = {
         "oil_discharge": c["V_pd"] * p1**2 / (2 * beta),
         "oil_control": c["V_c"] * p2**2 / (2 * beta),
-        "kinetic_spool": 0.5 * c["m_spool"] * x5**2,
-        "kinetic_actuator": 0.5 * c["m_act"] * x7**2,
-        "spring_spool": 0.5 * c["k_spool"] * (c["x_p"] + x4) ** 2,
-        "spring_bias": 0.5 * c["k_1"] * (c["y_p"] + x6) ** 2,
-        "stop_spool": e_ss,
-        "stop_actuator": e_sa,
+        **_pump_mechanical_stored(c, x4, x5, x6, x7, e_ss, e_sa),
     }
     pump_rate = (
         c["V_pd"] / beta * p1 * rate["x1"]
@@ -675,35 +689,9 @@ def _system_power_series(p: Parameters, X: np.ndarray, U: np.ndarray) -> dict[st
             output = output + terms["useful"]
     mdl["network"] = delivered - port_total
 
-    def rel(a, scale):
-        return float(np.max(np.abs(a)) / max(float(np.max(scale)), 1e-300))
-
     check = {
-        "spool_forces": rel(
-            c["m_spool"] * rate["x5"]
-            - (
-                o["F_pressure_spool"]
-                - o["F_spring_spool"]
-                - o["F_damping_spool"]
-                + o["flow_force"]
-                + o.get("F_transient_spool", z)
-                + o["F_stop_spool"]
-            ),
-            np.abs(o["F_pressure_spool"]) + 1e-9,
-        ),
-        "actuator_forces": rel(
-            c["m_act"] * rate["x7"]
-            - (
-                o["F_control_piston"]
-                - o["F_bias_piston"]
-                - o["F_spring_actuator"]
-                - o["F_damping_actuator"]
-                - o["F_swivel"]
-                + o["F_stop_actuator"]
-            ),
-            np.abs(o["F_bias_piston"]) + np.abs(o["F_control_piston"]) + 1e-9,
-        ),
-        "pdfcv_flows": rel(q_pdfcv - (q_ms - q_mt - q_ks), np.abs(q_ms) + np.abs(q_ks) + 1e-12),
+        **_pump_force_checks(c, rate, o, o["flow_force"], z),
+        "pdfcv_flows": _rel(q_pdfcv - (q_ms - q_mt - q_ks), np.abs(q_ms) + np.abs(q_ks) + 1e-12),
         "identity": float(np.max(np.abs(pump_rate - pump_budget)) / peak),
     }
     flows = {
